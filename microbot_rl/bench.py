@@ -1,0 +1,88 @@
+"""Simulator throughput: ``python -m microbot_rl.bench --out results/bench/simulator.csv``.
+
+Rows ``component,batch,sensor_voxels,per_second``: robot control-steps per second for physics
+alone and physics + sensing (noise off, as in training; robots at random poses in the R50 H100
+map at 10 % RBCs, the authors' densest R50 training map), and RBC maps placed per second
+(R50 H500 at 10.4 %, the paper's test map, ~720 cells). Best of three timed repeats after a
+warm-up that compiles the kernels.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from microbot_rl.io import atomic_write_csv
+from microbot_rl.rbc_placement import place_rbcs
+from microbot_rl.robot import RobotParams
+from microbot_rl.simulator import Simulator
+from microbot_rl.vessel import StraightVessel
+from microbot_rl.voxel_sensor import VoxelSensor
+
+
+def _best_rate(fn, work: float, seconds: float) -> float:
+    fn()
+    best = 0.0
+    for _ in range(3):
+        n, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            fn()
+            n += 1
+        best = max(best, n * work / (time.perf_counter() - t0))
+    return best
+
+
+def _stepper(sim: Simulator, actions: np.ndarray, sensor: VoxelSensor | None = None):
+    out = None if sensor is None else sensor.sense(sim.scene.arrays, sim.pos, sim.ori)
+
+    def step() -> None:
+        sim.step(actions)
+        if sensor is not None:
+            sensor.sense(sim.scene.arrays, sim.pos, sim.ori, out=out)
+
+    return step
+
+
+def run(seconds: float = 1.0) -> pd.DataFrame:
+    scene = place_rbcs(StraightVessel(50.0, 100.0), 0.10, seed=0)
+    rng = np.random.default_rng(0)
+    rows = []
+    for batch in (1, 64):
+        starts = scene.vessel.sample_inside(rng, 20 * batch, 2.0)
+        starts = starts[~scene.blocked(starts)][:batch]
+        sim = Simulator(scene, RobotParams(noise=False), n_robots=batch, seed=0)
+        sim.reset(starts, rng.normal(size=(batch, 3)))
+        actions = rng.uniform(-1, 1, (batch, 2))
+        rows.append(("physics", batch, 0, _best_rate(_stepper(sim, actions), batch, seconds)))
+        for size, width in ((11, 2.5), (30, 1.0)):
+            fn = _stepper(sim, actions, VoxelSensor(size, width))
+            rows.append(("physics+sensor", batch, size**3, _best_rate(fn, batch, seconds)))
+    big = StraightVessel(50.0, 500.0)
+    place_rate = _best_rate(lambda: place_rbcs(big, 0.104, seed=1), 1, seconds)
+    rows.append(("rbc_placement_R50_H500_f10.4", 1, 0, place_rate))
+    return pd.DataFrame(rows, columns=["component", "batch", "sensor_voxels", "per_second"])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("results/bench/simulator.csv"))
+    ap.add_argument("--seconds", type=float, default=1.0, help="length of one timed repeat")
+    args = ap.parse_args()
+    df = run(args.seconds)
+    df["per_second"] = df["per_second"].round(1)
+    atomic_write_csv(df, args.out)
+    print(
+        f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'default')}"
+    )
+    print(df.to_string(index=False))
+
+
+if __name__ == "__main__":
+    main()

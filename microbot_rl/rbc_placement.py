@@ -1,0 +1,294 @@
+"""Placing red blood cells at a volume fraction, and moving them, with no two overlapping.
+
+Random sequential addition on an occupancy grid: each cell is rasterised *conservatively*
+(every voxel whose centre lies within half a voxel diagonal ``delta`` of the cell is marked), so
+two cells whose marked voxels are disjoint cannot overlap, exactly, at any grid resolution.
+A cell must also lie inside the lumen. The grid costs ``1 byte / voxel^3``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from microbot_rl.errors import PlacementError, check_int, check_range
+from microbot_rl.rbc import (
+    H_PAD_FACTOR,
+    SCALE_MAX,
+    SCALE_MIN,
+    cells_contain,
+    pack_cells,
+    random_axes,
+    rbc_contains,
+    rbc_volume,
+)
+from microbot_rl.scene import Scene
+from microbot_rl.vessel import Vessel, lumen_outside
+
+#: Highest fraction the config accepts; random sequential addition of these thin discs jams
+#: well above the densest maps in the paper (14.4 %), but not far above 25 %.
+MAX_RBC_FRACTION = 0.25
+
+
+@njit(cache=True)
+def _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, mode):
+    """Visit the voxels of one conservatively dilated cell (``cell``: one packed row, ``(1, 7)``).
+
+    mode 0: return True if all are free and inside the lumen; 1: mark them; 2: clear them.
+    """
+    centre = cell[0, :3]
+    axis = cell[0, 3:6]
+    s = cell[0, 6]
+    r_lim = 4.0 * s + delta
+    h_lim = 1.3 * s + 1.2 * delta + 1e-9
+    pad_h = H_PAD_FACTOR * delta
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
+    for d in range(3):
+        ext = r_lim * math.sqrt(max(0.0, 1.0 - axis[d] ** 2)) + h_lim * abs(axis[d])
+        lo[d] = int(math.floor((centre[d] - ext - origin[d]) / vox - 0.5))
+        hi[d] = int(math.ceil((centre[d] + ext - origin[d]) / vox - 0.5))
+        if mode == 0 and (lo[d] < 0 or hi[d] >= occ.shape[d]):
+            return False
+        lo[d] = max(lo[d], 0)
+        hi[d] = min(hi[d], occ.shape[d] - 1)
+    for ix in range(lo[0], hi[0] + 1):
+        x = origin[0] + (ix + 0.5) * vox
+        for iy in range(lo[1], hi[1] + 1):
+            y = origin[1] + (iy + 0.5) * vox
+            for iz in range(lo[2], hi[2] + 1):
+                z = origin[2] + (iz + 0.5) * vox
+                if not rbc_contains(cell, 0, x, y, z, delta, pad_h):
+                    continue
+                if mode == 0:
+                    if occ[ix, iy, iz] or lumen_outside(kind, vp, x, y, z, wall_pad, wall_pad):
+                        return False
+                elif mode == 1:
+                    occ[ix, iy, iz] = 1
+                else:
+                    occ[ix, iy, iz] = 0
+    return True
+
+
+@njit(cache=True)
+def _place_sequential(
+    occ,
+    origin,
+    vox,
+    kind,
+    vp,
+    wall_pad,
+    delta,
+    lo,
+    hi,
+    scales,
+    axes_pool,
+    unif_pool,
+    centres,
+    axes,
+    max_attempts,
+):
+    """Place cells one by one at uniform random positions; returns (#placed, #attempts)."""
+    n_pool = unif_pool.shape[0]
+    cell = np.empty((1, 7))
+    k = 0
+    attempts = 0
+    for j in range(scales.shape[0]):
+        placed = False
+        while attempts < max_attempts:
+            u = unif_pool[k % n_pool]
+            k += 1
+            attempts += 1
+            for d in range(3):
+                cell[0, d] = lo[d] + u[d] * (hi[d] - lo[d])
+                cell[0, 3 + d] = axes_pool[k % n_pool, d]
+            cell[0, 6] = scales[j]
+            if lumen_outside(kind, vp, cell[0, 0], cell[0, 1], cell[0, 2], 0.0, 0.0):
+                continue
+            ix = int((cell[0, 0] - origin[0]) / vox)
+            iy = int((cell[0, 1] - origin[1]) / vox)
+            iz = int((cell[0, 2] - origin[2]) / vox)
+            if occ[ix, iy, iz]:
+                continue
+            if _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, 0):
+                _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, 1)
+                centres[j] = cell[0, :3]
+                axes[j] = cell[0, 3:6]
+                placed = True
+                break
+        if not placed:
+            return j, attempts
+    return scales.shape[0], attempts
+
+
+def draw_scales(rng: np.random.Generator, target_volume: float) -> np.ndarray:
+    """Scales ``s ~ U[1.5, 2]`` until their volumes add up to ``target_volume``; the last cell's
+    scale is chosen to land on the target where ``[1.5, 2]`` allows it, so the achieved fraction
+    misses by at most half the smallest cell's volume."""
+    v_min, v_max = rbc_volume(SCALE_MIN), rbc_volume(SCALE_MAX)
+    scales: list[float] = []
+    remaining = target_volume
+    while remaining > 0:
+        if remaining > v_max:
+            s = rng.uniform(SCALE_MIN, SCALE_MAX)
+        elif remaining >= v_min:
+            s = (remaining / rbc_volume(1.0)) ** (1 / 3)
+        elif remaining > v_min / 2:
+            s = SCALE_MIN
+        else:
+            break
+        scales.append(float(s))
+        remaining -= float(rbc_volume(s))
+    return np.array(scales)
+
+
+class OccupancyGrid:
+    """Conservative rasterisation of non-overlapping cells in a vessel.
+
+    :param vessel: the lumen
+    :param voxel: voxel edge in a; finer packs closer to the true shapes (the excluded shell is
+        ``sqrt(3) / 2 * voxel`` thick) at ``1 / voxel^3`` bytes per a^3
+    """
+
+    def __init__(self, vessel: Vessel, voxel: float = 0.4) -> None:
+        self.vessel = vessel
+        self.voxel = check_range("world.placement_voxel", voxel, 0.05, 2.0)
+        self.delta = 0.5 * math.sqrt(3.0) * self.voxel
+        self.wall_pad = self.delta * (1.0 + vessel.slope())
+        low, high = vessel.bounds()
+        self.origin = low - 2 * self.voxel
+        shape = np.ceil((high - low) / self.voxel).astype(np.int64) + 4
+        self.occ = np.zeros(tuple(int(n) for n in shape), dtype=np.uint8)
+
+    def _call(self, centre, axis, scale, mode: int) -> bool:
+        return _footprint(
+            self.occ,
+            self.origin,
+            self.voxel,
+            self.vessel.kind,
+            self.vessel.params,
+            self.wall_pad,
+            pack_cells(centre, axis, scale),
+            self.delta,
+            mode,
+        )
+
+    def fits(self, centre: np.ndarray, axis: np.ndarray, scale: float) -> bool:
+        """True if the cell would overlap no marked cell and lie inside the lumen."""
+        return self._call(centre, axis, scale, 0)
+
+    def mark(self, centre: np.ndarray, axis: np.ndarray, scale: float) -> None:
+        self._call(centre, axis, scale, 1)
+
+    def clear(self, centre: np.ndarray, axis: np.ndarray, scale: float) -> None:
+        self._call(centre, axis, scale, 2)
+
+
+def place_rbcs(
+    vessel: Vessel,
+    fraction: float,
+    seed: int,
+    voxel: float = 0.4,
+    max_attempts_per_cell: int = 20000,
+    **scene_kwargs: float,
+) -> Scene:
+    """A scene with RBCs at volume ``fraction`` of the lumen, none overlapping another or the wall.
+
+    :raises PlacementError: if the fraction cannot be reached (the vessel is too narrow for a
+        cell, or random sequential addition jams first)
+    """
+    fraction = check_range("world.rbc_fraction", fraction, 0.0, MAX_RBC_FRACTION)
+    seed = check_int("world.seed", seed, 0)
+    rng = np.random.default_rng(seed)
+    scales = draw_scales(rng, fraction * vessel.volume())
+    n = len(scales)
+    grid = OccupancyGrid(vessel, voxel)
+    # Larger cells first: they jam first, and the small ones fill the gaps.
+    scales = np.sort(scales)[::-1].copy()
+    lo, hi = vessel.bounds()
+    pool = max(4096, 64 * n)
+    centres = np.zeros((n, 3))
+    axes = np.zeros((n, 3))
+    placed, attempts = _place_sequential(
+        grid.occ,
+        grid.origin,
+        grid.voxel,
+        vessel.kind,
+        vessel.params,
+        grid.wall_pad,
+        grid.delta,
+        lo,
+        hi,
+        scales,
+        random_axes(rng, pool),
+        rng.random((pool, 3)),
+        centres,
+        axes,
+        max_attempts_per_cell * max(n, 1),
+    )
+    if placed < n:
+        reached = float(rbc_volume(scales[:placed]).sum() / vessel.volume())
+        raise PlacementError(
+            f"world.rbc_fraction = {fraction} cannot be reached in this {vessel.name} vessel "
+            f"({vessel.to_dict()}): {placed} of {n} cells placed (fraction {reached:.4f}) after "
+            f"{attempts} random attempts; lower the fraction or widen the vessel"
+        )
+    return Scene(vessel, centres, axes, scales, seed=seed, **scene_kwargs)
+
+
+class RBCMotion:
+    """Monte Carlo moves of the cells of a scene (the authors' optional moving RBCs).
+
+    Each move displaces one cell by a Gaussian step and tilts its axis; it is accepted only if
+    the cell still overlaps no other cell, stays in the lumen and keeps every robot centre out
+    of its padded shape.
+
+    :param scene: the scene to move (modified in place; its grid is rebuilt after each sweep)
+    :param step: standard deviation of a trial displacement per axis (a)
+    :param tilt: standard deviation of a trial axis tilt (rad)
+    :param moves_per_step: trial moves per control step
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        step: float = 0.2,
+        tilt: float = 0.05,
+        moves_per_step: int = 16,
+        voxel: float = 0.4,
+    ) -> None:
+        self.scene = scene
+        self.step = check_range("world.rbc_motion.step", step, 0.0)
+        self.tilt = check_range("world.rbc_motion.tilt", tilt, 0.0)
+        self.moves_per_step = check_int("world.rbc_motion.moves_per_step", moves_per_step, 0)
+        self.grid = OccupancyGrid(scene.vessel, voxel)
+        for c, a, s in zip(scene.centres, scene.axes, scene.scales, strict=True):
+            self.grid.mark(c, a, s)
+
+    def sweep(self, rng: np.random.Generator, robot_positions: np.ndarray) -> int:
+        """Try ``moves_per_step`` moves; returns how many were accepted."""
+        sc = self.scene
+        if sc.n_rbc == 0 or self.moves_per_step == 0:
+            return 0
+        robots = np.asarray(robot_positions, float).reshape(-1, 3)
+        moved: list[int] = []
+        old: list[np.ndarray] = []
+        for j in rng.integers(0, sc.n_rbc, self.moves_per_step):
+            c0, a0, s = sc.centres[j].copy(), sc.axes[j].copy(), sc.scales[j]
+            c1 = c0 + rng.normal(0.0, self.step, 3)
+            a1 = a0 + rng.normal(0.0, self.tilt, 3)
+            a1 /= np.linalg.norm(a1)
+            self.grid.clear(c0, a0, s)
+            ok = self.grid.fits(c1, a1, s) and not cells_contain(c1, a1, s, robots).any()
+            if ok:
+                self.grid.mark(c1, a1, s)
+                sc.centres[j], sc.axes[j] = c1, a1
+                moved.append(int(j))
+                old.append(c0)
+            else:
+                self.grid.mark(c0, a0, s)
+        if moved:
+            sc.cells_moved(np.array(moved), np.array(old))
+        return len(moved)

@@ -1,0 +1,387 @@
+"""A scene: one vessel and the red blood cells in it, with spatial grids for fast queries.
+
+The only question the simulator and the sensor ask of the world is :func:`blocked_points`: is
+this point (a robot centre, or a sensor voxel centre) inside a padded RBC or outside the padded
+wall? The answer is exact, from two aligned grids:
+
+- a fine grid (edge ``h``, default 0.5 a) marks each cell *free* (no point of it is blocked),
+  *blocked* (every point is) or *mixed*, classified conservatively with Lipschitz margins;
+  most queries end with one byte read, without a branch on the geometry;
+- a coarse grid (edge ``m h``) lists, per cell, the RBCs whose padded shape may reach into it;
+  a point in a mixed fine cell is tested analytically against those few RBCs and the wall.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit, prange
+
+from microbot_rl.errors import CheckpointError, check_int, check_range
+from microbot_rl.io import atomic_write
+from microbot_rl.rbc import H_PAD_FACTOR, bounding_radius, pack_cells, rbc_contains, rbc_volume
+from microbot_rl.vessel import FREE, Vessel, lumen_outside
+
+#: Robot radius in units of a: the padding of every obstacle for a robot centre.
+ROBOT_RADIUS = 1.0
+
+#: Fine-cell states.
+CELL_FREE, CELL_BLOCKED, CELL_MIXED = 0, 1, 2
+
+
+class SceneArrays(NamedTuple):
+    """Plain arrays of a scene, the argument every compiled kernel takes."""
+
+    kind: int
+    vparams: np.ndarray
+    cells: np.ndarray  # (M, 7) packed RBCs
+    origin: np.ndarray  # low corner of both grids
+    inv_fine: float
+    fine_dims: np.ndarray
+    fine_state: np.ndarray  # (prod(fine_dims),) uint8
+    ratio: int  # coarse edge / fine edge
+    dims: np.ndarray  # coarse dims = fine_dims / ratio
+    cell_start: np.ndarray
+    cell_items: np.ndarray
+
+
+@njit(cache=True, fastmath=True)
+def blocked_points(sa: SceneArrays, pts: np.ndarray, out: np.ndarray) -> None:
+    """``out[i]``: would a robot centre at ``pts[i]`` be inside an obstacle?
+
+    The one implementation of the test; kernels call it on a batch of points. (Handing numba a
+    tuple of arrays, or even ten arrays, per *point* costs several times the test itself:
+    measured 17-85 ns against 7 ns a point written in the loop.)
+    """
+    kind, vp, cells, origin, inv, fdims, fstate, ratio, dims, start, items = sa
+    for i in range(pts.shape[0]):
+        x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
+        fx = (x - origin[0]) * inv
+        fy = (y - origin[1]) * inv
+        fz = (z - origin[2]) * inv
+        if fx < 0.0 or fy < 0.0 or fz < 0.0 or fx >= fdims[0] or fy >= fdims[1] or fz >= fdims[2]:
+            out[i] = lumen_outside(kind, vp, x, y, z, ROBOT_RADIUS, 0.0)
+            continue
+        ix, iy, iz = int(fx), int(fy), int(fz)
+        state = fstate[(ix * fdims[1] + iy) * fdims[2] + iz]
+        if state != CELL_MIXED:
+            out[i] = state == CELL_BLOCKED
+            continue
+        hit = lumen_outside(kind, vp, x, y, z, ROBOT_RADIUS, 0.0)
+        if not hit:
+            c = ((ix // ratio) * dims[1] + iy // ratio) * dims[2] + iz // ratio
+            for k in range(start[c], start[c + 1]):
+                if rbc_contains(cells, items[k], x, y, z, ROBOT_RADIUS, ROBOT_RADIUS):
+                    hit = True
+                    break
+        out[i] = hit
+
+
+@njit(cache=True)
+def _fill_grid(cells, origin, cell, dims, count_only, cell_start, cell_items):
+    """Visit every (cell, RBC) pair whose padded RBC may reach the cell: count or fill."""
+    centres = cells[:, :3]
+    axes = cells[:, 3:6]
+    scales = cells[:, 6]
+    half_diag = 0.5 * math.sqrt(3.0) * cell
+    fill = cell_start.copy()
+    for j in range(centres.shape[0]):
+        s = scales[j]
+        r_lim = 4.0 * s + ROBOT_RADIUS + half_diag
+        h_lim = 1.3 * s + 1.2 * ROBOT_RADIUS + half_diag
+        lo = np.empty(3, np.int64)
+        hi = np.empty(3, np.int64)
+        for d in range(3):
+            ext = r_lim * math.sqrt(max(0.0, 1.0 - axes[j, d] ** 2)) + h_lim * abs(axes[j, d])
+            lo[d] = max(0, int(math.floor((centres[j, d] - ext - origin[d]) / cell)))
+            hi[d] = min(dims[d] - 1, int(math.floor((centres[j, d] + ext - origin[d]) / cell)))
+        for ix in range(lo[0], hi[0] + 1):
+            for iy in range(lo[1], hi[1] + 1):
+                for iz in range(lo[2], hi[2] + 1):
+                    dx = origin[0] + (ix + 0.5) * cell - centres[j, 0]
+                    dy = origin[1] + (iy + 0.5) * cell - centres[j, 1]
+                    dz = origin[2] + (iz + 0.5) * cell - centres[j, 2]
+                    h = dx * axes[j, 0] + dy * axes[j, 1] + dz * axes[j, 2]
+                    rho2 = dx * dx + dy * dy + dz * dz - h * h
+                    if abs(h) >= h_lim or rho2 >= r_lim * r_lim:
+                        continue
+                    c = (ix * dims[1] + iy) * dims[2] + iz
+                    if count_only:
+                        cell_start[c + 1] += 1
+                    else:
+                        cell_items[fill[c]] = j
+                        fill[c] += 1
+
+
+@njit(cache=True, parallel=True)
+def _classify(
+    kind,
+    vparams,
+    slope,
+    cells,
+    origin,
+    h,
+    fine_dims,
+    ratio,
+    dims,
+    cell_start,
+    cell_items,
+    lo,
+    hi,
+    state,
+):
+    """Classify the fine cells of the index box ``[lo, hi)``: free, blocked or mixed.
+
+    A fine cell of half-diagonal ``r`` is free (blocked) if its centre is free (blocked) with the
+    padding grown (shrunk) by ``r`` for the RBCs (``H_PAD_FACTOR r`` on ``h``) and by
+    ``r (1 + slope)`` for the wall; every point of the cell then answers the same.
+    """
+    r = 0.5 * math.sqrt(3.0) * h
+    rw = r * (1.0 + slope)
+    rh = H_PAD_FACTOR * r
+    for ix in prange(lo[0], hi[0]):
+        x = origin[0] + (ix + 0.5) * h
+        for iy in range(lo[1], hi[1]):
+            y = origin[1] + (iy + 0.5) * h
+            for iz in range(lo[2], hi[2]):
+                z = origin[2] + (iz + 0.5) * h
+                f = (ix * fine_dims[1] + iy) * fine_dims[2] + iz
+                if lumen_outside(kind, vparams, x, y, z, ROBOT_RADIUS - rw, -r):
+                    state[f] = CELL_BLOCKED
+                    continue
+                st = CELL_FREE
+                if lumen_outside(kind, vparams, x, y, z, ROBOT_RADIUS + rw, r):
+                    st = CELL_MIXED
+                c = ((ix // ratio) * dims[1] + iy // ratio) * dims[2] + iz // ratio
+                for k in range(cell_start[c], cell_start[c + 1]):
+                    j = cell_items[k]
+                    if rbc_contains(cells, j, x, y, z, ROBOT_RADIUS - r, ROBOT_RADIUS - rh):
+                        st = CELL_BLOCKED
+                        break
+                    if rbc_contains(cells, j, x, y, z, ROBOT_RADIUS + r, ROBOT_RADIUS + rh):
+                        st = CELL_MIXED
+                state[f] = st
+
+
+def build_arrays(
+    vessel: Vessel,
+    centres: np.ndarray,
+    axes: np.ndarray,
+    scales: np.ndarray,
+    fine: float = 0.5,
+    ratio: int = 4,
+) -> SceneArrays:
+    """Build both grids over the lumen's box and the RBCs' padded bounding spheres."""
+    cells = pack_cells(centres, axes, scales)
+    cell = fine * ratio
+    boxes = [] if vessel.kind == FREE else [np.stack(vessel.bounds())]
+    if len(cells):
+        reach = bounding_radius(cells[:, 6], ROBOT_RADIUS)[:, None]
+        boxes.append(
+            np.stack([(cells[:, :3] - reach).min(axis=0), (cells[:, :3] + reach).max(axis=0)])
+        )
+    if boxes:
+        low = np.min([b[0] for b in boxes], axis=0) - cell
+        high = np.max([b[1] for b in boxes], axis=0) + cell
+    else:
+        low, high = np.zeros(3), np.full(3, cell)
+    dims = np.maximum(np.ceil((high - low) / cell).astype(np.int64), 1)
+    start = np.zeros(int(np.prod(dims)) + 1, dtype=np.int64)
+    _fill_grid(cells, low, cell, dims, True, start, np.zeros(0, dtype=np.int32))
+    start = np.cumsum(start)
+    items = np.empty(int(start[-1]), dtype=np.int32)
+    _fill_grid(cells, low, cell, dims, False, start, items)
+    fine_dims = dims * ratio
+    state = np.empty(int(np.prod(fine_dims)), dtype=np.uint8)
+    vparams = np.ascontiguousarray(vessel.params, dtype=np.float64)
+    _classify(
+        vessel.kind,
+        vparams,
+        vessel.slope(),
+        cells,
+        low,
+        fine,
+        fine_dims,
+        ratio,
+        dims,
+        start,
+        items,
+        np.zeros(3, np.int64),
+        fine_dims,
+        state,
+    )
+    return SceneArrays(
+        vessel.kind,
+        vparams,
+        cells,
+        low.astype(np.float64),
+        1.0 / fine,
+        fine_dims,
+        state,
+        ratio,
+        dims,
+        start,
+        items,
+    )
+
+
+def map_name(vessel: Vessel, rbc_fraction: float, seed: int | None) -> str:
+    """File-name stem of a map, e.g. ``R50_H100_f10.0_seed3``."""
+    d = vessel.to_dict()
+    shape = {"free": "free", "straight": f"R{d.get('radius', 0):g}"}.get(
+        vessel.name, f"curved{d.get('amplitude', 0):g}"
+    )
+    parts = [shape] + ([f"H{d['length']:g}"] if "length" in d else [])
+    parts.append(f"f{100 * rbc_fraction:.1f}")
+    if seed is not None:
+        parts.append(f"seed{seed}")
+    return "_".join(parts)
+
+
+class Scene:
+    """A vessel with red blood cells.
+
+    :param vessel: the lumen
+    :param centres: RBC centres, shape ``(M, 3)`` (a)
+    :param axes: RBC unit symmetry axes, shape ``(M, 3)``
+    :param scales: RBC scales ``s``, shape ``(M,)`` (diameter ``8 s`` a)
+    :param seed: seed the RBCs were placed with (None for hand-built scenes)
+    :param grid_fine: edge of the fine grid's cells (a); a speed/memory knob (``1 / h^3`` bytes
+        per a^3 of lumen), never a change of the answer
+    :param grid_ratio: coarse cell edge in fine cells
+    """
+
+    def __init__(
+        self,
+        vessel: Vessel,
+        centres: np.ndarray | None = None,
+        axes: np.ndarray | None = None,
+        scales: np.ndarray | None = None,
+        seed: int | None = None,
+        grid_fine: float = 0.5,
+        grid_ratio: int = 4,
+    ) -> None:
+        self.vessel = vessel
+        self.centres = np.zeros((0, 3)) if centres is None else np.asarray(centres, float)
+        self.axes = np.zeros((0, 3)) if axes is None else np.asarray(axes, float)
+        self.scales = np.zeros(0) if scales is None else np.asarray(scales, float)
+        if not (len(self.centres) == len(self.axes) == len(self.scales)):
+            raise ValueError("centres, axes and scales must have the same length")
+        if len(self.axes):
+            self.axes = self.axes / np.linalg.norm(self.axes, axis=1, keepdims=True)
+        self.seed = seed
+        self.grid_fine = check_range("world.grid_fine", grid_fine, 0.1, 10.0)
+        self.grid_ratio = check_int("world.grid_ratio", grid_ratio, 1, 64)
+        self.refresh()
+
+    @property
+    def n_rbc(self) -> int:
+        return len(self.scales)
+
+    def rbc_fraction(self) -> float:
+        """Sum of RBC volumes over the lumen volume."""
+        return float(np.sum(rbc_volume(self.scales)) / self.vessel.volume())
+
+    def refresh(self) -> None:
+        """Rebuild both grids from scratch (after cells were added, removed or moved)."""
+        self.arrays = build_arrays(
+            self.vessel, self.centres, self.axes, self.scales, self.grid_fine, self.grid_ratio
+        )
+
+    def cells_moved(self, moved: np.ndarray, old_centres: np.ndarray) -> None:
+        """Update the grids after cells ``moved`` left ``old_centres`` (``centres``/``axes``
+        already hold their new poses): the coarse lists are rebuilt (cheap) and only the fine
+        cells within reach of the old and new poses are reclassified."""
+        sa = self.arrays
+        cells = pack_cells(self.centres, self.axes, self.scales)
+        reach = bounding_radius(self.scales[moved], ROBOT_RADIUS)[:, None]
+        h = self.grid_fine
+        extent = sa.fine_dims * h
+        boxes = []
+        for c in (np.asarray(old_centres).reshape(-1, 3), self.centres[moved]):
+            lo = np.floor((c - reach - sa.origin) / h).astype(np.int64) - 1
+            hi = np.ceil((c + reach - sa.origin) / h).astype(np.int64) + 2
+            boxes.append((lo, hi))
+        if any(np.any(lo < 0) or np.any(hi * h > extent + h) for lo, hi in boxes):
+            self.refresh()
+            return
+        start = np.zeros_like(sa.cell_start)
+        _fill_grid(cells, sa.origin, h * sa.ratio, sa.dims, True, start, sa.cell_items[:0])
+        start = np.cumsum(start)
+        items = np.empty(int(start[-1]), dtype=np.int32)
+        _fill_grid(cells, sa.origin, h * sa.ratio, sa.dims, False, start, items)
+        state = sa.fine_state
+        for lo_all, hi_all in boxes:
+            for lo, hi in zip(lo_all, hi_all, strict=True):
+                _classify(
+                    sa.kind,
+                    sa.vparams,
+                    self.vessel.slope(),
+                    cells,
+                    sa.origin,
+                    h,
+                    sa.fine_dims,
+                    sa.ratio,
+                    sa.dims,
+                    start,
+                    items,
+                    np.maximum(lo, 0),
+                    np.minimum(hi, sa.fine_dims),
+                    state,
+                )
+        self.arrays = sa._replace(cells=cells, cell_start=start, cell_items=items)
+
+    def blocked(self, points: np.ndarray) -> np.ndarray:
+        """Boolean array: which robot-centre ``points`` (shape ``(..., 3)``) are inside an
+        obstacle (a padded RBC, or outside the padded wall)."""
+        pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
+        out = np.empty(pts.shape[0], dtype=np.bool_)
+        blocked_points(self.arrays, pts, out)
+        return out.reshape(np.shape(points)[:-1])
+
+    def name(self) -> str:
+        """File-name stem: vessel, achieved RBC fraction and seed."""
+        return map_name(self.vessel, self.rbc_fraction(), self.seed)
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the scene to ``path`` (``.npz``) atomically."""
+        meta = {
+            "vessel": self.vessel.to_dict(),
+            "seed": self.seed,
+            "grid_fine": self.grid_fine,
+            "grid_ratio": self.grid_ratio,
+        }
+
+        def write(tmp: Path) -> None:
+            with open(tmp, "wb") as f:
+                np.savez(
+                    f,
+                    centres=self.centres,
+                    axes=self.axes,
+                    scales=self.scales,
+                    meta=np.array(json.dumps(meta)),
+                )
+
+        return atomic_write(path, write)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Scene:
+        """Read a scene written by :meth:`save`."""
+        path = Path(path)
+        if not path.is_file():
+            raise CheckpointError(f"scene file {path} does not exist")
+        try:
+            with np.load(path, allow_pickle=False) as d:
+                meta = json.loads(str(d["meta"]))
+                centres, axes, scales = d["centres"], d["axes"], d["scales"]
+            vessel = Vessel.from_dict(meta["vessel"])
+        except Exception as e:
+            raise CheckpointError(f"scene file {path} is corrupt or not a scene: {e}") from e
+        return cls(
+            vessel, centres, axes, scales, meta["seed"], meta["grid_fine"], meta["grid_ratio"]
+        )

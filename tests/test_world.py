@@ -1,0 +1,206 @@
+"""Vessels, RBC shape, placement, scene queries and scene files."""
+
+import math
+
+import numpy as np
+import pytest
+
+from microbot_rl import (
+    CheckpointError,
+    ConfigError,
+    CurvedVessel,
+    FreeSpace,
+    PlacementError,
+    RBCMotion,
+    Scene,
+    StraightVessel,
+    make_scene,
+    place_rbcs,
+)
+from microbot_rl.rbc import VOLUME_COEFF, cells_contain, rbc_volume
+
+
+def exact_blocked(scene: Scene, pts: np.ndarray) -> np.ndarray:
+    """Brute-force reference: every cell, padded by 1 a, and the padded wall."""
+    return cells_contain(scene.centres, scene.axes, scene.scales, pts, pad=1.0) | (
+        scene.vessel.outside(pts, wall_pad=1.0, end_pad=0.0)
+    )
+
+
+def points_in_cells(scene: Scene, per_cell: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Uniform points inside each (unpadded) cell, with the index of their cell."""
+    pts, owner = [], []
+    for j, (c, a, s) in enumerate(zip(scene.centres, scene.axes, scene.scales, strict=True)):
+        cand = c + rng.uniform(-4 * s, 4 * s, size=(per_cell * 8, 3))
+        cand = cand[cells_contain(c, a, [s], cand, pad=0.0)][:per_cell]
+        pts.append(cand)
+        owner.append(np.full(len(cand), j))
+    return np.concatenate(pts), np.concatenate(owner)
+
+
+def test_straight_vessel_outside_rule():
+    v = StraightVessel(10.0, 50.0)
+    pts = np.array([[0, 0, 25], [8.9, 0, 25], [9.1, 0, 25], [0, 0, -0.1], [0, 0, 50.1], [0, 0, 0]])
+    np.testing.assert_array_equal(v.outside(pts), [False, False, True, True, True, False])
+    assert v.volume() == pytest.approx(math.pi * 100 * 50)
+
+
+def test_curved_vessel_follows_its_axis_and_radius():
+    v = CurvedVessel(amplitude=15.0)
+    z = np.linspace(0, 500, 101)
+    axis = v.centreline(z)
+    assert not v.outside(axis).any()
+    r = v.radius_at(z)
+    inner = axis + np.stack([r - 1.01, 0 * z, 0 * z], axis=1)
+    outer = axis + np.stack([r - 0.99, 0 * z, 0 * z], axis=1)
+    assert not v.outside(inner).any() and v.outside(outer).all()
+    zz = np.linspace(0, 500, 200001)
+    vol = np.sum(math.pi * v.radius_at(zz) ** 2) * (zz[1] - zz[0])
+    assert v.volume() == pytest.approx(vol, rel=1e-4)
+
+
+@pytest.mark.parametrize(
+    "make, field",
+    [
+        (lambda: StraightVessel(1.0, 100.0), "world.radius"),
+        (lambda: StraightVessel(-5.0, 100.0), "world.radius"),
+        (lambda: StraightVessel(10.0, 0.0), "world.length"),
+        (lambda: CurvedVessel(mean_radius=10.0, radius_amplitude=10.0), "world.mean_radius"),
+        (lambda: FreeSpace(extent=-1.0), "world.extent"),
+        (lambda: place_rbcs(StraightVessel(50, 100), 0.4, seed=0), "world.rbc_fraction"),
+        (lambda: place_rbcs(StraightVessel(50, 100), -0.1, seed=0), "world.rbc_fraction"),
+        (lambda: place_rbcs(StraightVessel(50, 100), 0.1, seed=-3), "world.seed"),
+    ],
+)
+def test_bad_world_config_names_the_field(make, field):
+    with pytest.raises(ConfigError) as e:
+        make()
+    assert e.value.field == field and "allowed" in str(e.value)
+
+
+def test_rbc_volume_matches_monte_carlo(rng):
+    s = 1.7
+    n = 400_000
+    box = np.array([4 * s, 4 * s, 1.3 * s])  # axis along z: |h| <= 1.3 s, rho <= 4 s
+    pts = rng.uniform(-box, box, size=(n, 3))
+    inside = cells_contain(np.zeros((1, 3)), [[0, 0, 1.0]], [s], pts, pad=0.0)
+    frac = inside.mean()
+    mc = frac * np.prod(2 * box)
+    err = math.sqrt(frac * (1 - frac) / n) * np.prod(2 * box)
+    assert abs(mc - rbc_volume(s)) < 4 * err
+    # The SPEC's rounded formula (4/3) pi (1.5 s)(4 s)^2 1.03 agrees to 0.4 %.
+    assert VOLUME_COEFF == pytest.approx(4 / 3 * math.pi * 1.5 * 16 * 1.03, rel=4e-3)
+
+
+def test_rbc_is_biconcave_thin_centre_thick_rim():
+    c, a = np.zeros((1, 3)), [[0, 0, 1.0]]
+    s = 2.0
+    assert cells_contain(c, a, [s], [[0, 0, 0.99 * 0.5 * s]], pad=0)[0]
+    assert not cells_contain(c, a, [s], [[0, 0, 1.01 * 0.5 * s]], pad=0)[0]
+    assert cells_contain(c, a, [s], [[3.9 * s, 0, 1.2 * s]], pad=0)[0]  # rim: 0.5 s + 0.78 s
+    assert not cells_contain(c, a, [s], [[4.01 * s, 0, 0]], pad=0)[0]
+
+
+@pytest.mark.parametrize(
+    "radius, length, fraction",
+    [(50, 100, 0.047), (50, 100, 0.096), (25, 100, 0.116), (12, 200, 0.101)],
+)
+def test_placement_reaches_the_fraction_without_overlap(radius, length, fraction, rng):
+    scene = place_rbcs(StraightVessel(radius, length), fraction, seed=1)
+    assert abs(scene.rbc_fraction() - fraction) < 0.005
+    assert np.all((scene.scales >= 1.5) & (scene.scales <= 2.0))
+    pts, owner = points_in_cells(scene, 300, rng)
+    # No point of a cell is in another cell ...
+    for j in range(scene.n_rbc):
+        others = np.delete(np.arange(scene.n_rbc), j)
+        mine = pts[owner == j]
+        assert not cells_contain(
+            scene.centres[others], scene.axes[others], scene.scales[others], mine, pad=0.0
+        ).any()
+    # ... nor outside the lumen.
+    assert not scene.vessel.outside(pts, wall_pad=0.0, end_pad=0.0).any()
+
+
+def test_large_test_map_places_in_seconds():
+    scene = place_rbcs(StraightVessel(50, 500), 0.104, seed=2)
+    assert 680 <= scene.n_rbc <= 760  # SPEC: 724 RBCs
+    assert abs(scene.rbc_fraction() - 0.104) < 0.005
+
+
+def test_curved_vessel_placement_stays_inside(rng):
+    scene = place_rbcs(CurvedVessel(amplitude=15.0, length=150.0), 0.1, seed=4)
+    pts, _ = points_in_cells(scene, 200, rng)
+    assert not scene.vessel.outside(pts, wall_pad=0.0, end_pad=0.0).any()
+
+
+def test_unreachable_fraction_raises_a_clear_error():
+    with pytest.raises(PlacementError, match=r"world\.rbc_fraction = 0\.24.*cannot be reached"):
+        place_rbcs(StraightVessel(12.0, 60.0), 0.24, seed=0, max_attempts_per_cell=500)
+
+
+def test_same_seed_same_map_and_name():
+    a = place_rbcs(StraightVessel(25, 100), 0.05, seed=7)
+    b = place_rbcs(StraightVessel(25, 100), 0.05, seed=7)
+    c = place_rbcs(StraightVessel(25, 100), 0.05, seed=8)
+    assert np.array_equal(a.centres, b.centres) and a.name() == b.name()
+    assert not np.array_equal(a.centres[: len(c.centres)], c.centres[: len(a.centres)])
+    assert "seed7" in a.name() and "R25" in a.name()
+
+
+@pytest.mark.parametrize(
+    "vessel",
+    [FreeSpace(extent=40.0), StraightVessel(25, 100), CurvedVessel(amplitude=15.0, length=250)],
+    ids=["free", "straight", "curved"],
+)
+def test_scene_query_equals_brute_force(vessel, rng):
+    if vessel.name == "free":
+        centres = rng.uniform(-30, 30, (40, 3))
+        axes = rng.normal(size=(40, 3))
+        scene = Scene(vessel, centres, axes, rng.uniform(1.5, 2, 40))  # overlaps allowed here
+    else:
+        scene = place_rbcs(vessel, 0.08, seed=3)
+    low, high = vessel.bounds()
+    pts = rng.uniform(low - 3, high + 3, size=(300_000, 3))
+    np.testing.assert_array_equal(scene.blocked(pts), exact_blocked(scene, pts))
+
+
+def test_scene_file_roundtrip_and_errors(tmp_path, r25_scene, rng):
+    path = r25_scene.save(tmp_path / f"{r25_scene.name()}.npz")
+    back = Scene.load(path)
+    assert back.vessel.to_dict() == r25_scene.vessel.to_dict() and back.seed == r25_scene.seed
+    pts = r25_scene.vessel.sample_inside(rng, 20000, 0.0)
+    np.testing.assert_array_equal(back.blocked(pts), r25_scene.blocked(pts))
+    with pytest.raises(CheckpointError, match="does not exist"):
+        Scene.load(tmp_path / "missing.npz")
+    bad = tmp_path / "corrupt.npz"
+    bad.write_bytes(b"not a zip file")
+    with pytest.raises(CheckpointError, match="corrupt"):
+        Scene.load(bad)
+
+
+def test_make_scene_caches_maps_by_seed(tmp_path):
+    a = make_scene(StraightVessel(25, 100), 0.05, seed=3, scene_dir=str(tmp_path))
+    files = list(tmp_path.glob("*.npz"))
+    assert [f.name for f in files] == ["R25_H100_f5.0_seed3.npz"]
+    b = make_scene(StraightVessel(25, 100), 0.05, seed=3, scene_dir=str(tmp_path))
+    assert np.array_equal(a.centres, b.centres)
+
+
+def test_moving_rbcs_never_overlap_each_other_or_the_robots(rng):
+    scene = place_rbcs(StraightVessel(25, 60), 0.12, seed=5)
+    robots = scene.vessel.sample_inside(rng, 200, 2.0)
+    robots = robots[~scene.blocked(robots)][:20]
+    motion = RBCMotion(scene, step=0.6, tilt=0.1, moves_per_step=40)
+    start = scene.centres.copy()
+    accepted = sum(motion.sweep(rng, robots) for _ in range(15))
+    assert accepted > 50 and not np.allclose(start, scene.centres)
+    assert not scene.blocked(robots).any()
+    pts, owner = points_in_cells(scene, 200, rng)
+    for j in range(scene.n_rbc):
+        others = np.delete(np.arange(scene.n_rbc), j)
+        assert not cells_contain(
+            scene.centres[others], scene.axes[others], scene.scales[others], pts[owner == j], 0.0
+        ).any()
+    # The incrementally updated grids answer like freshly built ones.
+    probe = scene.vessel.sample_inside(rng, 100_000, -2.0)
+    np.testing.assert_array_equal(scene.blocked(probe), exact_blocked(scene, probe))
