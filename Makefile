@@ -8,7 +8,10 @@ export NUMBA_NUM_THREADS ?= 2
 export OMP_NUM_THREADS ?= 1
 
 .DEFAULT_GOAL := help
-.PHONY: help install test test-slow lint bench clean
+# glibc keeps freed buffers mapped instead of returning them to the OS on every torch op.
+TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296 NUMBA_NUM_THREADS=1
+
+.PHONY: help install test test-slow lint bench clean train-freespace train-vessel eval-lowlevel
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-18s %s\n", $$1, $$2}'
@@ -33,6 +36,15 @@ test-slow: $(STAMP) ## the slow end-to-end checks (marker `slow`)
 
 bench: $(STAMP) ## simulator throughput -> results/bench/simulator.csv
 	$(PY) -m microbot_rl.bench --out results/bench/simulator.csv
+
+train-freespace: $(STAMP) ## train the free-space policy (~40 min on 2 cores) -> results/policies/freespace
+	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=freespace $(ARGS)
+
+train-vessel: $(STAMP) ## train the vessel policy (~1 h on 2 cores) -> results/policies/vessels
+	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=vessels $(ARGS)
+
+eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv
+	$(PY) -m microbot_rl.eval_lowlevel
 
 clean: ## remove caches (keeps .venv and results/)
 	rm -rf .pytest_cache .ruff_cache .hypothesis

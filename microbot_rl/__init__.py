@@ -3,6 +3,8 @@
 Units everywhere: lengths in robot radii ``a`` (1 a = 0.5 µm), time in ``tau = 1 / D_r``.
 """
 
+import gymnasium
+
 from microbot_rl.errors import CheckpointError, ConfigError, PlacementError
 from microbot_rl.rbc_placement import RBCMotion, place_rbcs
 from microbot_rl.robot import RobotParams
@@ -12,7 +14,14 @@ from microbot_rl.vessel import CurvedVessel, FreeSpace, StraightVessel, Vessel
 from microbot_rl.voxel_sensor import VoxelSensor
 from microbot_rl.world import make_scene
 
+#: Gymnasium ids registered on import, usable with ``gymnasium.make``.
+ENV_IDS = ("microbot_rl/FreeSpaceNav-v0", "microbot_rl/VesselNav-v0")
+for _id, _entry in zip(ENV_IDS, ("freespace_env", "vessel_env"), strict=True):
+    if _id not in gymnasium.registry:
+        gymnasium.register(_id, entry_point=f"microbot_rl.nav.registration:{_entry}")
+
 __all__ = [
+    "ENV_IDS",
     "CheckpointError",
     "ConfigError",
     "CurvedVessel",

@@ -1,0 +1,10 @@
+# Free space: targets up to max_distance (a, inf-norm) away once the curriculum is complete.
+_target_: microbot_rl.nav.registration.freespace_env
+physics: ${physics}
+sensor: ${sensor}
+task:
+  _target_: microbot_rl.nav.task.ReachTarget
+  arrival_threshold: 3.0   # a, inf-norm (authors' finishThresh in training)
+  min_distance: 2.0
+  max_distance: 45.0       # S_m (a): the curriculum's final cap
+max_episode_steps: 100

@@ -1,0 +1,24 @@
+# python -m microbot_rl.reproduce figure=fig4 stage=all
+defaults:
+  - paths: default
+  - physics: default
+  - sensor: authors
+  - figure: fig4
+  - _self_
+
+stage: all           # compute | aggregate | plot | all
+case: null           # one case of the figure (a multirun sweeps them); null = every case
+out_dir: ${paths.root}/results/${figure_name}
+policy_dir: ${paths.root}/results/policies/vessels
+
+physics:
+  noise: true        # every evaluation runs with Brownian noise
+
+hydra:
+  run:
+    dir: outputs/reproduce/${figure_name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/reproduce/${figure_name}/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    chdir: false

@@ -1,0 +1,137 @@
+"""Gymnasium goal env: one robot steering to a target, in a mixture of vessel maps."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from microbot_rl.errors import ConfigError, check_int
+from microbot_rl.nav.observation import build_observation, observation_space
+from microbot_rl.nav.task import ReachTarget
+from microbot_rl.rbc import random_axes
+from microbot_rl.robot import RobotParams
+from microbot_rl.scene import Scene
+from microbot_rl.simulator import Simulator
+from microbot_rl.voxel_sensor import VoxelSensor
+
+
+class MicrobotNavEnv(gym.Env):
+    """Steer a self-propelled Brownian microrobot to a target among red blood cells.
+
+    Each episode draws a map from ``scenes`` (with ``weights``), a free start with a uniformly
+    random orientation, and a free target whose inf-norm distance from the start is uniform up
+    to the task's (curriculum-controlled) cap.
+
+    **Action Space** ``Box(-1, 1, (2,))``: ``u1, u2``, rotation rates in units of ``w_max``
+    about the robot's steering frame (``q1 = e_z x p``: in-plane; ``q2 = p x q1``: out-of-plane).
+
+    **Observation Space** ``Dict``:
+
+    - ``observation``: orientation ``p``, unit vector, lab frame;
+    - ``voxels``: the sensor cube (default 11^3 voxels of 2.5 a, aligned with ``p, q1, q2``),
+      bit-packed uint8 (see :mod:`microbot_rl.nav.observation`);
+    - ``achieved_goal``: robot position (a, lab frame);
+    - ``desired_goal``: target position (a, lab frame).
+
+    **Reward** ``-1`` per control step (``t_c = 0.02 tau``) while the inf-norm distance to the
+    target is ``>= arrival_threshold`` (3 a in training), ``0`` when within it. Computed by the
+    vectorised :meth:`compute_reward` from the goals alone, so HER may relabel them.
+
+    **Starting State** position uniform in the free lumen (1 a from walls), orientation uniform
+    on the sphere; target as above.
+
+    **Episode End** never terminated (not even on arrival: HER keeps the stored ``done`` of a
+    relabelled transition, so a success-dependent termination would be wrong for relabelled
+    goals; the robot learns to hover at the target); truncated after ``max_episode_steps``
+    control steps. ``info["is_success"]`` says whether the robot is within the threshold.
+
+    :param scenes: maps to draw episodes from
+    :param weights: relative frequency of each map (uniform if None)
+    :param physics: robot parameters; noise off for training, on for evaluation
+    :param sensor: the voxel sensor
+    :param task: target sampling and arrival rule
+    :param max_episode_steps: control steps before truncation
+    """
+
+    metadata: ClassVar[dict] = {"render_modes": []}
+
+    def __init__(
+        self,
+        scenes: Sequence[Scene],
+        weights: Sequence[float] | None = None,
+        physics: RobotParams | None = None,
+        sensor: VoxelSensor | None = None,
+        task: ReachTarget | None = None,
+        max_episode_steps: int = 150,
+    ) -> None:
+        super().__init__()
+        if len(scenes) == 0:
+            raise ConfigError("env.scenes", [], "at least one scene")
+        self.scenes = list(scenes)
+        w = np.ones(len(scenes)) if weights is None else np.asarray(weights, dtype=np.float64)
+        if w.shape != (len(scenes),) or np.any(w < 0) or w.sum() <= 0:
+            raise ConfigError(
+                "env.weights", list(w), f"{len(scenes)} non-negative numbers, not all 0"
+            )
+        self.weights = w / w.sum()
+        self.physics = physics or RobotParams(noise=False)
+        self.sensor = sensor or VoxelSensor()
+        self.task = task or ReachTarget()
+        self.max_episode_steps = check_int("env.max_episode_steps", max_episode_steps, 1)
+        self.observation_space = observation_space(self.sensor)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self._sims = [Simulator(s, self.physics, n_robots=1) for s in self.scenes]
+        self._sim = self._sims[0]
+        self._target = np.zeros((1, 3))
+        self._steps = 0
+
+    def set_curriculum(self, fraction: float) -> None:
+        """Called by :class:`~microbot_rl.nav.callbacks.CurriculumCallback`."""
+        self.task.set_curriculum(fraction)
+
+    def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        return self.task.compute_reward(achieved_goal, desired_goal)
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        sim = self._sim
+        voxels = self.sensor.sense(sim.scene.arrays, sim.pos, sim.ori)
+        return {
+            k: v[0] for k, v in build_observation(sim.pos, sim.ori, voxels, self._target).items()
+        }
+
+    def _info(self, collided: bool = False) -> dict[str, Any]:
+        d = float(self.task.distance(self._sim.pos[0], self._target[0]))
+        return {
+            "is_success": d < self.task.arrival_threshold,
+            "distance": d,
+            "collided": collided,
+            "scene": self._scene_index,
+        }
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        self._scene_index = int(rng.choice(len(self.scenes), p=self.weights))
+        self._sim = self._sims[self._scene_index]
+        self._sim.rng = rng
+        scene = self._sim.scene
+        start = None
+        while start is None:
+            cand = scene.vessel.sample_inside(rng, 16, 1.0)
+            free = cand[~scene.blocked(cand)]
+            start = free[0] if len(free) else None
+        self._target = self.task.sample_target(rng, scene, start)[None]
+        self._sim.reset(start[None], random_axes(rng, 1))
+        self._steps = 0
+        return self._obs(), self._info()
+
+    def step(self, action):
+        collided = bool(self._sim.step(np.asarray(action, dtype=np.float64)[None])[0])
+        self._steps += 1
+        obs = self._obs()
+        reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], {}))
+        truncated = self._steps >= self.max_episode_steps
+        return obs, reward, False, truncated, self._info(collided)

@@ -1,0 +1,101 @@
+"""Features extractor: 3D convolutions over the voxel cube, a dense branch over ``p`` and the
+target in the robot frame."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import torch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
+
+#: Robot-frame target is clipped to the sensor's reach (a), then scaled (authors' code).
+TARGET_CLIP = 27.5
+TARGET_SCALE = 20.0
+
+
+def steering_frame_torch(p: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``q1 = e_z x p / |.|`` (``e_x x p`` at the pole) and ``q2 = p x q1``, batched.
+
+    The same convention as :func:`microbot_rl.robot.steering_frame`.
+    """
+    px, py, pz = p.unbind(-1)
+    zero = torch.zeros_like(px)
+    a = torch.stack([-py, px, zero], -1)
+    b = torch.stack([zero, -pz, py], -1)
+    na = a.norm(dim=-1, keepdim=True)
+    q1 = torch.where(
+        na > 1e-9, a / na.clamp_min(1e-12), b / b.norm(dim=-1, keepdim=True).clamp_min(1e-12)
+    )
+    return q1, torch.linalg.cross(p, q1)
+
+
+def robot_frame_target(
+    achieved: torch.Tensor, desired: torch.Tensor, p: torch.Tensor
+) -> torch.Tensor:
+    """Target relative to the robot in its frame ``(p, q1, q2)``, clipped and scaled."""
+    p = p / p.norm(dim=-1, keepdim=True).clamp_min(1e-12)
+    q1, q2 = steering_frame_torch(p)
+    rel = desired - achieved
+    local = torch.stack([(rel * p).sum(-1), (rel * q1).sum(-1), (rel * q2).sum(-1)], -1)
+    return local.clamp(-TARGET_CLIP, TARGET_CLIP) / TARGET_SCALE
+
+
+#: Byte -> its 8 bits (little bit order), as floats: one gather unpacks a batch.
+_BIT_TABLE = ((torch.arange(256).unsqueeze(1) >> torch.arange(8)) & 1).to(torch.float32)
+
+
+def unpack_bits(packed: torch.Tensor, size: int) -> torch.Tensor:
+    """``(B, ceil(n^3/8))`` packed bytes (as float or uint8) -> ``(B, 1, n, n, n)`` float 0/1."""
+    bits = _BIT_TABLE.to(packed.device)[packed.to(torch.int64)]
+    return bits.flatten(1)[:, : size**3].reshape(-1, 1, size, size, size)
+
+
+def conv_trunk(arch: str, size: int) -> nn.Sequential:
+    """``paper``: the authors' two Conv3d(k2, p1)+BN+ReLU+MaxPool2 layers (32, 64 channels);
+    ``cpu``: two strided Conv3d(k3) layers (8, 16 channels), ~50x fewer multiply-adds."""
+    if arch == "paper":
+        return nn.Sequential(
+            nn.Conv3d(1, 32, 2, padding=1), nn.BatchNorm3d(32), nn.ReLU(), nn.MaxPool3d(2),
+            nn.Conv3d(32, 64, 2, padding=1), nn.BatchNorm3d(64), nn.ReLU(), nn.MaxPool3d(2),
+            nn.Flatten(),
+        )  # fmt: skip
+    if arch == "cpu":
+        stride = 2 if size >= 9 else 1
+        return nn.Sequential(
+            nn.Conv3d(1, 8, 3, stride=stride), nn.ReLU(),
+            nn.Conv3d(8, 16, 3, stride=2 if size >= 20 else 1), nn.ReLU(),
+            nn.Flatten(),
+        )  # fmt: skip
+    raise ValueError(f"policy.arch = {arch!r}; allowed: 'cpu', 'paper'")
+
+
+class VoxelTargetExtractor(BaseFeaturesExtractor):
+    """Voxel cube -> conv trunk; ``[p, target in robot frame]`` -> dense branch; concatenated.
+
+    :param observation_space: the env's Dict space (keys ``observation``, ``voxels``,
+        ``achieved_goal``, ``desired_goal``)
+    :param sensor_size: voxels per cube edge
+    :param arch: conv trunk, ``cpu`` (default) or ``paper``
+    :param vector_dim: width of the dense branch (authors: 256)
+    """
+
+    def __init__(
+        self,
+        observation_space: gym.spaces.Dict,
+        sensor_size: int = 11,
+        arch: str = "cpu",
+        vector_dim: int = 64,
+    ) -> None:
+        trunk = conv_trunk(arch, sensor_size)
+        with torch.no_grad():
+            n_conv = trunk(torch.zeros(1, 1, sensor_size, sensor_size, sensor_size)).shape[1]
+        super().__init__(observation_space, features_dim=n_conv + vector_dim)
+        self.sensor_size = sensor_size
+        self.conv = trunk
+        self.vector = nn.Sequential(nn.Linear(6, vector_dim), nn.ReLU())
+
+    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        p = obs["observation"]
+        local = robot_frame_target(obs["achieved_goal"], obs["desired_goal"], p)
+        grid = unpack_bits(obs["voxels"], self.sensor_size)
+        return torch.cat([self.conv(grid), self.vector(torch.cat([p, local], -1))], -1)

@@ -1,0 +1,43 @@
+"""Figures drawn from saved data only (never re-simulating)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import pandas as pd
+
+from microbot_rl.io import atomic_write
+
+
+def save_figure(fig, path: str | Path, also: tuple[str, ...] = ()) -> None:
+    """Write ``fig`` atomically (format from the suffix, plus the ``also`` formats beside it)
+    and close it."""
+    path = Path(path)
+    for p in [path, *(path.with_suffix("." + ext) for ext in also)]:
+        atomic_write(p, lambda t, p=p: fig.savefig(t, format=p.suffix[1:], dpi=130,
+                                                    bbox_inches="tight"))  # fmt: skip
+    plt.close(fig)
+
+
+def plot_learning_curve(csv_path: str | Path, png_path: str | Path) -> None:
+    """Success fraction and steps-over-optimal against training steps."""
+    df = pd.read_csv(csv_path)
+    names = sorted({c.split("/")[0] for c in df.columns if c.endswith("/success")})
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for n in names:
+        ax1.plot(df["timesteps"], df[f"{n}/success"], marker="o", label=n)
+        ax2.plot(df["timesteps"], df[f"{n}/mean_steps"] / df[f"{n}/mean_optimal_steps"],
+                 marker="o", label=n)  # fmt: skip
+    ax1.set(xlabel="training steps", ylabel="success fraction (noise on)", ylim=(0, 1.02))
+    ax2.set(xlabel="training steps", ylabel="steps to arrival / straight-line optimum")
+    ax2.axhline(1.0, color="k", lw=0.8, ls="--")
+    if "curriculum_fraction" in df:
+        axc = ax1.twinx()
+        axc.plot(df["timesteps"], df["curriculum_fraction"], color="grey", ls=":", label="D/S_m")
+        axc.set(ylabel="curriculum D / S_m", ylim=(0, 1.05))
+    ax1.legend(loc="lower right")
+    save_figure(fig, png_path)

@@ -1,0 +1,49 @@
+"""The lockstep loop every evaluation and experiment runs: sense, act, step, record."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from microbot_rl.controllers import Controller
+from microbot_rl.robot import RobotParams
+from microbot_rl.scene import Scene
+from microbot_rl.simulator import Simulator
+from microbot_rl.voxel_sensor import VoxelSensor
+
+
+def rollout(
+    controller: Controller,
+    scene: Scene,
+    starts: np.ndarray,
+    orientations: np.ndarray,
+    physics: RobotParams,
+    sensor: VoxelSensor,
+    targets: Callable[[np.ndarray], np.ndarray],
+    max_steps: int,
+    seed: int = 0,
+    done: Callable[[np.ndarray], np.ndarray] | None = None,
+    record_targets: list | None = None,
+) -> np.ndarray:
+    """Step ``len(starts)`` robots together for up to ``max_steps`` control steps.
+
+    :param targets: maps positions ``(N, 3)`` to the current targets ``(N, 3)`` each step (a
+        constant for point targets, a :class:`~microbot_rl.hierarchy.PathFollower` for paths)
+    :param done: maps positions to a per-robot bool; the loop ends once all are done
+    :param record_targets: if a list, each step's targets are appended to it
+    :return: positions ``(T + 1, N, 3)``, ``T <= max_steps``
+    """
+    sim = Simulator(scene, physics, n_robots=len(starts), seed=seed)
+    sim.reset(starts, orientations)
+    traj = [sim.pos.copy()]
+    for _ in range(max_steps):
+        tgt = targets(sim.pos)
+        if record_targets is not None:
+            record_targets.append(tgt.copy())
+        voxels = sensor.sense(scene.arrays, sim.pos, sim.ori) if controller.needs_voxels else None
+        sim.step(controller.act(sim.pos, sim.ori, voxels, tgt))
+        traj.append(sim.pos.copy())
+        if done is not None and np.all(done(sim.pos)):
+            break
+    return np.array(traj)

@@ -1,0 +1,103 @@
+"""High-level controller, baselines, flow remapping and path metrics."""
+
+import numpy as np
+import pytest
+
+from microbot_rl import FreeSpace, RobotParams, Scene, StraightVessel, VoxelSensor
+from microbot_rl.controllers import DirectSteering, FlowRemapped, OraclePlanner, flow_heading
+from microbot_rl.hierarchy import PathFollower, PatrolPath, StraightPath
+from microbot_rl.metrics import dtw_deviation, progress_slope
+from microbot_rl.nav.evaluate import first_arrival
+from microbot_rl.rollout import rollout
+
+
+def follow(path, controller, scene, physics, n=1, steps=3000, d_s=15.0, seed=0):
+    follower = PathFollower(path, d_s, n)
+    history = []
+    start = np.repeat(follower.samples[:1], n, axis=0)
+    end = follower.samples[-1]
+    traj = rollout(
+        controller, scene, start, np.tile([0.0, 0.0, 1.0], (n, 1)), physics, VoxelSensor(),
+        follower.targets, steps, seed=seed, record_targets=history,
+        done=lambda p: (follower.index == follower.finished_index)
+        & (np.linalg.norm(p - end, axis=1) < 3.0),
+    )  # fmt: skip
+    return traj, np.array(history), follower
+
+
+def test_target_parameter_never_decreases_and_a_deterministic_robot_reaches_the_end():
+    physics = RobotParams(noise=False)
+    path = PatrolPath(z_end=20.0, z_start=1.0)
+    traj, targets, follower = follow(path, DirectSteering(physics), Scene(FreeSpace()), physics)
+    # Targets advance monotonically along the path samples.
+    idx = [int(np.argmin(np.linalg.norm(follower.samples - t[0], axis=1))) for t in targets]
+    assert np.all(np.diff(idx) >= 0)
+    assert follower.index[0] == follower.finished_index
+    assert np.linalg.norm(traj[-1, 0] - follower.samples[-1]) < 3.0
+    # Targets sit d_s ahead while the path lasts.
+    d = np.linalg.norm(targets[:, 0] - traj[:-1, 0], axis=1)
+    assert np.all(d[np.array(idx) != follower.finished_index] >= 15.0 - 1e-9)
+
+
+def test_straight_axis_path_in_a_vessel_is_followed_to_the_top():
+    scene = Scene(StraightVessel(12.0, 120.0))
+    physics = RobotParams(noise=True)
+    traj, _, _ = follow(StraightPath([0, 0, 1.0], [0, 0, 119.0]), DirectSteering(physics),
+                        scene, physics, n=4, steps=200)  # fmt: skip
+    assert np.all(np.abs(traj[-1, :, 2] - 119.0) < 3.0)
+    # Near the optimum: 118 a at 2 a per control step is 59 steps.
+    assert len(traj) - 1 < 80
+
+
+def test_oracle_finds_the_way_around_an_rbc_direct_steering_cannot():
+    # A wall of RBCs (padded radius 7 a) across the vessel, with a gap at 7 < y < 13.
+    centres = [[0, 0, 30.0], [7, 0, 30.0], [-7, 0, 30.0], [0, -7, 30.0], [7, -7, 30], [-7, -7, 30]]
+    scene = Scene(StraightVessel(14.0, 60.0), centres, [[0, 0, 1.0]] * 6, [1.5] * 6)
+    physics = RobotParams(noise=False)
+    start, target = np.array([[0.0, 0.0, 10.0]]), np.array([[0.0, 0.0, 50.0]])
+    ori = np.array([[0.0, 0.0, 1.0]])
+    arrive = {}
+    for name, ctrl in [("direct", DirectSteering(physics)),
+                       ("oracle", OraclePlanner(scene, physics, replan_every=3))]:  # fmt: skip
+        traj = rollout(ctrl, scene, start, ori, physics, VoxelSensor(), lambda p: target, 150)
+        arrive[name] = first_arrival(traj, target, 2.0)[0]
+    assert arrive["oracle"] > 0
+    assert arrive["direct"] < 0 or arrive["oracle"] <= arrive["direct"]
+
+
+def test_flow_heading_makes_ground_velocity_point_at_the_target(rng):
+    flow = np.array([80.0, 0.0, 0.0])
+    d = rng.normal(size=(500, 3))
+    h = flow_heading(d, flow, 100.0)
+    np.testing.assert_allclose(np.linalg.norm(h, axis=1), 1.0)
+    ground = 100.0 * h + flow
+    cos = np.sum(ground * d, axis=1) / np.linalg.norm(ground, axis=1) / np.linalg.norm(d, axis=1)
+    np.testing.assert_allclose(cos, 1.0, atol=1e-9)
+
+
+def test_flow_remapping_verified_in_simulation():
+    """Direct steering under a 0.8 v_sp flow arrives sooner with the remapped targets."""
+    targets = np.array([[-30.0, 0, 0], [0, 30.0, 0], [30.0, 0, 0], [-30.0, 30.0, 0]])
+    physics = RobotParams(noise=True, flow=(80.0, 0.0, 0.0))
+    steps = {}
+    for remap in (False, True):
+        c = DirectSteering(physics)
+        c = FlowRemapped(c, physics) if remap else c
+        traj = rollout(c, Scene(FreeSpace()), np.zeros((4, 3)), np.tile([1.0, 0, 0], (4, 1)),
+                       physics, VoxelSensor(), lambda p: targets, 300, seed=2)  # fmt: skip
+        steps[remap] = first_arrival(traj, targets, 2.0)
+    assert np.all(steps[True] > 0)
+    assert steps[True].sum() < steps[False].clip(0, None).sum() or np.any(steps[False] < 0)
+
+
+def test_dtw_deviation_of_a_path_with_itself_is_zero_and_with_a_shifted_copy_the_shift():
+    path = PatrolPath(30.0).sample(1.0)
+    np.testing.assert_allclose(dtw_deviation(path, path), 0.0, atol=1e-12)
+    line = np.stack([np.zeros(200), np.zeros(200), np.linspace(0, 100, 200)], axis=1)
+    shift = np.array([3.0, -4.0, 0.0])  # perpendicular to the line: |shift| = 5
+    np.testing.assert_allclose(dtw_deviation(line + shift, line), 5.0, atol=1e-9)
+
+
+def test_progress_slope():
+    t = np.linspace(0, 2, 50)
+    assert progress_slope(t, 3.0 * t + 1.0) == pytest.approx(3.0)
