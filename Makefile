@@ -11,7 +11,15 @@ export OMP_NUM_THREADS ?= 1
 # glibc keeps freed buffers mapped instead of returning them to the OS on every torch op.
 TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296 NUMBA_NUM_THREADS=1
 
-.PHONY: help install test test-slow lint bench clean train-freespace train-vessel eval-lowlevel
+.PHONY: help install test test-slow lint bench bench-training clean train-freespace train-vessel eval-lowlevel \
+	figures fig2 fig3 fig4
+# A figure: its cases as parallel Hydra jobs (joblib, 2 workers), then aggregate, then plot.
+cases = $(shell $(PY) -c "from omegaconf import OmegaConf as O; print(','.join(O.load('conf/figure/$(1).yaml').cases))" 2>/dev/null)
+define figure
+	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.reproduce -m figure=$(1) stage=compute case=$(call cases,$(1)) hydra/launcher=local $(ARGS)
+	$(PY) -m microbot_rl.reproduce figure=$(1) stage=aggregate $(ARGS)
+	$(PY) -m microbot_rl.reproduce figure=$(1) stage=plot $(ARGS)
+endef
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-18s %s\n", $$1, $$2}'
@@ -37,6 +45,9 @@ test-slow: $(STAMP) ## the slow end-to-end checks (marker `slow`)
 bench: $(STAMP) ## simulator throughput -> results/bench/simulator.csv
 	$(PY) -m microbot_rl.bench --out results/bench/simulator.csv
 
+bench-training: $(STAMP) ## DDPG+HER gradient steps/s vs batch, threads, allocator -> results/bench/training.csv
+	$(PY) -m microbot_rl.bench_training --out results/bench/training.csv
+
 train-freespace: $(STAMP) ## train the free-space policy (~40 min on 2 cores) -> results/policies/freespace
 	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=freespace $(ARGS)
 
@@ -45,6 +56,17 @@ train-vessel: $(STAMP) ## train the vessel policy (~1 h on 2 cores) -> results/p
 
 eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv
 	$(PY) -m microbot_rl.eval_lowlevel
+
+fig2: $(STAMP) ## Fig. 2 (free space) -> results/fig2/
+	$(call figure,fig2)
+
+fig3: $(STAMP) ## Fig. 3 (vessels, baselines) -> results/fig3/
+	$(call figure,fig3)
+
+fig4: $(STAMP) ## Fig. 4 (patrol, baselines) -> results/fig4/
+	$(call figure,fig4)
+
+figures: fig2 fig3 fig4 ## all figures from the shipped policies
 
 clean: ## remove caches (keeps .venv and results/)
 	rm -rf .pytest_cache .ruff_cache .hypothesis

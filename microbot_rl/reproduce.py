@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 
 import hydra
+import torch
 from hydra.utils import get_method
 from omegaconf import DictConfig
 
@@ -20,6 +21,7 @@ STAGES = ("compute", "aggregate", "plot", "all")
 
 
 def run(cfg: DictConfig) -> None:
+    torch.set_num_threads(1)  # one job per core; sweeps run several jobs side by side
     if cfg.stage not in STAGES:
         raise ConfigError("stage", cfg.stage, f"one of {STAGES}")
     module = cfg.figure_module

@@ -85,3 +85,12 @@ def finished_cases(out_dir: Path, table: str) -> tuple[pd.DataFrame, list[str]]:
     ]
     failed = sorted(f.stem for f in cases.glob("*.failed"))
     return (pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()), failed
+
+
+def write_metrics(out_dir: Path, metrics: pd.DataFrame, failed: list[str]) -> pd.DataFrame:
+    """Write ``metrics.csv`` (rounded) and say which cases failed and are missing from it."""
+    metrics = metrics.round(4)
+    atomic_write_csv(metrics, Path(out_dir) / "metrics.csv")
+    if failed:
+        print(f"{Path(out_dir).name}: failed cases (not in the table): {', '.join(failed)}")
+    return metrics

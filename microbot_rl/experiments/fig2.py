@@ -18,10 +18,16 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from microbot_rl.controllers import FlowRemapped, LearnedController
-from microbot_rl.experiments.common import finished_cases, run_case, trajectories_frame
+from microbot_rl.experiments.common import (
+    finished_cases,
+    run_case,
+    trajectories_frame,
+    write_metrics,
+)
 from microbot_rl.io import atomic_write_csv
 from microbot_rl.nav.evaluate import first_arrival
 from microbot_rl.nav.policy import load_policy
+from microbot_rl.plots import plt, save_figure
 from microbot_rl.rollout import rollout
 from microbot_rl.scene import Scene
 from microbot_rl.vessel import FreeSpace
@@ -75,8 +81,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     lattice = targets[targets.case.map(lambda c: cfg.cases[c].kind == "lattice")]
     cols = ["target_x", "target_y", "target_z", "flow", "arrived", "arrival_steps",
             "straight_line_steps", "remap"]  # fmt: skip
-    metrics = lattice[cols].round(4)
-    atomic_write_csv(metrics, out / "metrics.csv")
+    metrics = write_metrics(out, lattice[cols], failed)
     traj, _ = finished_cases(out, "traj")
     loc = traj[traj.case == "localisation"]
     if len(loc):
@@ -86,8 +91,6 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         hover = pd.DataFrame([{"mean_distance_after_arrival_a": settled.distance.mean(),
                                "turning_radius_a": 100.0 / 100.0}])  # fmt: skip
         atomic_write_csv(hover.round(4), out / "hovering.csv")
-    if failed:
-        print(f"fig2: failed cases (not in the table): {', '.join(failed)}")
     arrived = metrics.assign(arrival_steps=metrics.arrival_steps.where(metrics.arrived))
     summary = arrived.groupby(["flow", "remap"]).agg(arrived=("arrived", "mean"),
                                           arrival_steps=("arrival_steps", "mean"))  # fmt: skip
@@ -95,10 +98,6 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
 
 
 def plot(cfg: DictConfig) -> None:
-    import matplotlib.pyplot as plt
-
-    from microbot_rl.plots import save_figure
-
     out = Path(cfg.out_dir)
     maps, _ = finished_cases(out, "maps")
     traj, _ = finished_cases(out, "traj")

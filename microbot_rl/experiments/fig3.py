@@ -29,11 +29,12 @@ from microbot_rl.experiments.common import (
     policy_or_none,
     run_case,
     trajectories_frame,
+    write_metrics,
 )
 from microbot_rl.hierarchy import CenterlinePath, PathFollower, StraightPath
-from microbot_rl.io import atomic_write_csv
 from microbot_rl.metrics import progress_slope
 from microbot_rl.nav.evaluate import first_arrival
+from microbot_rl.plots import plt, save_figure
 from microbot_rl.rbc import random_axes
 from microbot_rl.rollout import rollout
 from microbot_rl.scene import Scene
@@ -152,19 +153,11 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         rows.append(row)
     cols = ["case", "R", "rbc_fraction", "n_robots", "success_fraction", "speed_ratio",
             "mean_time", "controller"]  # fmt: skip
-    metrics = pd.DataFrame(rows)[cols].round(4)
-    atomic_write_csv(metrics, out / "metrics.csv")
-    if failed:
-        print(f"fig3: failed cases (not in the table): {', '.join(failed)}")
-    return metrics
+    return write_metrics(out, pd.DataFrame(rows)[cols], failed)
 
 
 def plot(cfg: DictConfig) -> None:
     """Draw Fig. 3 from the saved trajectories and metrics only."""
-    import matplotlib.pyplot as plt
-
-    from microbot_rl.plots import save_figure
-
     out = Path(cfg.out_dir)
     traj, _ = finished_cases(out, "traj")
     learned = {c: g for c, g in traj.groupby("case") if cfg.cases[c].controller == "learned"}

@@ -22,10 +22,12 @@ from microbot_rl.experiments.common import (
     policy_or_none,
     run_case,
     trajectories_frame,
+    write_metrics,
 )
 from microbot_rl.hierarchy import PathFollower, PatrolPath
 from microbot_rl.io import atomic_write_csv
 from microbot_rl.metrics import dtw_deviation, progress_slope
+from microbot_rl.plots import plt, save_figure
 from microbot_rl.rbc import random_axes
 from microbot_rl.rollout import rollout
 from microbot_rl.vessel import StraightVessel
@@ -99,20 +101,12 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
             "paper_elevation_speed_ratio": paper[0] if ctrl == "learned" else np.nan,
             "paper_mean_deviation_a": paper[1] if ctrl == "learned" else np.nan,
         })  # fmt: skip
-    metrics = pd.DataFrame(rows).round(4)
-    atomic_write_csv(metrics, out / "metrics.csv")
     atomic_write_csv(pd.concat(devs).round(3), out / "deviation.csv")
-    if failed:
-        print(f"fig4: failed cases (not in the table): {', '.join(failed)}")
-    return metrics
+    return write_metrics(out, pd.DataFrame(rows), failed)
 
 
 def plot(cfg: DictConfig) -> None:
     """Draw Fig. 4 from ``cases/*.traj.csv``, ``deviation.csv`` and ``metrics.csv``."""
-    import matplotlib.pyplot as plt
-
-    from microbot_rl.plots import save_figure
-
     out = Path(cfg.out_dir)
     traj, _ = finished_cases(out, "traj")
     dev = pd.read_csv(out / "deviation.csv")

@@ -1,0 +1,85 @@
+"""Training-speed benchmark: ``python -m microbot_rl.bench_training``.
+
+Writes ``results/bench/training.csv``: DDPG+HER gradient steps per second on the free-space
+task (the default CPU network, 11^3 sensor) against batch size, torch threads and the glibc
+allocator setting, each configuration in a fresh process; and env steps per second.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from microbot_rl.io import atomic_write_csv
+
+GLIBC = "glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
+
+
+def measure(batch_size: int, threads: int, steps: int) -> dict:
+    import gymnasium as gym
+    import torch
+    from hydra import compose, initialize_config_dir
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import microbot_rl  # noqa: F401  (registers the envs)
+    from microbot_rl.train import build_model
+
+    torch.set_num_threads(threads)
+    conf = str(Path(__file__).resolve().parents[1] / "conf")
+    with initialize_config_dir(config_dir=conf, version_base="1.3"):
+        cfg = compose("train", overrides=[f"algo.batch_size={batch_size}",
+                                          "algo.learning_starts=1000"])  # fmt: skip
+    env = make_vec_env(lambda: gym.make("microbot_rl/FreeSpaceNav-v0"), n_envs=1, seed=0)
+    model = build_model(cfg, env)
+    model.learn(1100)  # fills the buffer past learning_starts
+    model.train(gradient_steps=20, batch_size=batch_size)  # warm-up
+    t0 = time.perf_counter()
+    model.train(gradient_steps=steps, batch_size=batch_size)
+    grad = steps / (time.perf_counter() - t0)
+    e = gym.make("microbot_rl/FreeSpaceNav-v0")
+    e.reset(seed=0)
+    t0 = time.perf_counter()
+    for _ in range(2000):
+        *_, trunc, _ = e.step(e.action_space.sample())
+        if trunc:
+            e.reset()
+    return {"gradient_steps_per_s": round(grad, 1),
+            "env_steps_per_s": round(2000 / (time.perf_counter() - t0), 1)}  # fmt: skip
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("results/bench/training.csv"))
+    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--one", nargs=2, type=int, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.one:
+        print(json.dumps(measure(args.one[0], args.one[1], args.steps)))
+        return
+    rows = []
+    for batch, threads, glibc in itertools.product((64, 128, 256), (1, 2), (False, True)):
+        env = {k: v for k, v in os.environ.items() if k != "GLIBC_TUNABLES"}
+        env["NUMBA_NUM_THREADS"] = "1"
+        if glibc:
+            env["GLIBC_TUNABLES"] = GLIBC
+        out = subprocess.run(
+            [sys.executable, "-m", "microbot_rl.bench_training", "--steps", str(args.steps),
+             "--one", str(batch), str(threads)],
+            env=env, capture_output=True, text=True, check=True,
+        ).stdout.strip().splitlines()[-1]  # fmt: skip
+        rows.append({"batch_size": batch, "torch_threads": threads, "glibc_tunables": glibc,
+                     **json.loads(out)})  # fmt: skip
+        print(rows[-1])
+    atomic_write_csv(pd.DataFrame(rows), args.out)
+
+
+if __name__ == "__main__":
+    main()
