@@ -51,8 +51,9 @@ bench-training: $(STAMP) ## DDPG+HER gradient steps/s vs batch, threads, allocat
 train-freespace: $(STAMP) ## train the free-space policy (~40 min on 2 cores) -> results/policies/freespace
 	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=freespace $(ARGS)
 
-train-vessel: $(STAMP) ## train the vessel policy (~1 h on 2 cores) -> results/policies/vessels
+train-vessel: $(STAMP) ## train the vessel policies (from scratch; fine-tuned from free space) -> results/policies/
 	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=vessels $(ARGS)
+	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=vessels_finetune $(ARGS)
 
 eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv
 	$(PY) -m microbot_rl.eval_lowlevel

@@ -6,6 +6,7 @@ defaults:
 policies:
   freespace: ${paths.root}/results/policies/freespace
   vessels: ${paths.root}/results/policies/vessels
+  vessels_finetune: ${paths.root}/results/policies/vessels_finetune
 out: ${paths.root}/results/lowlevel/metrics.csv
 seed: 2000            # robot starts/targets/noise; maps below use seeds >= 2000 (training < 1000)
 max_steps: 200        # control steps
@@ -19,6 +20,9 @@ cases:
   - {policy: vessels, world: free, distance: [10, 40], n_episodes: 500, scene: "${_free}"}
   - {policy: vessels, world: R50_f10, distance: [10, 25], n_episodes: 500, scene: "${_r50}"}
   - {policy: vessels, world: R25_f10, distance: [10, 25], n_episodes: 500, scene: "${_r25}"}
+  - {policy: vessels_finetune, world: free, distance: [10, 40], n_episodes: 500, scene: "${_free}"}
+  - {policy: vessels_finetune, world: R50_f10, distance: [10, 25], n_episodes: 500, scene: "${_r50}"}
+  - {policy: vessels_finetune, world: R25_f10, distance: [10, 25], n_episodes: 500, scene: "${_r25}"}
 
 hydra:
   run:

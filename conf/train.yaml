@@ -19,6 +19,7 @@ n_envs: 1
 threads: 1            # torch intra-op threads; 1 per process is fastest on these 2-core machines
 progress_bar: true
 resume: null          # a checkpoint directory (<run_dir>/checkpoint) to continue from
+init_from: null       # a policy.pt whose weights a fresh run starts from (fine-tuning)
 ship_dir: null        # copy the final policy, config, summary and learning curve here
 
 physics:

@@ -65,7 +65,9 @@ def main() -> None:
         print(json.dumps(measure(args.one[0], args.one[1], args.steps)))
         return
     rows = []
-    for batch, threads, glibc in itertools.product((64, 128, 256), (1, 2), (False, True)):
+    grid = [(b, 1, g) for b, g in itertools.product((64, 128, 256), (False, True))]
+    grid += [(128, 2, False), (128, 2, True)]
+    for batch, threads, glibc in grid:
         env = {k: v for k, v in os.environ.items() if k != "GLIBC_TUNABLES"}
         env["NUMBA_NUM_THREADS"] = "1"
         if glibc:

@@ -12,12 +12,14 @@ from __future__ import annotations
 import dataclasses
 import json
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
 
 import hydra
 import numpy as np
+import pandas as pd
 import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
@@ -30,7 +32,7 @@ from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from microbot_rl.errors import CheckpointError, check_int
-from microbot_rl.io import atomic_write
+from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.callbacks import CheckpointCallback, CurriculumCallback, LowLevelEvalCallback
 from microbot_rl.nav.features import VoxelTargetExtractor
 from microbot_rl.plots import plot_learning_curve
@@ -91,6 +93,20 @@ def load_checkpoint(directory: Path, env) -> tuple[DDPG, dict]:
     return model, state
 
 
+def init_weights(model: DDPG, policy_path: Path) -> None:
+    """Start from a trained policy's weights (actor, critic and targets), e.g. fine-tuning the
+    free-space policy on vessels; the replay buffer and schedules start afresh."""
+    from stable_baselines3.td3.policies import MultiInputPolicy
+
+    if not policy_path.is_file():
+        raise CheckpointError(f"init_from = {policy_path} does not exist")
+    try:
+        state = MultiInputPolicy.load(policy_path, device="cpu").state_dict()
+        model.policy.load_state_dict(state)
+    except Exception as e:
+        raise CheckpointError(f"init_from = {policy_path}: not a compatible policy ({e})") from e
+
+
 def train(cfg: DictConfig, run_dir: Path) -> dict:
     """Train as configured, writing everything under ``run_dir``; returns the summary."""
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -105,14 +121,26 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         seed=cfg.seed, vec_env_cls=DummyVecEnv,
     )  # fmt: skip
     curriculum = CurriculumCallback(**cfg.curriculum)
+    wall_before = 0.0
     if cfg.resume:
         model, state = load_checkpoint(Path(cfg.resume), env)
+        # Continue the learning curve and the wall clock of the run that wrote the checkpoint.
+        old_curve = Path(cfg.resume).parent / "learning_curve.csv"
+        if old_curve.is_file() and not (run_dir / "learning_curve.csv").exists():
+            curve = pd.read_csv(old_curve)  # rows past the checkpoint were lost with the run
+            atomic_write_csv(curve[curve.timesteps <= model.num_timesteps],
+                             run_dir / "learning_curve.csv")  # fmt: skip
+        wall_before = state.get("wall_clock_s", 0.0)
+        if not wall_before and old_curve.is_file():
+            wall_before = float(pd.read_csv(old_curve)["wall_s"].iloc[-1])
         curriculum.episodes = state["curriculum_episodes"]
         noise = model.action_noise
         for n in getattr(noise, "noises", [noise]):
             n.calls = state["noise_calls"]
     else:
         model = build_model(cfg, env)
+        if cfg.init_from:
+            init_weights(model, Path(cfg.init_from))
     model.set_logger(configure(str(run_dir), ["stdout", "csv", "tensorboard"]))
     ev = cfg.callbacks.eval
     eval_cb = LowLevelEvalCallback(
@@ -123,11 +151,16 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         eval_freq=ev.eval_freq, n_episodes=ev.n_episodes, distance=tuple(ev.distance),
         max_steps=ev.max_steps, arrival_threshold=ev.arrival_threshold, curriculum=curriculum,
     )  # fmt: skip
+    eval_cb.wall_offset = wall_before
+    eval_cb._last = model.num_timesteps  # a resumed run does not re-evaluate at once
     ckpt = CheckpointCallback(
-        run_dir / "checkpoint", cfg.callbacks.checkpoint.save_freq, curriculum
+        run_dir / "checkpoint", cfg.callbacks.checkpoint.save_freq, curriculum, wall_before
     )
+    # Ctrl-C, and the SIGTERM a scheduler sends before killing a job, both save a checkpoint
+    # (a background shell job starts with SIGINT ignored, so it is re-enabled here).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _interrupt)
     t0 = time.time()
-    steps_before = model.num_timesteps
     try:
         model.learn(
             total_timesteps=max(total - model.num_timesteps, 0),
@@ -142,14 +175,15 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         raise SystemExit(130) from None
     wall = time.time() - t0
     ckpt.save()
-    final = eval_cb.evaluate()
+    done_already = eval_cb.rows and eval_cb.rows[-1]["timesteps"] == model.num_timesteps
+    final = eval_cb.rows[-1] if done_already else eval_cb.evaluate()
     atomic_write(run_dir / "policy.pt", lambda t: _save_policy(model, t))
     summary = {
         "name": cfg.name,
         "seed": int(cfg.seed),
         "total_timesteps": int(model.num_timesteps),
-        "wall_clock_s": round(wall, 1),
-        "steps_per_s": round((model.num_timesteps - steps_before) / wall, 1),
+        "wall_clock_s": round(wall_before + wall, 1),
+        "steps_per_s": round(model.num_timesteps / (wall_before + wall), 1),
         "command": command,
         "final_eval": {k: (None if isinstance(v, float) and np.isnan(v) else v)
                        for k, v in final.items()},
@@ -164,6 +198,10 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
                      "learning_curve.csv", "learning_curve.png"):  # fmt: skip
             shutil.copy2(run_dir / name, ship / name)
     return summary
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
 
 
 def _save_policy(model: DDPG, path: Path) -> None:

@@ -79,6 +79,8 @@ def test_resume_from_missing_or_corrupt_checkpoint_is_a_clear_error(tmp_path):
         train(smoke_cfg(tmp_path, f"resume={bad}"), tmp_path / "r2")
     with pytest.raises(CheckpointError, match="does not exist"):
         load_policy(tmp_path / "nowhere")
+    with pytest.raises(CheckpointError, match="init_from"):
+        train(smoke_cfg(tmp_path, f"init_from={tmp_path / 'none.pt'}"), tmp_path / "r3")
 
 
 def test_learn_save_load_gives_identical_deterministic_actions(tmp_path):

@@ -102,7 +102,10 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
             "paper_mean_deviation_a": paper[1] if ctrl == "learned" else np.nan,
         })  # fmt: skip
     atomic_write_csv(pd.concat(devs).round(3), out / "deviation.csv")
-    return write_metrics(out, pd.DataFrame(rows), failed)
+    cols = ["rbc_fraction", "elevation_speed_ratio", "mean_deviation_a",
+            "paper_elevation_speed_ratio", "paper_mean_deviation_a",
+            "controller", "n_robots"]  # fmt: skip
+    return write_metrics(out, pd.DataFrame(rows)[cols], failed)
 
 
 def plot(cfg: DictConfig) -> None:

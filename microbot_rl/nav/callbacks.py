@@ -96,12 +96,13 @@ class LowLevelEvalCallback(BaseCallback):
         if self.curve_path.exists():  # resuming: keep the curve so far
             self.rows = pd.read_csv(self.curve_path).to_dict("records")
         self._t0 = time.time()
+        self.wall_offset = 0.0
         self._last = 0
 
     def evaluate(self) -> dict:
         row: dict = {
             "timesteps": self.num_timesteps,
-            "wall_s": round(time.time() - self._t0, 1),
+            "wall_s": round(self.wall_offset + time.time() - self._t0, 1),
         }
         if self.curriculum is not None:
             row["curriculum_fraction"] = self.curriculum.fraction
@@ -145,9 +146,12 @@ class CheckpointCallback(BaseCallback):
         directory: str | Path,
         save_freq: int = 50_000,
         curriculum: CurriculumCallback | None = None,
+        wall_offset: float = 0.0,
         verbose: int = 0,
     ) -> None:
         super().__init__(verbose)
+        self.wall_offset = wall_offset
+        self._t0 = time.time()
         self.directory = Path(directory)
         self.save_freq = check_int("callbacks.checkpoint.save_freq", save_freq, 1)
         self.curriculum = curriculum
@@ -166,6 +170,7 @@ class CheckpointCallback(BaseCallback):
             "timesteps": int(self.model.num_timesteps),
             "curriculum_episodes": self.curriculum.episodes if self.curriculum else 0,
             "noise_calls": int(getattr(base, "calls", 0)),
+            "wall_clock_s": round(self.wall_offset + time.time() - self._t0, 1),
         }
         atomic_write(d / "state.json", lambda tmp: tmp.write_text(json.dumps(state)))
         return d
