@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import traceback
 from collections.abc import Callable
@@ -18,6 +19,8 @@ from microbot_rl.robot import RobotParams
 from microbot_rl.scene import Scene
 
 CONTROLLERS = ("learned", "direct", "oracle")
+#: The 26 lattice offsets {-30, 0, 30}^3 \ 0 (a) of Figs. 2C and 3A, B.
+LATTICE = np.array([o for o in itertools.product((-30.0, 0.0, 30.0), repeat=3) if any(o)])
 
 
 def make_controller(name: str, scene: Scene, physics: RobotParams, policy: LoadedPolicy | None):

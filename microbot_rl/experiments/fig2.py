@@ -10,7 +10,6 @@ the plain policy, without the paper's remapping (Eqs. S3, S4 are not public).
 from __future__ import annotations
 
 import dataclasses
-import itertools
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +18,7 @@ from omegaconf import DictConfig
 
 from microbot_rl.controllers import FlowRemapped, LearnedController
 from microbot_rl.experiments.common import (
+    LATTICE,
     finished_cases,
     run_case,
     trajectories_frame,
@@ -31,8 +31,6 @@ from microbot_rl.plots import plt, save_figure
 from microbot_rl.rollout import rollout
 from microbot_rl.scene import Scene
 from microbot_rl.vessel import FreeSpace
-
-LATTICE = np.array([o for o in itertools.product((-30.0, 0.0, 30.0), repeat=3) if any(o)])
 
 
 def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:

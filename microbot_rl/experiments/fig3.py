@@ -15,7 +15,6 @@ time, over ``v_sp``), mean time to the end (tau).
 from __future__ import annotations
 
 import dataclasses
-import itertools
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from microbot_rl.experiments.common import (
+    LATTICE,
     finished_cases,
     make_controller,
     policy_or_none,
@@ -40,8 +40,6 @@ from microbot_rl.rollout import rollout
 from microbot_rl.scene import Scene
 from microbot_rl.vessel import CurvedVessel, FreeSpace, StraightVessel
 from microbot_rl.world import make_scene
-
-LATTICE = np.array([o for o in itertools.product((-30.0, 0.0, 30.0), repeat=3) if any(o)])
 
 
 def _vessel(spec: DictConfig):
