@@ -3,8 +3,8 @@ defaults:
   - paths: default
   - physics: default
   - sensor: authors
-  - figure: fig4
   - _self_
+  - figure: fig4      # after _self_: a figure may override policy_dir and the rest
 
 stage: all           # compute | aggregate | plot | all
 case: null           # one case of the figure (a multirun sweeps them); null = every case

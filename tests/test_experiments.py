@@ -88,6 +88,15 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
         assert (out / fig / f"{fig}.png").is_file() and (out / fig / "metrics.csv").is_file()
 
 
+def test_each_figure_uses_its_own_policy():
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        dirs = {f: compose("reproduce", overrides=[f"figure={f}"])._get_node("policy_dir")._value()
+                for f in ("fig2", "fig3", "fig4")}  # fmt: skip
+    assert dirs["fig2"].endswith("results/policies/freespace")
+    assert dirs["fig3"] == dirs["fig4"] and dirs["fig3"].endswith("vessels_finetune")
+
+
 def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy):
     proc = run_cli(
         "microbot_rl.reproduce", "-m", "figure=fig4", "stage=compute",

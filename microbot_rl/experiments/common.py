@@ -40,8 +40,9 @@ def policy_or_none(policy_dir: str | None) -> LoadedPolicy | None:
     return load_policy(policy_dir) if policy_dir else None
 
 
-def trajectories_frame(traj: np.ndarray, t_c: float, **columns) -> pd.DataFrame:
-    """Long table ``robot, step, t, x, y, z`` (+ constant columns) from ``(T + 1, N, 3)``."""
+def trajectories_frame(traj: np.ndarray, physics: RobotParams, **columns) -> pd.DataFrame:
+    """Long table ``robot, step, t, x, y, z, v_sp, w_max`` (+ constant columns) from
+    ``(T + 1, N, 3)``; the physics columns let aggregation use the speeds the case ran with."""
     steps, n = traj.shape[:2]
     df = pd.DataFrame(
         {
@@ -52,7 +53,8 @@ def trajectories_frame(traj: np.ndarray, t_c: float, **columns) -> pd.DataFrame:
             "z": traj[:, :, 2].ravel(),
         }
     )
-    df.insert(2, "t", df["step"] * t_c)
+    df.insert(2, "t", df["step"] * physics.t_c)
+    columns = {"v_sp": physics.v_sp, "w_max": physics.w_max, **columns}
     for k, v in columns.items():
         df[k] = v
     return df

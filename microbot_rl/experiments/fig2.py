@@ -67,7 +67,7 @@ def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:
             "arrived": arrival > 0, "arrival_steps": arrival,
             "straight_line_steps": np.linalg.norm(targets, axis=1) / physics.step_length,
         })  # fmt: skip
-        return {"traj": trajectories_frame(traj, physics.t_c, flow=spec.get("flow", 0.0)),
+        return {"traj": trajectories_frame(traj, physics, flow=spec.get("flow", 0.0)),
                 "targets": table}  # fmt: skip
 
     return run_case(Path(cfg.out_dir), case, compute)
@@ -86,8 +86,9 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         d = np.linalg.norm(loc[["x", "y", "z"]].to_numpy() - [-30.0, -30.0, -30.0], axis=1)
         loc = loc.assign(distance=d)
         settled = loc[loc.t >= loc.t.max() / 2]
+        radius = float((loc.v_sp / loc.w_max).iloc[0])
         hover = pd.DataFrame([{"mean_distance_after_arrival_a": settled.distance.mean(),
-                               "turning_radius_a": 100.0 / 100.0}])  # fmt: skip
+                               "turning_radius_a": radius}])  # fmt: skip
         atomic_write_csv(hover.round(4), out / "hovering.csv")
     arrived = metrics.assign(arrival_steps=metrics.arrival_steps.where(metrics.arrived))
     summary = arrived.groupby(["flow", "remap"]).agg(arrived=("arrived", "mean"),

@@ -88,7 +88,7 @@ def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:
                               "tz": targets[:, 2], "arrival_step": arrival,
                               "straight_line_steps": np.linalg.norm(targets - start, axis=1)
                               / physics.step_length})  # fmt: skip
-            return {"traj": trajectories_frame(traj, physics.t_c, **cols), "targets": t}
+            return {"traj": trajectories_frame(traj, physics, **cols), "targets": t}
         if spec.kind == "curved":
             path = CenterlinePath(scene.vessel, 1.0, spec.length - 1.0)
         else:
@@ -102,7 +102,7 @@ def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:
             sensor, follower.targets, int(p.path_steps), seed=int(p.seed),
             done=lambda pos: np.abs(pos[:, 2] - end[2]) < 3.0,
         )  # fmt: skip
-        return {"traj": trajectories_frame(traj, physics.t_c, **cols)}
+        return {"traj": trajectories_frame(traj, physics, **cols)}
 
     return run_case(Path(cfg.out_dir), case, compute)
 
@@ -121,7 +121,6 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     out = Path(cfg.out_dir)
     traj, failed = finished_cases(out, "traj")
     targets, _ = finished_cases(out, "targets")
-    v_sp, t_c = 100.0, 0.02
     rows = []
     for case, g in traj.groupby("case"):
         spec = cfg.cases[case]
@@ -130,6 +129,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         if spec.kind == "lattice":
             tg = targets[targets.case == case]
             ok = tg.arrival_step > 0
+            t_c = g.t.max() / g.step.max()
             row.update(n_robots=len(tg), success_fraction=float(ok.mean()),
                        speed_ratio=float((tg.straight_line_steps[ok] / tg.arrival_step[ok]).mean()),
                        mean_time=float(tg.arrival_step[ok].mean() * t_c))  # fmt: skip
@@ -146,7 +146,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
                 if done.any():
                     times.append(float(r["t"].iloc[stop]))
             row.update(n_robots=g["robot"].nunique(), success_fraction=float(np.mean(success)),
-                       speed_ratio=float(np.mean(slopes)) / v_sp,
+                       speed_ratio=float(np.mean(slopes)) / float(g.v_sp.iloc[0]),
                        mean_time=float(np.mean(times)) if times else np.nan)  # fmt: skip
         rows.append(row)
     cols = ["case", "R", "rbc_fraction", "n_robots", "success_fraction", "speed_ratio",
@@ -178,7 +178,7 @@ def plot(cfg: DictConfig) -> None:
         mean = prog.groupby("t")["L"].mean()
         ax_c.plot(mean.index, mean.values, ls=ls, lw=0.9, color=f"C{k % 10}", label=c)
     tmax = traj["t"].max()
-    ax_c.plot([0, tmax], [0, 100.0 * tmax], "k", lw=0.6, label="v_sp t")
+    ax_c.plot([0, tmax], [0, traj.v_sp.iloc[0] * tmax], "k", lw=0.6, label="v_sp t")
     ax_c.set(xlabel="t (tau)", ylabel="<L> (a)", title="C  mean travelled distance")
     ax_c.legend(fontsize=5)
     for i, c in enumerate(paths):

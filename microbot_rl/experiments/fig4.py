@@ -66,7 +66,7 @@ def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:
             done=lambda pos: (follower.index == follower.finished_index)
             & (np.linalg.norm(pos - end, axis=1) < 3.0),
         )  # fmt: skip
-        return {"traj": trajectories_frame(traj, physics.t_c, rbc_fraction=spec.rbc_fraction,
+        return {"traj": trajectories_frame(traj, physics, rbc_fraction=spec.rbc_fraction,
                                            controller=spec.controller)}  # fmt: skip
 
     return run_case(Path(cfg.out_dir), case, compute)
@@ -79,9 +79,10 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     traj, failed = finished_cases(out, "traj")
     path = patrol_path(p)
     samples = path.sample(2.0)
-    optimal = 100.0 * (samples[-1, 2] - samples[0, 2]) / path.length()  # v_sp dz / L (a/tau)
+    rise = (samples[-1, 2] - samples[0, 2]) / path.length()  # dz / ds along the path
     rows, devs = [], []
     for (frac, ctrl), g in traj.groupby(["rbc_fraction", "controller"]):
+        optimal = float(g.v_sp.iloc[0]) * rise  # a robot at v_sp exactly on the path (a/tau)
         slopes, deviation = [], []
         for robot, r in g.groupby("robot"):
             top = int(np.argmax(r["z"].to_numpy() >= samples[-1, 2] - 3.0)) or len(r)
