@@ -16,9 +16,9 @@ TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.
 # A figure: its cases as parallel Hydra jobs (joblib, 2 workers), then aggregate, then plot.
 cases = $(shell $(PY) -c "from omegaconf import OmegaConf as O; print(','.join(O.load('conf/figure/$(1).yaml').cases))" 2>/dev/null)
 define figure
-	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.reproduce -m figure=$(1) stage=compute case=$(call cases,$(1)) hydra/launcher=local $(ARGS)
-	$(PY) -m microbot_rl.reproduce figure=$(1) stage=aggregate $(ARGS)
-	$(PY) -m microbot_rl.reproduce figure=$(1) stage=plot $(ARGS)
+	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.reproduce -m figure=$(1) stage=compute case=$(call cases,$(1)) hydra/launcher=local $(ARGS)
+	$(PY) -m microbot_rl.cli.reproduce figure=$(1) stage=aggregate $(ARGS)
+	$(PY) -m microbot_rl.cli.reproduce figure=$(1) stage=plot $(ARGS)
 endef
 
 help: ## list the targets
@@ -43,20 +43,20 @@ test-slow: $(STAMP) ## the slow end-to-end checks (marker `slow`)
 	$(PY) -m pytest -q -m slow
 
 bench: $(STAMP) ## simulator throughput -> results/bench/simulator.csv
-	$(PY) -m microbot_rl.bench --out results/bench/simulator.csv
+	$(PY) -m microbot_rl.cli.bench --out results/bench/simulator.csv
 
 bench-training: $(STAMP) ## DDPG+HER gradient steps/s vs batch, threads, allocator -> results/bench/training.csv
-	$(PY) -m microbot_rl.bench_training --out results/bench/training.csv
+	$(PY) -m microbot_rl.cli.bench_training --out results/bench/training.csv
 
 train-freespace: $(STAMP) ## train the free-space policy (~40 min on 2 cores) -> results/policies/freespace
-	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=freespace $(ARGS)
+	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=freespace $(ARGS)
 
 train-vessel: $(STAMP) ## train the vessel policies (from scratch; fine-tuned from free space) -> results/policies/
-	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=vessels $(ARGS)
-	$(TRAIN_ENV) $(PY) -m microbot_rl.train experiment=vessels_finetune $(ARGS)
+	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels $(ARGS)
+	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_finetune $(ARGS)
 
 eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv
-	$(PY) -m microbot_rl.eval_lowlevel
+	$(PY) -m microbot_rl.cli.eval_lowlevel
 
 fig2: $(STAMP) ## Fig. 2 (free space) -> results/fig2/
 	$(call figure,fig2)

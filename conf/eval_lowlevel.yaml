@@ -1,4 +1,6 @@
-# python -m microbot_rl.eval_lowlevel   (make eval-lowlevel)
+# microbot-eval   (make eval-lowlevel): the shipped low-level policies, noise on, on test maps
+# (seeds 3000-6999: never training, never validation). Each case runs on every map of its
+# world and reports the mean over maps with a 95 % t-interval across maps.
 defaults:
   - paths: default
   - _self_
@@ -8,21 +10,23 @@ policies:
   vessels: ${paths.root}/results/policies/vessels
   vessels_finetune: ${paths.root}/results/policies/vessels_finetune
 out: ${paths.root}/results/lowlevel/metrics.csv
-seed: 2000            # robot starts/targets/noise; maps below use seeds >= 2000 (training < 1000)
+seed: 4000            # robot starts, targets and noise
 max_steps: 200        # control steps
 arrival_threshold: 2.0   # a, inf-norm (tests)
+n_episodes: 200       # per map
+map_seeds: [4000, 4001, 4002, 4003, 4004]
 
-_free: {_target_: microbot_rl.world.make_scene, vessel: {_target_: microbot_rl.vessel.FreeSpace, extent: 100.0}}
-_r50: {_target_: microbot_rl.world.make_scene, vessel: {_target_: microbot_rl.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.10, seed: 2000}
-_r25: {_target_: microbot_rl.world.make_scene, vessel: {_target_: microbot_rl.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.10, seed: 2000}
+_free: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.FreeSpace, extent: 100.0}}
+_r50: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.10}
+_r25: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.10}
 cases:
-  - {policy: freespace, world: free, distance: [10, 40], n_episodes: 500, scene: "${_free}"}
-  - {policy: vessels, world: free, distance: [10, 40], n_episodes: 500, scene: "${_free}"}
-  - {policy: vessels, world: R50_f10, distance: [10, 25], n_episodes: 500, scene: "${_r50}"}
-  - {policy: vessels, world: R25_f10, distance: [10, 25], n_episodes: 500, scene: "${_r25}"}
-  - {policy: vessels_finetune, world: free, distance: [10, 40], n_episodes: 500, scene: "${_free}"}
-  - {policy: vessels_finetune, world: R50_f10, distance: [10, 25], n_episodes: 500, scene: "${_r50}"}
-  - {policy: vessels_finetune, world: R25_f10, distance: [10, 25], n_episodes: 500, scene: "${_r25}"}
+  - {policy: freespace, world_name: free, distance: [10, 40], world: "${_free}"}
+  - {policy: vessels, world_name: free, distance: [10, 40], world: "${_free}"}
+  - {policy: vessels, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_finetune, world_name: free, distance: [10, 40], world: "${_free}"}
+  - {policy: vessels_finetune, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_finetune, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
 
 hydra:
   run:

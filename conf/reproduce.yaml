@@ -1,4 +1,4 @@
-# python -m microbot_rl.reproduce figure=fig4 stage=all
+# python -m microbot_rl.cli.reproduce figure=fig4 stage=all
 defaults:
   - paths: default
   - physics: default

@@ -1,4 +1,4 @@
-# python -m microbot_rl.train experiment=freespace        (see conf/experiment/)
+# microbot-train experiment=freespace   (python -m microbot_rl.cli.train; see conf/experiment/)
 defaults:
   - physics: default
   - sensor: authors
@@ -18,9 +18,11 @@ total_timesteps: 200_000
 n_envs: 1
 threads: 1            # torch intra-op threads; 1 per process is fastest on these 2-core machines
 progress_bar: true
-resume: null          # a checkpoint directory (<run_dir>/checkpoint) to continue from
-init_from: null       # a policy.pt whose weights a fresh run starts from (fine-tuning)
-ship_dir: null        # copy the final policy, config, summary and learning curve here
+device: cpu           # torch device of the learner
+resume: null          # <run_dir>/checkpoint (its newest step_*) or one step_* directory
+init_from: null       # a policy.pt whose weights a fresh run starts from (warm start)
+ship: false           # copy the final policy, config, provenance and curve to ship_dir
+ship_dir: ${paths.root}/results/policies/${name}
 
 physics:
   noise: false        # the authors trained without Brownian noise; every evaluation has it on

@@ -5,14 +5,19 @@ Units everywhere: lengths in robot radii ``a`` (1 a = 0.5 µm), time in ``tau = 
 
 import gymnasium
 
+from microbot_rl import _compat
 from microbot_rl.errors import CheckpointError, ConfigError, PlacementError
-from microbot_rl.rbc_placement import RBCMotion, place_rbcs
-from microbot_rl.robot import RobotParams
-from microbot_rl.scene import Scene
-from microbot_rl.simulator import Simulator
-from microbot_rl.vessel import CurvedVessel, FreeSpace, StraightVessel, Vessel
-from microbot_rl.voxel_sensor import VoxelSensor
-from microbot_rl.world import make_scene
+from microbot_rl.world.maps import make_scene
+from microbot_rl.world.rbc_motion import RBCMotion
+from microbot_rl.world.rbc_placement import place_rbcs
+from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.scene import Scene
+from microbot_rl.world.simulator import Simulator
+from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.vessel import CurvedVessel, FreeSpace, StraightVessel, Vessel
+from microbot_rl.world.voxel_sensor import VoxelSensor
+
+_compat.install()
 
 #: Gymnasium ids registered on import, usable with ``gymnasium.make``.
 ENV_IDS = ("microbot_rl/FreeSpaceNav-v0", "microbot_rl/VesselNav-v0")
@@ -34,6 +39,7 @@ __all__ = [
     "StraightVessel",
     "Vessel",
     "VoxelSensor",
+    "WorldSpec",
     "make_scene",
     "place_rbcs",
 ]

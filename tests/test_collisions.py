@@ -5,7 +5,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from microbot_rl import CurvedVessel, RobotParams, Simulator, StraightVessel, place_rbcs
-from microbot_rl.rbc import cells_contain
+from microbot_rl.world.rbc import cells_contain
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])

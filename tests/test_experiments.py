@@ -9,7 +9,7 @@ from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import open_dict
 
-from microbot_rl import reproduce
+from microbot_rl.cli import reproduce
 from tests.test_training import CONF, smoke_cfg
 
 ROOT = Path(CONF).parent
@@ -21,10 +21,10 @@ TINY_FIGURES = [
 
 @pytest.fixture(scope="module")
 def smoke_policy(tmp_path_factory) -> Path:
-    from microbot_rl.train import train
+    from microbot_rl.nav.training import train
 
     tmp = tmp_path_factory.mktemp("policy")
-    train(smoke_cfg(tmp, f"ship_dir={tmp / 'ship'}"), tmp / "run")
+    train(smoke_cfg(tmp, "ship=true", f"ship_dir={tmp / 'ship'}"), tmp / "run")
     return tmp / "ship"
 
 
@@ -38,12 +38,12 @@ def run_cli(*args: str, ok: bool = True) -> subprocess.CompletedProcess:
 def test_every_training_experiment_runs_in_a_smoke_multirun(tmp_path):
     experiments = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml"))
     run_cli(
-        "microbot_rl.train", "-m", f"experiment={','.join(experiments)}",
+        "microbot_rl.cli.train", "-m", f"experiment={','.join(experiments)}",
         "total_timesteps=120", "algo.learning_starts=60", "algo.batch_size=16",
         "env.max_episode_steps=20", "algo.buffer_size=1000", "callbacks.eval.eval_freq=100",
-        "callbacks.eval.n_episodes=2",
-        "callbacks.eval.max_steps=5", "callbacks.checkpoint.save_freq=100", "progress_bar=false",
-        "ship_dir=null", f"paths.scene_dir={tmp_path / 'scenes'}",
+        "callbacks.eval.evaluator.n_episodes=2", "callbacks.eval.evaluator.max_steps=5",
+        "callbacks.checkpoint.save_freq=100", "progress_bar=false",
+        f"paths.scene_dir={tmp_path / 'scenes'}",
         f"hydra.sweep.dir={tmp_path / 'sweep'}",
     )  # fmt: skip
     summaries = sorted((tmp_path / "sweep").glob("*/summary.json"))
@@ -57,7 +57,7 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
     assert figures == ["fig2", "fig3", "fig4"]
     out = tmp_path / "results"
     run_cli(
-        "microbot_rl.reproduce", "-m", f"figure={','.join(figures)}", "stage=all",
+        "microbot_rl.cli.reproduce", "-m", f"figure={','.join(figures)}", "stage=all",
         f"policy_dir={smoke_policy}", f"out_dir={out}/" + "${figure_name}",
         f"paths.scene_dir={tmp_path / 'scenes'}", f"hydra.sweep.dir={tmp_path / 'sweep'}",
         *TINY_FIGURES,
@@ -66,12 +66,12 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
         assert (out / fig / "metrics.csv").is_file()
         assert (out / fig / f"{fig}.png").is_file() and (out / fig / f"{fig}.pdf").is_file()
     # Aggregating and plotting again must not simulate anything.
-    import microbot_rl.simulator
+    import microbot_rl.world.simulator
 
     def no_simulation(*a, **k):
         raise AssertionError("a plot or an aggregation simulated")
 
-    monkeypatch.setattr(microbot_rl.simulator.Simulator, "step", no_simulation)
+    monkeypatch.setattr(microbot_rl.world.simulator.Simulator, "step", no_simulation)
     for fig in figures:
         (out / fig / f"{fig}.png").unlink()
         (out / fig / "metrics.csv").unlink()
@@ -99,7 +99,7 @@ def test_each_figure_uses_its_own_policy():
 
 def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy):
     proc = run_cli(
-        "microbot_rl.reproduce", "-m", "figure=fig4", "stage=compute",
+        "microbot_rl.cli.reproduce", "-m", "figure=fig4", "stage=compute",
         "case=f0_direct,f0_learned", "policy_dir=/nonexistent", f"out_dir={tmp_path / 'fig4'}",
         f"paths.scene_dir={tmp_path / 'scenes'}", f"hydra.sweep.dir={tmp_path / 'sweep'}",
         *TINY_FIGURES, ok=False,

@@ -4,11 +4,13 @@ import numpy as np
 import pytest
 
 from microbot_rl import FreeSpace, RobotParams, Scene, StraightVessel, VoxelSensor
-from microbot_rl.controllers import DirectSteering, FlowRemapped, OraclePlanner, flow_heading
-from microbot_rl.hierarchy import PathFollower, PatrolPath, StraightPath
-from microbot_rl.metrics import dtw_deviation, progress_slope
-from microbot_rl.nav.evaluate import first_arrival
-from microbot_rl.rollout import rollout
+from microbot_rl.control.baselines import DirectSteering, OraclePlanner
+from microbot_rl.control.flow import FlowRemapped, flow_heading
+from microbot_rl.control.follower import PathFollower
+from microbot_rl.control.paths import PatrolPath, StraightPath
+from microbot_rl.control.rollout import rollout
+from microbot_rl.evaluation.lowlevel import first_arrival
+from microbot_rl.evaluation.metrics import dtw_deviation, progress_slope
 
 
 def follow(path, controller, scene, physics, n=1, steps=3000, d_s=15.0, seed=0):

@@ -23,7 +23,7 @@ from microbot_rl.nav.features import (
 from microbot_rl.nav.noise import DecayingOUNoise
 from microbot_rl.nav.observation import pack_voxels, unpack_voxels
 from microbot_rl.nav.task import ReachTarget
-from microbot_rl.robot import frames
+from microbot_rl.world.robot import frames
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from microbot_rl import ConfigError, FreeSpace, RobotParams, Scene, Simulator
-from microbot_rl.robot import frames
+from microbot_rl.world.robot import frames
 
 
 def run(sim: Simulator, actions: np.ndarray, steps: int) -> np.ndarray:

@@ -12,7 +12,7 @@ FREESPACE_BUDGET = 40_000
 
 
 def test_free_space_learns_to_reach_targets_within_the_budget(tmp_path):
-    from microbot_rl.train import train
+    from microbot_rl.nav.training import train
 
     cfg = smoke_cfg(
         tmp_path,

@@ -12,9 +12,10 @@ from omegaconf import open_dict
 from stable_baselines3 import DDPG
 
 from microbot_rl.errors import CheckpointError
-from microbot_rl.nav.evaluate import evaluate_lowlevel
+from microbot_rl.evaluation.lowlevel import evaluate_lowlevel
 from microbot_rl.nav.policy import load_policy
-from microbot_rl.train import build_model, train
+from microbot_rl.nav.checkpoint import latest_checkpoint
+from microbot_rl.nav.training import build_model, train
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -34,12 +35,14 @@ def smoke_cfg(tmp_path: Path, *overrides: str):
 
 def test_smoke_training_run_writes_everything(tmp_path):
     run = tmp_path / "run"
-    summary = train(smoke_cfg(tmp_path, "ship_dir=" + str(tmp_path / "ship")), run)
-    for name in ("config.yaml", "command.txt", "progress.csv", "learning_curve.csv",
-                 "learning_curve.png", "policy.pt", "summary.json"):  # fmt: skip
+    summary = train(smoke_cfg(tmp_path, "ship=true", "ship_dir=" + str(tmp_path / "ship")), run)
+    for name in ("config.yaml", "command.txt", "provenance.json", "progress.csv",
+                 "learning_curve.csv", "learning_curve.png", "policy.pt", "summary.json"):  # fmt: skip
         assert (run / name).is_file(), name
+    ckpt = latest_checkpoint(run / "checkpoint")
+    assert ckpt.name == "step_0000000300"
     for name in ("model.zip", "replay_buffer.pkl", "state.json"):
-        assert (run / "checkpoint" / name).is_file()
+        assert (ckpt / name).is_file()
     assert summary["total_timesteps"] == 300
     curve = pd.read_csv(run / "learning_curve.csv")
     assert {"timesteps", "free/success", "curriculum_fraction"} <= set(curve.columns)
@@ -56,14 +59,14 @@ def test_smoke_training_run_writes_everything(tmp_path):
 def test_resume_continues_the_schedule(tmp_path):
     first = tmp_path / "a"
     train(smoke_cfg(tmp_path), first)
-    state = json.loads((first / "checkpoint" / "state.json").read_text())
+    state = json.loads((latest_checkpoint(first / "checkpoint") / "state.json").read_text())
     assert state["timesteps"] == 300 and state["curriculum_episodes"] > 0
     second = tmp_path / "b"
     summary = train(
         smoke_cfg(tmp_path, f"resume={first / 'checkpoint'}", "total_timesteps=500"), second
     )
     assert summary["total_timesteps"] == 500
-    resumed = json.loads((second / "checkpoint" / "state.json").read_text())
+    resumed = json.loads((latest_checkpoint(second / "checkpoint") / "state.json").read_text())
     assert resumed["curriculum_episodes"] > state["curriculum_episodes"]
     assert resumed["noise_calls"] > state["noise_calls"]
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from microbot_rl import ConfigError, FreeSpace, Scene, StraightVessel, VoxelSensor, place_rbcs
-from microbot_rl.rbc import cells_contain
+from microbot_rl.world.rbc import cells_contain
 
 
 def reference(sensor: VoxelSensor, scene: Scene, pos, ori) -> np.ndarray:

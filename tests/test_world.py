@@ -1,6 +1,8 @@
 """Vessels, RBC shape, placement, scene queries and scene files."""
 
 import math
+import re
+import time
 
 import numpy as np
 import pytest
@@ -14,10 +16,11 @@ from microbot_rl import (
     RBCMotion,
     Scene,
     StraightVessel,
+    WorldSpec,
     make_scene,
     place_rbcs,
 )
-from microbot_rl.rbc import VOLUME_COEFF, cells_contain, rbc_volume
+from microbot_rl.world.rbc import VOLUME_COEFF, cells_contain, rbc_volume
 
 
 def exact_blocked(scene: Scene, pts: np.ndarray) -> np.ndarray:
@@ -62,11 +65,11 @@ def test_curved_vessel_follows_its_axis_and_radius():
 @pytest.mark.parametrize(
     "make, field",
     [
-        (lambda: StraightVessel(1.0, 100.0), "world.radius"),
-        (lambda: StraightVessel(-5.0, 100.0), "world.radius"),
-        (lambda: StraightVessel(10.0, 0.0), "world.length"),
-        (lambda: CurvedVessel(mean_radius=10.0, radius_amplitude=10.0), "world.mean_radius"),
-        (lambda: FreeSpace(extent=-1.0), "world.extent"),
+        (lambda: StraightVessel(1.0, 100.0), "world.vessel.radius"),
+        (lambda: StraightVessel(-5.0, 100.0), "world.vessel.radius"),
+        (lambda: StraightVessel(10.0, 0.0), "world.vessel.length"),
+        (lambda: CurvedVessel(mean_radius=10.0, radius_amplitude=10.0), "world.vessel.mean_radius"),
+        (lambda: FreeSpace(extent=-1.0), "world.vessel.extent"),
         (lambda: place_rbcs(StraightVessel(50, 100), 0.4, seed=0), "world.rbc_fraction"),
         (lambda: place_rbcs(StraightVessel(50, 100), -0.1, seed=0), "world.rbc_fraction"),
         (lambda: place_rbcs(StraightVessel(50, 100), 0.1, seed=-3), "world.seed"),
@@ -138,6 +141,20 @@ def test_unreachable_fraction_raises_a_clear_error():
         place_rbcs(StraightVessel(12.0, 60.0), 0.24, seed=0, max_attempts_per_cell=500)
 
 
+@pytest.mark.parametrize("length", [100.0, 500.0])
+def test_an_unreachable_fraction_fails_fast_with_the_ceiling_and_the_fix(length):
+    t0 = time.perf_counter()
+    with pytest.raises(PlacementError) as e:
+        place_rbcs(StraightVessel(50.0, length), 0.25, seed=0)
+    elapsed = time.perf_counter() - t0
+    msg = str(e.value)
+    reached = float(re.search(r"jammed at fraction (0\.\d+)", msg).group(1))
+    assert 0.10 < reached < 0.25
+    assert f"world.rbc_fraction <= {reached:.3f}" in msg
+    # Generous bound (a loaded CI core): before the fix this ran 80 s (H100) and > 5 min (H500).
+    assert elapsed < 40.0, elapsed
+
+
 def test_same_seed_same_map_and_name():
     a = place_rbcs(StraightVessel(25, 100), 0.05, seed=7)
     b = place_rbcs(StraightVessel(25, 100), 0.05, seed=7)
@@ -145,6 +162,7 @@ def test_same_seed_same_map_and_name():
     assert np.array_equal(a.centres, b.centres) and a.name() == b.name()
     assert not np.array_equal(a.centres[: len(c.centres)], c.centres[: len(a.centres)])
     assert "seed7" in a.name() and "R25" in a.name()
+    assert a.spec == WorldSpec(StraightVessel(25, 100), 0.05, 7)
 
 
 @pytest.mark.parametrize(
@@ -165,9 +183,11 @@ def test_scene_query_equals_brute_force(vessel, rng):
 
 
 def test_scene_file_roundtrip_and_errors(tmp_path, r25_scene, rng):
-    path = r25_scene.save(tmp_path / f"{r25_scene.name()}.npz")
+    path = r25_scene.save(tmp_path)
+    assert path == tmp_path / f"{r25_scene.spec.name}.npz"
     back = Scene.load(path)
-    assert back.vessel.to_dict() == r25_scene.vessel.to_dict() and back.seed == r25_scene.seed
+    assert back.vessel == r25_scene.vessel and back.seed == r25_scene.seed
+    assert back.spec == r25_scene.spec
     pts = r25_scene.vessel.sample_inside(rng, 20000, 0.0)
     np.testing.assert_array_equal(back.blocked(pts), r25_scene.blocked(pts))
     with pytest.raises(CheckpointError, match="does not exist"):
@@ -178,12 +198,63 @@ def test_scene_file_roundtrip_and_errors(tmp_path, r25_scene, rng):
         Scene.load(bad)
 
 
-def test_make_scene_caches_maps_by_seed(tmp_path):
-    a = make_scene(StraightVessel(25, 100), 0.05, seed=3, scene_dir=str(tmp_path))
+def test_make_scene_caches_maps_by_spec(tmp_path):
+    spec = WorldSpec(StraightVessel(25, 100), 0.05, seed=3)
+    a = make_scene(spec, tmp_path)
     files = list(tmp_path.glob("*.npz"))
-    assert [f.name for f in files] == ["R25_H100_f5.0_seed3.npz"]
-    b = make_scene(StraightVessel(25, 100), 0.05, seed=3, scene_dir=str(tmp_path))
-    assert np.array_equal(a.centres, b.centres)
+    assert [f.name for f in files] == [f"{spec.name}.npz"]
+    assert spec.name.startswith("R25_H100_f0.05_seed3_")
+    b = make_scene(spec, tmp_path)
+    assert np.array_equal(a.centres, b.centres) and b.spec == spec
+
+
+@pytest.mark.parametrize(
+    "other",
+    [
+        WorldSpec(StraightVessel(25, 100), 0.0504, 3),  # a nearby fraction is another map
+        WorldSpec(StraightVessel(25, 100), 0.05, 4),
+        WorldSpec(StraightVessel(25, 101), 0.05, 3),
+        WorldSpec(StraightVessel(25, 100), 0.05, 3, grid_fine=0.25),
+        WorldSpec(StraightVessel(25, 100), 0.05, 3, placement_voxel=0.3),
+    ],
+    ids=["fraction", "seed", "length", "grid_fine", "placement_voxel"],
+)
+def test_the_cache_returns_exactly_the_scene_asked_for(tmp_path, other):
+    base = WorldSpec(StraightVessel(25, 100), 0.05, 3)
+    make_scene(base, tmp_path)
+    assert other.name != base.name
+    got = make_scene(other, tmp_path)
+    assert got.spec == other
+    assert abs(got.rbc_fraction() - other.rbc_fraction) < 0.002
+
+
+def test_curved_vessels_of_another_mean_radius_are_other_maps(tmp_path):
+    a = WorldSpec(CurvedVessel(amplitude=5.0, length=120.0), 0.05, 3)
+    b = WorldSpec(CurvedVessel(amplitude=5.0, length=120.0, mean_radius=20.0), 0.05, 3)
+    assert a.name != b.name
+    make_scene(a, tmp_path)
+    got = make_scene(b, tmp_path)
+    assert got.vessel.mean_radius == 20.0 and got.spec == b
+
+
+def test_a_cached_file_holding_another_spec_is_rebuilt(tmp_path):
+    spec = WorldSpec(StraightVessel(25, 100), 0.05, 3)
+    impostor = place_rbcs(StraightVessel(25, 100), 0.02, seed=9)
+    impostor.save(tmp_path)
+    (tmp_path / f"{impostor.name()}.npz").rename(tmp_path / f"{spec.name}.npz")
+    got = make_scene(spec, tmp_path)
+    assert got.spec == spec and abs(got.rbc_fraction() - 0.05) < 0.002
+    assert Scene.load(tmp_path / f"{spec.name}.npz").spec == spec
+
+
+def test_world_spec_is_immutable_and_validated():
+    spec = WorldSpec(StraightVessel(25, 100), 0.05, 3)
+    with pytest.raises(AttributeError):
+        spec.seed = 4
+    assert spec.replace(seed=4).seed == 4 and spec.seed == 3
+    with pytest.raises(ConfigError, match=r"world\.rbc_fraction"):
+        spec.replace(rbc_fraction=0.3)
+    assert WorldSpec.from_dict(spec.to_dict()) == spec
 
 
 def test_moving_rbcs_never_overlap_each_other_or_the_robots(rng):

@@ -1,6 +1,7 @@
 # SB3 DDPG + HerReplayBuffer. Authors: Adam lr 1e-5, batch 64, buffer 5e4-5e5, tau 0.01,
 # gamma 0.99, OU(theta 0.15, sigma 0.5 -> 0.1 over 1e6 steps, dt 1). Ours: a larger learning
 # rate and batch, and a shorter noise decay, to train within hours on a CPU.
+name: ddpg            # ddpg | td3 | sac (microbot_rl.nav.algorithms.ALGORITHMS)
 learning_rate: 3.0e-4
 buffer_size: 300_000
 learning_starts: 2_000

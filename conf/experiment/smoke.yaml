@@ -1,5 +1,5 @@
 # @package _global_
-# A few hundred steps end to end (tests): python -m microbot_rl.train experiment=smoke
+# A few hundred steps end to end (tests): microbot-train experiment=smoke
 name: smoke
 total_timesteps: 300
 progress_bar: false
@@ -10,7 +10,8 @@ algo:
 callbacks:
   eval:
     eval_freq: 200
-    n_episodes: 4
-    max_steps: 20
+    evaluator:
+      n_episodes: 4
+      max_steps: 20
   checkpoint:
     save_freq: 200

@@ -1,12 +1,11 @@
 # @package _global_
 # The vessel policy fine-tuned from the shipped free-space policy:
-# python -m microbot_rl.train experiment=vessels_finetune
+# microbot-train experiment=vessels_finetune
 defaults:
   - vessels
 name: vessels_finetune
 init_from: ${paths.root}/results/policies/freespace/policy.pt
 total_timesteps: 120_000
-ship_dir: ${paths.root}/results/policies/vessels_finetune
 algo:
   learning_starts: 5_000
   noise:

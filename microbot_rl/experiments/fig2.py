@@ -16,21 +16,22 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from microbot_rl.controllers import FlowRemapped, LearnedController
-from microbot_rl.experiments.common import (
+from microbot_rl.control.flow import FlowRemapped
+from microbot_rl.control.learned import LearnedController
+from microbot_rl.control.rollout import rollout
+from microbot_rl.evaluation.lowlevel import first_arrival
+from microbot_rl.experiments.cases import (
     LATTICE,
     finished_cases,
     run_case,
     trajectories_frame,
     write_metrics,
 )
+from microbot_rl.experiments.plot_style import plt, save_figure
 from microbot_rl.io import atomic_write_csv
-from microbot_rl.nav.evaluate import first_arrival
 from microbot_rl.nav.policy import load_policy
-from microbot_rl.plots import plt, save_figure
-from microbot_rl.rollout import rollout
-from microbot_rl.scene import Scene
-from microbot_rl.vessel import FreeSpace
+from microbot_rl.world.scene import Scene
+from microbot_rl.world.vessel import FreeSpace
 
 
 def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:

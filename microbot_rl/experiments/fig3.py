@@ -22,7 +22,12 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from microbot_rl.experiments.common import (
+from microbot_rl.control.follower import PathFollower
+from microbot_rl.control.paths import CenterlinePath, StraightPath
+from microbot_rl.control.rollout import rollout
+from microbot_rl.evaluation.lowlevel import first_arrival
+from microbot_rl.evaluation.metrics import progress_slope
+from microbot_rl.experiments.cases import (
     LATTICE,
     finished_cases,
     make_controller,
@@ -31,15 +36,12 @@ from microbot_rl.experiments.common import (
     trajectories_frame,
     write_metrics,
 )
-from microbot_rl.hierarchy import CenterlinePath, PathFollower, StraightPath
-from microbot_rl.metrics import progress_slope
-from microbot_rl.nav.evaluate import first_arrival
-from microbot_rl.plots import plt, save_figure
-from microbot_rl.rbc import random_axes
-from microbot_rl.rollout import rollout
-from microbot_rl.scene import Scene
-from microbot_rl.vessel import CurvedVessel, FreeSpace, StraightVessel
-from microbot_rl.world import make_scene
+from microbot_rl.experiments.plot_style import plt, save_figure
+from microbot_rl.world.maps import make_scene
+from microbot_rl.world.rbc import random_axes
+from microbot_rl.world.scene import Scene
+from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.vessel import CurvedVessel, FreeSpace, StraightVessel
 
 
 def _vessel(spec: DictConfig):
@@ -65,8 +67,7 @@ def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:
 
     def compute() -> dict[str, pd.DataFrame]:
         seed = spec.get("scene_seed", p.scene_seed)
-        scene = make_scene(_vessel(spec), spec.rbc_fraction, seed=seed,
-                           scene_dir=cfg.paths.scene_dir)  # fmt: skip
+        scene = make_scene(WorldSpec(_vessel(spec), spec.rbc_fraction, seed), cfg.paths.scene_dir)
         policy = policy_or_none(cfg.policy_dir if spec.controller == "learned" else None)
         sensor = policy.sensor if policy else instantiate(cfg.sensor)
         physics = dataclasses.replace(policy.physics if policy else instantiate(cfg.physics),

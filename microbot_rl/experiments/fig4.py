@@ -16,7 +16,11 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from microbot_rl.experiments.common import (
+from microbot_rl.control.follower import PathFollower
+from microbot_rl.control.paths import PatrolPath
+from microbot_rl.control.rollout import rollout
+from microbot_rl.evaluation.metrics import dtw_deviation, progress_slope
+from microbot_rl.experiments.cases import (
     finished_cases,
     make_controller,
     policy_or_none,
@@ -24,14 +28,12 @@ from microbot_rl.experiments.common import (
     trajectories_frame,
     write_metrics,
 )
-from microbot_rl.hierarchy import PathFollower, PatrolPath
+from microbot_rl.experiments.plot_style import plt, save_figure
 from microbot_rl.io import atomic_write_csv
-from microbot_rl.metrics import dtw_deviation, progress_slope
-from microbot_rl.plots import plt, save_figure
-from microbot_rl.rbc import random_axes
-from microbot_rl.rollout import rollout
-from microbot_rl.vessel import StraightVessel
-from microbot_rl.world import make_scene
+from microbot_rl.world.maps import make_scene
+from microbot_rl.world.rbc import random_axes
+from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.vessel import StraightVessel
 
 PAPER = {0.0: (0.859, 4.8), 0.05: (0.739, 6.0), 0.10: (0.642, 7.2)}
 
@@ -45,8 +47,8 @@ def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:
 
     def compute() -> dict[str, pd.DataFrame]:
         physics = instantiate(cfg.physics)
-        scene = make_scene(StraightVessel(p.radius, p.length), spec.rbc_fraction,
-                           seed=p.scene_seed, scene_dir=cfg.paths.scene_dir)  # fmt: skip
+        world = WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction, p.scene_seed)
+        scene = make_scene(world, cfg.paths.scene_dir)
         policy = policy_or_none(cfg.policy_dir if spec.controller == "learned" else None)
         sensor = policy.sensor if policy else instantiate(cfg.sensor)
         physics = dataclasses.replace(policy.physics if policy else physics, noise=True)

@@ -5,18 +5,16 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Sequence
 from pathlib import Path
+from typing import Protocol
 
 import pandas as pd
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.policies import BasePolicy
 
 from microbot_rl.errors import check_int, check_range
-from microbot_rl.io import atomic_write, atomic_write_csv
-from microbot_rl.nav.evaluate import evaluate_lowlevel
-from microbot_rl.robot import RobotParams
-from microbot_rl.scene import Scene
-from microbot_rl.voxel_sensor import VoxelSensor
+from microbot_rl.io import atomic_write_csv
+from microbot_rl.nav.checkpoint import write_checkpoint
 
 
 def curriculum_fraction(episodes: float, t_s: float, t_e: float, t_d: float) -> float:
@@ -59,38 +57,37 @@ class CurriculumCallback(BaseCallback):
         return True
 
 
-class LowLevelEvalCallback(BaseCallback):
-    """Every ``eval_freq`` steps, evaluate the policy (noise on, held-out maps) in lockstep and
-    append a row to ``curve_path``: the learning curve.
+class PolicyEvaluator(Protocol):
+    """Scores a policy: named metrics such as ``R50_f10/success``. Training builds one from
+    ``callbacks.eval.evaluator`` (e.g. :class:`microbot_rl.evaluation.lowlevel.LowLevelEvaluator`),
+    so the learner never imports the evaluation code it is judged by."""
 
-    :param scenes: named evaluation maps (seeds never used in training)
-    :param distance: start-target Euclidean distance range (a)
+    def __call__(self, policy: BasePolicy) -> dict[str, float]: ...
+
+
+class LowLevelEvalCallback(BaseCallback):
+    """Every ``eval_freq`` steps, score the policy with ``evaluator`` and append a row to
+    ``curve_path``: the learning curve (``timesteps``, ``wall_s``, ``curriculum_fraction`` and
+    the evaluator's metrics).
+
+    :param evaluator: the scoring function (validation maps only, noise on)
+    :param curve_path: the CSV the rows go to (kept and continued when resuming)
+    :param eval_freq: environment steps between evaluations
+    :param curriculum: logged beside the metrics, if given
     """
 
     def __init__(
         self,
-        scenes: dict[str, Scene],
-        sensor: VoxelSensor,
-        physics: RobotParams,
+        evaluator: PolicyEvaluator,
         curve_path: str | Path,
         eval_freq: int = 10_000,
-        n_episodes: int = 100,
-        distance: Sequence[float] = (10.0, 40.0),
-        max_steps: int = 200,
-        arrival_threshold: float = 2.0,
         curriculum: CurriculumCallback | None = None,
         verbose: int = 0,
     ) -> None:
         super().__init__(verbose)
-        self.scenes = scenes
-        self.sensor = sensor
-        self.physics = physics
+        self.evaluator = evaluator
         self.curve_path = Path(curve_path)
         self.eval_freq = check_int("callbacks.eval.eval_freq", eval_freq, 1)
-        self.n_episodes = check_int("callbacks.eval.n_episodes", n_episodes, 1)
-        self.distance = (float(distance[0]), float(distance[1]))
-        self.max_steps = max_steps
-        self.arrival_threshold = arrival_threshold
         self.curriculum = curriculum
         self.rows: list[dict] = []
         if self.curve_path.exists():  # resuming: keep the curve so far
@@ -106,18 +103,10 @@ class LowLevelEvalCallback(BaseCallback):
         }
         if self.curriculum is not None:
             row["curriculum_fraction"] = self.curriculum.fraction
-        for i, (name, scene) in enumerate(self.scenes.items()):
-            r = evaluate_lowlevel(
-                self.model.policy, scene, self.sensor, self.physics, self.n_episodes,
-                self.distance, self.max_steps, self.arrival_threshold, seed=10_000 + i,
-            )  # fmt: skip
-            row[f"{name}/success"] = r.success_fraction
-            row[f"{name}/mean_steps"] = r.mean_steps
-            row[f"{name}/mean_optimal_steps"] = r.mean_optimal_steps
-            self.logger.record(f"eval/{name}/success", r.success_fraction)
-            self.logger.record(
-                f"eval/{name}/steps_over_optimal", r.mean_steps / r.mean_optimal_steps
-            )
+        metrics = self.evaluator(self.model.policy)
+        row.update(metrics)
+        for k, v in metrics.items():
+            self.logger.record(f"eval/{k}", v)
         self.rows.append(row)
         atomic_write_csv(pd.DataFrame(self.rows), self.curve_path)
         return row
@@ -131,15 +120,10 @@ class LowLevelEvalCallback(BaseCallback):
         return True
 
 
-def _to_file(path: Path, save) -> None:
-    with open(path, "wb") as f:
-        save(f)
-
-
 class CheckpointCallback(BaseCallback):
-    """Every ``save_freq`` steps write ``<dir>/model.zip``, ``replay_buffer.pkl`` and
-    ``state.json`` (timesteps, curriculum episodes, noise calls), each atomically, so a crash or
-    Ctrl-C never leaves a half-written checkpoint; ``train.py resume=<dir>`` continues from it."""
+    """Every ``save_freq`` steps write a checkpoint (:func:`~microbot_rl.nav.checkpoint.
+    write_checkpoint`: model, replay buffer and schedule state in one directory renamed into
+    place), so a crash, SIGKILL or Ctrl-C never leaves a half-written or mixed checkpoint."""
 
     def __init__(
         self,
@@ -158,22 +142,14 @@ class CheckpointCallback(BaseCallback):
         self._last = 0
 
     def save(self) -> Path:
-        d = self.directory
-        d.mkdir(parents=True, exist_ok=True)
-        atomic_write(d / "model.zip", lambda tmp: _to_file(tmp, self.model.save))
-        atomic_write(
-            d / "replay_buffer.pkl", lambda tmp: _to_file(tmp, self.model.save_replay_buffer)
-        )
         noise = self.model.action_noise
         base = getattr(noise, "noises", [noise])[0] if noise is not None else None
         state = {
-            "timesteps": int(self.model.num_timesteps),
             "curriculum_episodes": self.curriculum.episodes if self.curriculum else 0,
             "noise_calls": int(getattr(base, "calls", 0)),
             "wall_clock_s": round(self.wall_offset + time.time() - self._t0, 1),
         }
-        atomic_write(d / "state.json", lambda tmp: tmp.write_text(json.dumps(state)))
-        return d
+        return write_checkpoint(self.directory, self.model, state)
 
     def _on_step(self) -> bool:
         if self.num_timesteps - self._last >= self.save_freq:

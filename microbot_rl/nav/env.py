@@ -11,11 +11,11 @@ import numpy as np
 from microbot_rl.errors import ConfigError, check_int
 from microbot_rl.nav.observation import build_observation, observation_space
 from microbot_rl.nav.task import ReachTarget
-from microbot_rl.rbc import random_axes
-from microbot_rl.robot import RobotParams
-from microbot_rl.scene import Scene
-from microbot_rl.simulator import Simulator
-from microbot_rl.voxel_sensor import VoxelSensor
+from microbot_rl.world.rbc import random_axes
+from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.scene import Scene
+from microbot_rl.world.simulator import Simulator
+from microbot_rl.world.voxel_sensor import VoxelSensor
 
 
 class MicrobotNavEnv(gym.Env):

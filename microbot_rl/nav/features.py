@@ -16,7 +16,7 @@ TARGET_SCALE = 20.0
 def steering_frame_torch(p: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """``q1 = e_z x p / |.|`` (``e_x x p`` at the pole) and ``q2 = p x q1``, batched.
 
-    The same convention as :func:`microbot_rl.robot.steering_frame`.
+    The same convention as :func:`microbot_rl.world.robot.steering_frame`.
     """
     px, py, pz = p.unbind(-1)
     zero = torch.zeros_like(px)

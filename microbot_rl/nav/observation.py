@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
-from microbot_rl.voxel_sensor import VoxelSensor
+from microbot_rl.world.voxel_sensor import VoxelSensor
 
 
 def observation_space(sensor: VoxelSensor, bound: float = 1e4) -> spaces.Dict:

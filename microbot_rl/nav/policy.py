@@ -6,15 +6,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from microbot_rl.errors import CheckpointError
-from microbot_rl.robot import RobotParams
-from microbot_rl.voxel_sensor import VoxelSensor
+from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.voxel_sensor import VoxelSensor
 
 
 @dataclass(frozen=True)
 class LoadedPolicy:
     """A trained policy with the sensor and physics it was trained with."""
 
-    model: object  # stable_baselines3.td3.policies.MultiInputPolicy
+    model: object  # an SB3 MultiInputPolicy (TD3's for DDPG/TD3, SAC's for SAC)
     sensor: VoxelSensor
     physics: RobotParams  # training physics (noise as trained; evaluations turn it on)
 
@@ -28,7 +28,8 @@ def load_policy(path: str | Path) -> LoadedPolicy:
     :raises CheckpointError: if either is missing or unreadable
     """
     from omegaconf import OmegaConf
-    from stable_baselines3.td3.policies import MultiInputPolicy
+
+    from microbot_rl.nav.algorithms import policy_class
 
     path = Path(path)
     zip_path = path / "policy.pt" if path.is_dir() or not path.suffix else path
@@ -38,7 +39,7 @@ def load_policy(path: str | Path) -> LoadedPolicy:
             raise CheckpointError(f"policy file {f} does not exist")
     try:
         cfg = OmegaConf.load(cfg_path)
-        model = MultiInputPolicy.load(zip_path, device="cpu")
+        model = policy_class(cfg.algo.get("name", "ddpg")).load(zip_path, device="cpu")
         sensor = VoxelSensor(int(cfg.sensor.size), float(cfg.sensor.voxel_width))
         phys = {k: v for k, v in OmegaConf.to_container(cfg.physics).items() if k != "_target_"}
         physics = RobotParams(**phys)

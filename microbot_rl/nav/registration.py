@@ -6,22 +6,25 @@ from collections.abc import Sequence
 
 from microbot_rl.nav.env import MicrobotNavEnv
 from microbot_rl.nav.task import ReachTarget
-from microbot_rl.robot import RobotParams
-from microbot_rl.vessel import FreeSpace, StraightVessel
-from microbot_rl.voxel_sensor import VoxelSensor
-from microbot_rl.world import make_scene
+from microbot_rl.world.maps import make_scene
+from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.vessel import FreeSpace, StraightVessel
+from microbot_rl.world.voxel_sensor import VoxelSensor
 
-#: The authors' training mixture, as ``(radius, length, rbc_fraction, seed)``: free R50,
-#: R50 5 %, R50 10 %, R25 10 %, R12 10 % (two maps of the dense ones). Seeds < 1000 train;
-#: evaluations use seeds >= 1000.
-AUTHORS_MIXTURE: tuple[tuple[float, float, float, int], ...] = (
-    (50, 100, 0.0, 0),
-    (50, 100, 0.05, 0),
-    (50, 100, 0.10, 0),
-    (50, 100, 0.10, 1),
-    (25, 100, 0.10, 0),
-    (25, 100, 0.10, 1),
-    (12, 200, 0.10, 0),
+#: The authors' training mixture: free R50, R50 5 %, R50 10 %, R25 10 %, R12 10 % (two maps of
+#: the dense ones). Training maps have seeds < 1000.
+AUTHORS_MIXTURE: tuple[WorldSpec, ...] = tuple(
+    WorldSpec(StraightVessel(r, h), f, seed)
+    for r, h, f, seed in (
+        (50, 100, 0.0, 0),
+        (50, 100, 0.05, 0),
+        (50, 100, 0.10, 0),
+        (50, 100, 0.10, 1),
+        (25, 100, 0.10, 0),
+        (25, 100, 0.10, 1),
+        (12, 200, 0.10, 0),
+    )
 )
 
 
@@ -31,9 +34,15 @@ def freespace_env(
     task: ReachTarget | None = None,
     max_episode_steps: int = 100,
 ) -> MicrobotNavEnv:
-    """Free space, targets up to 45 a (inf-norm) once the curriculum is complete."""
+    """Free space, targets up to 45 a (inf-norm) once the curriculum is complete.
+
+    :param physics: robot parameters (default: noise off, as the authors trained)
+    :param sensor: the voxel sensor (default 11^3 voxels of 2.5 a)
+    :param task: target sampling and arrival rule
+    :param max_episode_steps: control steps before truncation
+    """
     return MicrobotNavEnv(
-        [make_scene(FreeSpace(100.0))],
+        [make_scene(WorldSpec(FreeSpace(100.0)))],
         physics=physics or RobotParams(noise=False),
         sensor=sensor,
         task=task or ReachTarget(3.0, 2.0, 45.0),
@@ -42,7 +51,7 @@ def freespace_env(
 
 
 def vessel_env(
-    maps: Sequence[Sequence[float]] | None = None,
+    maps: Sequence[WorldSpec] | None = None,
     weights: Sequence[float] | None = None,
     physics: RobotParams | None = None,
     sensor: VoxelSensor | None = None,
@@ -50,14 +59,21 @@ def vessel_env(
     max_episode_steps: int = 100,
     scene_dir: str | None = None,
 ) -> MicrobotNavEnv:
-    """Straight vessels with RBCs, drawn from ``maps`` = ``(radius, length, fraction, seed)``
-    rows (default :data:`AUTHORS_MIXTURE`)."""
-    scenes = [
-        make_scene(StraightVessel(r, h), f, int(seed), scene_dir=scene_dir)
-        for r, h, f, seed in (AUTHORS_MIXTURE if maps is None else maps)
-    ]
+    """Vessels with RBCs, one map per episode drawn from ``maps`` (world specs; default
+    :data:`AUTHORS_MIXTURE`) with relative frequencies ``weights``.
+
+    :param scene_dir: cache of placed maps
+    :param physics: robot parameters (default: noise off, as the authors trained)
+    :param sensor: the voxel sensor (default 11^3 voxels of 2.5 a)
+    :param task: target sampling and arrival rule (default: targets up to 40 a)
+    :param max_episode_steps: control steps before truncation
+    """
+    specs = AUTHORS_MIXTURE if maps is None else tuple(maps)
+    for i, spec in enumerate(specs):
+        if not isinstance(spec, WorldSpec):
+            raise TypeError(f"env.maps[{i}] must be a world spec, not {type(spec).__name__}")
     return MicrobotNavEnv(
-        scenes,
+        [make_scene(spec, scene_dir) for spec in specs],
         weights,
         physics=physics or RobotParams(noise=False),
         sensor=sensor,

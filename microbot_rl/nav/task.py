@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from microbot_rl.errors import check_range
-from microbot_rl.scene import Scene
+from microbot_rl.world.scene import Scene
 
 
 class ReachTarget:

@@ -1,6 +1,6 @@
 # @package hydra.launcher
 # Slurm through submitit (pip install -e '.[cluster]'): one case per job.
-# python -m microbot_rl.reproduce -m figure=fig3 case=... hydra/launcher=slurm hydra.launcher.partition=<p>
+# python -m microbot_rl.cli.reproduce -m figure=fig3 case=... hydra/launcher=slurm hydra.launcher.partition=<p>
 defaults:
   - submitit_slurm
 timeout_min: 60

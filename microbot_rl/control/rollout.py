@@ -6,11 +6,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from microbot_rl.controllers import Controller
-from microbot_rl.robot import RobotParams
-from microbot_rl.scene import Scene
-from microbot_rl.simulator import Simulator
-from microbot_rl.voxel_sensor import VoxelSensor
+from microbot_rl.control.controller import Controller
+from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.scene import Scene
+from microbot_rl.world.simulator import Simulator
+from microbot_rl.world.voxel_sensor import VoxelSensor
 
 
 def rollout(
@@ -29,7 +29,7 @@ def rollout(
     """Step ``len(starts)`` robots together for up to ``max_steps`` control steps.
 
     :param targets: maps positions ``(N, 3)`` to the current targets ``(N, 3)`` each step (a
-        constant for point targets, a :class:`~microbot_rl.hierarchy.PathFollower` for paths)
+        constant for point targets, a :class:`~microbot_rl.control.paths.PathFollower` for paths)
     :param done: maps positions to a per-robot bool; the loop ends once all are done
     :param record_targets: if a list, each step's targets are appended to it
     :return: positions ``(T + 1, N, 3)``, ``T <= max_steps``

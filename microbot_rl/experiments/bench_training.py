@@ -1,4 +1,4 @@
-"""Training-speed benchmark: ``python -m microbot_rl.bench_training``.
+"""Training-speed benchmark: ``microbot-bench-training`` (``make bench-training``).
 
 Writes ``results/bench/training.csv``: DDPG+HER gradient steps per second on the free-space
 task (the default CPU network, 11^3 sensor) against batch size, torch threads and the glibc
@@ -30,7 +30,7 @@ def measure(batch_size: int, threads: int, steps: int) -> dict:
     from stable_baselines3.common.env_util import make_vec_env
 
     import microbot_rl  # noqa: F401  (registers the envs)
-    from microbot_rl.train import build_model
+    from microbot_rl.nav.training import build_model
 
     torch.set_num_threads(threads)
     conf = str(Path(__file__).resolve().parents[1] / "conf")
@@ -73,7 +73,7 @@ def main() -> None:
         if glibc:
             env["GLIBC_TUNABLES"] = GLIBC
         out = subprocess.run(
-            [sys.executable, "-m", "microbot_rl.bench_training", "--steps", str(args.steps),
+            [sys.executable, "-m", "microbot_rl.cli.bench_training", "--steps", str(args.steps),
              "--one", str(batch), str(threads)],
             env=env, capture_output=True, text=True, check=True,
         ).stdout.strip().splitlines()[-1]  # fmt: skip
@@ -81,7 +81,3 @@ def main() -> None:
                      **json.loads(out)})  # fmt: skip
         print(rows[-1])
     atomic_write_csv(pd.DataFrame(rows), args.out)
-
-
-if __name__ == "__main__":
-    main()

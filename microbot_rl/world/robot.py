@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from microbot_rl.errors import ConfigError, check_range
-from microbot_rl.scene import SceneArrays, blocked_points
+from microbot_rl.world.scene import SceneArrays, blocked_points
 
 
 @dataclass(frozen=True)

@@ -1,51 +1,21 @@
-"""Low-level controllers that steer a batch of robots to their current targets.
+"""Baseline controllers that steer a batch of robots to their current targets.
 
-- :class:`LearnedController`: the trained DDPG policy, one batched call per control step;
-- :class:`DirectSteering`: baseline, turn toward the target at the maximum rate, blind to
-  obstacles;
-- :class:`OraclePlanner`: baseline, a shortest path on the known voxelised scene
-  (scikit-image's minimum-cost-path Dijkstra, 26-connected), followed by the same steering.
+- :class:`DirectSteering`: turn toward the target at the maximum rate, blind to obstacles;
+- :class:`OraclePlanner`: a shortest path on the known voxelised scene (scikit-image's
+  minimum-cost-path Dijkstra, 26-connected), followed by the same steering.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Protocol
 
 import numpy as np
 from scipy.ndimage import binary_dilation
 from skimage.graph import MCP_Geometric
-from stable_baselines3.common.policies import BasePolicy
 
 from microbot_rl.errors import check_int, check_range
-from microbot_rl.nav.observation import build_observation
-from microbot_rl.nav.policy import LoadedPolicy
-from microbot_rl.robot import RobotParams, frames
-from microbot_rl.scene import Scene
-
-
-class Controller(Protocol):
-    """Maps the batch state and targets to actions ``(N, 2)`` in ``[-1, 1]``."""
-
-    needs_voxels: bool
-
-    def act(self, pos: np.ndarray, ori: np.ndarray, voxels: np.ndarray | None,
-            targets: np.ndarray) -> np.ndarray: ...  # fmt: skip
-
-
-class LearnedController:
-    """The trained low-level policy (a :class:`LoadedPolicy` or an SB3 policy)."""
-
-    needs_voxels = True
-
-    def __init__(self, policy: LoadedPolicy | BasePolicy) -> None:
-        self.policy = policy
-
-    def act(self, pos, ori, voxels, targets):
-        actions, _ = self.policy.predict(
-            build_observation(pos, ori, voxels, targets), deterministic=True
-        )
-        return actions
+from microbot_rl.world.robot import RobotParams, frames
+from microbot_rl.world.scene import Scene
 
 
 def steer_towards(ori: np.ndarray, direction: np.ndarray, physics: RobotParams) -> np.ndarray:
@@ -148,41 +118,3 @@ class OraclePlanner:
             ahead = nearest + int(math.ceil(self.lookahead / self.resolution))
             direction[b] = path[min(ahead, len(path) - 1)] - pos[b]
         return steer_towards(ori, direction, self.physics)
-
-
-def flow_heading(direction: np.ndarray, flow: np.ndarray, v_sp: float) -> np.ndarray:
-    """Unit heading ``p`` that makes the ground velocity ``v_sp p + v_f`` point along
-    ``direction``.
-
-    Write the ground velocity as ``g d`` (``d`` the unit direction, ``g > 0``). Then
-    ``v_sp p = g d - v_f`` and ``|p| = 1`` give ``g^2 - 2 g (d . v_f) + |v_f|^2 - v_sp^2 = 0``,
-    ``g = d . v_f + sqrt((d . v_f)^2 - |v_f|^2 + v_sp^2)``. Where no ``g > 0`` exists (the flow
-    outruns the robot in that direction) the heading is straight against the flow.
-    """
-    d = direction / np.maximum(np.linalg.norm(direction, axis=-1, keepdims=True), 1e-12)
-    dv = np.sum(d * flow, axis=-1, keepdims=True)
-    disc = dv**2 - np.sum(flow * flow, axis=-1, keepdims=True) + v_sp**2
-    g = dv + np.sqrt(np.maximum(disc, 0.0))
-    heading = (g * d - flow) / v_sp
-    against = -flow / max(np.linalg.norm(flow), 1e-12)
-    ok = (disc >= 0) & (g > 0)
-    heading = np.where(ok, heading, against)
-    return heading / np.maximum(np.linalg.norm(heading, axis=-1, keepdims=True), 1e-12)
-
-
-class FlowRemapped:
-    """Any controller made to work in a uniform flow ``v_f`` without retraining: it is shown a
-    virtual target, at the true distance along :func:`flow_heading`, so that heading for it in
-    still fluid makes the robot's ground velocity point at the true target."""
-
-    def __init__(self, controller: Controller, physics: RobotParams) -> None:
-        self.controller = controller
-        self.needs_voxels = controller.needs_voxels
-        self.flow = np.asarray(physics.flow, dtype=np.float64)
-        self.v_sp = physics.v_sp
-
-    def act(self, pos, ori, voxels, targets):
-        rel = targets - pos
-        dist = np.linalg.norm(rel, axis=1, keepdims=True)
-        virtual = pos + flow_heading(rel, self.flow, self.v_sp) * dist
-        return self.controller.act(pos, ori, voxels, virtual)

@@ -1,4 +1,4 @@
-"""Placing red blood cells at a volume fraction, and moving them, with no two overlapping.
+"""Placing red blood cells at a volume fraction, with no two overlapping.
 
 Random sequential addition on an occupancy grid: each cell is rasterised *conservatively*
 (every voxel whose centre lies within half a voxel diagonal ``delta`` of the cell is marked), so
@@ -14,22 +14,18 @@ import numpy as np
 from numba import njit
 
 from microbot_rl.errors import PlacementError, check_int, check_range
-from microbot_rl.rbc import (
+from microbot_rl.world.rbc import (
     H_PAD_FACTOR,
     SCALE_MAX,
     SCALE_MIN,
-    cells_contain,
     pack_cells,
     random_axes,
     rbc_contains,
     rbc_volume,
 )
-from microbot_rl.scene import Scene
-from microbot_rl.vessel import Vessel, lumen_outside
-
-#: Highest fraction the config accepts; random sequential addition of these thin discs jams
-#: well above the densest maps in the paper (14.4 %), but not far above 25 %.
-MAX_RBC_FRACTION = 0.25
+from microbot_rl.world.scene import Scene
+from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.vessel import Vessel, lumen_outside
 
 
 @njit(cache=True)
@@ -90,17 +86,20 @@ def _place_sequential(
     axes,
     max_attempts,
 ):
-    """Place cells one by one at uniform random positions; returns (#placed, #attempts)."""
+    """Place cells one by one at uniform random positions; returns (#placed, #attempts). Gives
+    up as soon as one cell finds no room in ``max_attempts`` tries: the packing has jammed."""
     n_pool = unif_pool.shape[0]
     cell = np.empty((1, 7))
     k = 0
     attempts = 0
     for j in range(scales.shape[0]):
         placed = False
-        while attempts < max_attempts:
+        tries = 0
+        while tries < max_attempts:
             u = unif_pool[k % n_pool]
             k += 1
             attempts += 1
+            tries += 1
             for d in range(3):
                 cell[0, d] = lo[d] + u[d] * (hi[d] - lo[d])
                 cell[0, 3 + d] = axes_pool[k % n_pool, d]
@@ -199,8 +198,9 @@ def place_rbcs(
     :raises PlacementError: if the fraction cannot be reached (the vessel is too narrow for a
         cell, or random sequential addition jams first)
     """
-    fraction = check_range("world.rbc_fraction", fraction, 0.0, MAX_RBC_FRACTION)
-    seed = check_int("world.seed", seed, 0)
+    spec = WorldSpec(vessel, fraction, seed, scene_kwargs.get("grid_fine", 0.5), voxel)
+    fraction, seed = spec.rbc_fraction, spec.seed
+    check_int("world.max_attempts_per_cell", max_attempts_per_cell, 1)
     rng = np.random.default_rng(seed)
     scales = draw_scales(rng, fraction * vessel.volume())
     n = len(scales)
@@ -226,69 +226,14 @@ def place_rbcs(
         rng.random((pool, 3)),
         centres,
         axes,
-        max_attempts_per_cell * max(n, 1),
+        max_attempts_per_cell,
     )
     if placed < n:
         reached = float(rbc_volume(scales[:placed]).sum() / vessel.volume())
         raise PlacementError(
-            f"world.rbc_fraction = {fraction} cannot be reached in this {vessel.name} vessel "
-            f"({vessel.to_dict()}): {placed} of {n} cells placed (fraction {reached:.4f}) after "
-            f"{attempts} random attempts; lower the fraction or widen the vessel"
+            f"world.rbc_fraction = {fraction} cannot be reached in {vessel!r} with seed {seed}: "
+            f"random sequential addition jammed at fraction {reached:.4f} ({placed} of {n} "
+            f"cells; cell {placed + 1} found no room in {max_attempts_per_cell} tries). Set "
+            f"world.rbc_fraction <= {reached:.3f}, widen the vessel, or try another world.seed"
         )
-    return Scene(vessel, centres, axes, scales, seed=seed, **scene_kwargs)
-
-
-class RBCMotion:
-    """Monte Carlo moves of the cells of a scene (the authors' optional moving RBCs).
-
-    Each move displaces one cell by a Gaussian step and tilts its axis; it is accepted only if
-    the cell still overlaps no other cell, stays in the lumen and keeps every robot centre out
-    of its padded shape.
-
-    :param scene: the scene to move (modified in place; its grid is rebuilt after each sweep)
-    :param step: standard deviation of a trial displacement per axis (a)
-    :param tilt: standard deviation of a trial axis tilt (rad)
-    :param moves_per_step: trial moves per control step
-    """
-
-    def __init__(
-        self,
-        scene: Scene,
-        step: float = 0.2,
-        tilt: float = 0.05,
-        moves_per_step: int = 16,
-        voxel: float = 0.4,
-    ) -> None:
-        self.scene = scene
-        self.step = check_range("world.rbc_motion.step", step, 0.0)
-        self.tilt = check_range("world.rbc_motion.tilt", tilt, 0.0)
-        self.moves_per_step = check_int("world.rbc_motion.moves_per_step", moves_per_step, 0)
-        self.grid = OccupancyGrid(scene.vessel, voxel)
-        for c, a, s in zip(scene.centres, scene.axes, scene.scales, strict=True):
-            self.grid.mark(c, a, s)
-
-    def sweep(self, rng: np.random.Generator, robot_positions: np.ndarray) -> int:
-        """Try ``moves_per_step`` moves; returns how many were accepted."""
-        sc = self.scene
-        if sc.n_rbc == 0 or self.moves_per_step == 0:
-            return 0
-        robots = np.asarray(robot_positions, float).reshape(-1, 3)
-        moved: list[int] = []
-        old: list[np.ndarray] = []
-        for j in rng.integers(0, sc.n_rbc, self.moves_per_step):
-            c0, a0, s = sc.centres[j].copy(), sc.axes[j].copy(), sc.scales[j]
-            c1 = c0 + rng.normal(0.0, self.step, 3)
-            a1 = a0 + rng.normal(0.0, self.tilt, 3)
-            a1 /= np.linalg.norm(a1)
-            self.grid.clear(c0, a0, s)
-            ok = self.grid.fits(c1, a1, s) and not cells_contain(c1, a1, s, robots).any()
-            if ok:
-                self.grid.mark(c1, a1, s)
-                sc.centres[j], sc.axes[j] = c1, a1
-                moved.append(int(j))
-                old.append(c0)
-            else:
-                self.grid.mark(c0, a0, s)
-        if moved:
-            sc.cells_moved(np.array(moved), np.array(old))
-        return len(moved)
+    return Scene(vessel, centres, axes, scales, seed=seed, spec=spec, **scene_kwargs)

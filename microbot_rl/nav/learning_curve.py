@@ -1,26 +1,12 @@
-"""Figures drawn from saved data only (never re-simulating)."""
+"""The learning-curve figure a training run writes beside its ``learning_curve.csv``."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import pandas as pd
 
-from microbot_rl.io import atomic_write
-
-
-def save_figure(fig, path: str | Path, also: tuple[str, ...] = ()) -> None:
-    """Write ``fig`` atomically (format from the suffix, plus the ``also`` formats beside it)
-    and close it."""
-    path = Path(path)
-    for p in [path, *(path.with_suffix("." + ext) for ext in also)]:
-        atomic_write(p, lambda t, p=p: fig.savefig(t, format=p.suffix[1:], dpi=130,
-                                                    bbox_inches="tight"))  # fmt: skip
-    plt.close(fig)
+from microbot_rl.plotting import plt, save_figure
 
 
 def plot_learning_curve(csv_path: str | Path, png_path: str | Path) -> None:

@@ -13,6 +13,7 @@ wall? The answer is exact, from two aligned grids:
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -24,8 +25,15 @@ from numba import njit, prange
 
 from microbot_rl.errors import CheckpointError, check_int, check_range
 from microbot_rl.io import atomic_write
-from microbot_rl.rbc import H_PAD_FACTOR, bounding_radius, pack_cells, rbc_contains, rbc_volume
-from microbot_rl.vessel import FREE, Vessel, lumen_outside
+from microbot_rl.world.rbc import (
+    H_PAD_FACTOR,
+    bounding_radius,
+    pack_cells,
+    rbc_contains,
+    rbc_volume,
+)
+from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.vessel import FREE, Vessel, lumen_outside
 
 #: Robot radius in units of a: the padding of every obstacle for a robot centre.
 ROBOT_RADIUS = 1.0
@@ -230,19 +238,6 @@ def build_arrays(
     )
 
 
-def map_name(vessel: Vessel, rbc_fraction: float, seed: int | None) -> str:
-    """File-name stem of a map, e.g. ``R50_H100_f10.0_seed3``."""
-    d = vessel.to_dict()
-    shape = {"free": "free", "straight": f"R{d.get('radius', 0):g}"}.get(
-        vessel.name, f"curved{d.get('amplitude', 0):g}"
-    )
-    parts = [shape] + ([f"H{d['length']:g}"] if "length" in d else [])
-    parts.append(f"f{100 * rbc_fraction:.1f}")
-    if seed is not None:
-        parts.append(f"seed{seed}")
-    return "_".join(parts)
-
-
 class Scene:
     """A vessel with red blood cells.
 
@@ -251,6 +246,8 @@ class Scene:
     :param axes: RBC unit symmetry axes, shape ``(M, 3)``
     :param scales: RBC scales ``s``, shape ``(M,)`` (diameter ``8 s`` a)
     :param seed: seed the RBCs were placed with (None for hand-built scenes)
+    :param spec: the world spec the scene was built from (None for hand-built scenes); it names
+        the map file
     :param grid_fine: edge of the fine grid's cells (a); a speed/memory knob (``1 / h^3`` bytes
         per a^3 of lumen), never a change of the answer
     :param grid_ratio: coarse cell edge in fine cells
@@ -265,8 +262,10 @@ class Scene:
         seed: int | None = None,
         grid_fine: float = 0.5,
         grid_ratio: int = 4,
+        spec: WorldSpec | None = None,
     ) -> None:
         self.vessel = vessel
+        self.spec = spec
         self.centres = np.zeros((0, 3)) if centres is None else np.asarray(centres, float)
         self.axes = np.zeros((0, 3)) if axes is None else np.asarray(axes, float)
         self.scales = np.zeros(0) if scales is None else np.asarray(scales, float)
@@ -345,16 +344,23 @@ class Scene:
         return out.reshape(np.shape(points)[:-1])
 
     def name(self) -> str:
-        """File-name stem: vessel, achieved RBC fraction and seed."""
-        return map_name(self.vessel, self.rbc_fraction(), self.seed)
+        """File-name stem: its spec's name (derived from every field of the spec); a hand-built
+        scene without a spec is named by its vessel and a hash of its cells."""
+        if self.spec is not None:
+            return self.spec.name
+        cells = hashlib.sha256(np.concatenate([self.centres.ravel(), self.axes.ravel(),
+                                               self.scales]).tobytes()).hexdigest()[:8]  # fmt: skip
+        return f"{self.vessel.label()}_cells{self.n_rbc}_{cells}"
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the scene to ``path`` (``.npz``) atomically."""
+    def save(self, directory: str | os.PathLike) -> Path:
+        """Write the scene atomically to ``<directory>/<name>.npz`` and return that path."""
+        path = Path(directory) / f"{self.name()}.npz"
         meta = {
             "vessel": self.vessel.to_dict(),
             "seed": self.seed,
             "grid_fine": self.grid_fine,
             "grid_ratio": self.grid_ratio,
+            "spec": None if self.spec is None else self.spec.to_dict(),
         }
 
         def write(tmp: Path) -> None:
@@ -380,8 +386,8 @@ class Scene:
                 meta = json.loads(str(d["meta"]))
                 centres, axes, scales = d["centres"], d["axes"], d["scales"]
             vessel = Vessel.from_dict(meta["vessel"])
+            spec = WorldSpec.from_dict(meta["spec"]) if meta.get("spec") else None
         except Exception as e:
             raise CheckpointError(f"scene file {path} is corrupt or not a scene: {e}") from e
-        return cls(
-            vessel, centres, axes, scales, meta["seed"], meta["grid_fine"], meta["grid_ratio"]
-        )
+        return cls(vessel, centres, axes, scales, meta["seed"], meta["grid_fine"],
+                   meta["grid_ratio"], spec=spec)  # fmt: skip

@@ -1,4 +1,4 @@
-"""Simulator throughput: ``python -m microbot_rl.bench --out results/bench/simulator.csv``.
+"""Simulator throughput: ``microbot-bench --out results/bench/simulator.csv`` (``make bench``).
 
 Rows ``component,batch,sensor_voxels,per_second``: robot control-steps per second for physics
 alone and physics + sensing (noise off, as in training; robots at random poses in the R50 H100
@@ -19,11 +19,11 @@ import numpy as np
 import pandas as pd
 
 from microbot_rl.io import atomic_write_csv
-from microbot_rl.rbc_placement import place_rbcs
-from microbot_rl.robot import RobotParams
-from microbot_rl.simulator import Simulator
-from microbot_rl.vessel import StraightVessel
-from microbot_rl.voxel_sensor import VoxelSensor
+from microbot_rl.world.rbc_placement import place_rbcs
+from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.simulator import Simulator
+from microbot_rl.world.vessel import StraightVessel
+from microbot_rl.world.voxel_sensor import VoxelSensor
 
 
 def _best_rate(fn, work: float, seconds: float) -> float:
@@ -82,7 +82,3 @@ def main() -> None:
         f"NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'default')}"
     )
     print(df.to_string(index=False))
-
-
-if __name__ == "__main__":
-    main()

@@ -1,7 +1,7 @@
 """Batched simulation: N robots stepped together through one scene.
 
 The simulator owns the robots' state, the random stream and the scene (whose RBCs may move);
-sensing is :class:`microbot_rl.voxel_sensor.VoxelSensor`, tasks live in the environments.
+sensing is :class:`microbot_rl.world.voxel_sensor.VoxelSensor`, tasks live in the environments.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ import math
 import numpy as np
 
 from microbot_rl.errors import ConfigError, check_int
-from microbot_rl.rbc_placement import RBCMotion
-from microbot_rl.robot import RobotParams, advance
-from microbot_rl.scene import Scene
+from microbot_rl.world.rbc_motion import RBCMotion
+from microbot_rl.world.robot import RobotParams, advance
+from microbot_rl.world.scene import Scene
 
 _NO_NOISE = np.zeros((0, 0, 6))
 

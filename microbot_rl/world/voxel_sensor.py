@@ -2,7 +2,7 @@
 
 Voxel ``[i, j, k]`` has its centre at ``r + w ((i - c) p + (j - c) q1 + (k - c) q2)`` with
 ``c = (n - 1) / 2``, ``w`` the voxel width and ``(p, q1, q2)`` the robot's frame
-(:func:`microbot_rl.robot.steering_frame`): axis 0 looks ahead, axis 1 along ``q1``, axis 2
+(:func:`microbot_rl.world.robot.steering_frame`): axis 0 looks ahead, axis 1 along ``q1``, axis 2
 along ``q2``. A voxel reads 1 when its centre is inside a padded RBC or outside the padded wall,
 the same exact test the collision rule uses (no pre-rasterisation, so no disagreement bound).
 
@@ -16,8 +16,8 @@ import numpy as np
 from numba import njit, prange
 
 from microbot_rl.errors import check_int, check_range
-from microbot_rl.robot import frames, steering_frame
-from microbot_rl.scene import SceneArrays, blocked_points
+from microbot_rl.world.robot import frames, steering_frame
+from microbot_rl.world.scene import SceneArrays, blocked_points
 
 
 @njit(cache=True, parallel=True)

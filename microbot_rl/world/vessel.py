@@ -75,6 +75,20 @@ class Vessel(ABC):
     def to_dict(self) -> dict[str, Any]:
         """Constructor arguments, for saving a scene."""
 
+    @abstractmethod
+    def label(self) -> str:
+        """Short readable tag for file names, e.g. ``R50_H100``."""
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Vessel) and self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted(self.to_dict().items())))
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.to_dict().items() if k != "type")
+        return f"{type(self).__name__}({args})"
+
     def slope(self) -> float:
         """Bound on how fast the wall moves per unit step in ``z``: a point within ``d`` of a
         padded-by-``p`` test point is inside the lumen padded by ``p - d * (1 + slope)``."""
@@ -103,10 +117,23 @@ class Vessel(ABC):
     def from_dict(d: dict[str, Any]) -> Vessel:
         """Inverse of :meth:`to_dict`."""
         d = dict(d)
-        cls = {c.name: c for c in (FreeSpace, StraightVessel, CurvedVessel)}[d.pop("type")]
-        return cls(**d)
+        kind = d.pop("type", None)
+        if kind not in VESSELS:
+            raise ConfigError("world.vessel.type", kind, f"one of {sorted(VESSELS)}")
+        return VESSELS[kind](**d)
 
 
+#: Vessel classes by :attr:`Vessel.name`; :func:`register_vessel` adds one.
+VESSELS: dict[str, type[Vessel]] = {}
+
+
+def register_vessel(cls: type[Vessel]) -> type[Vessel]:
+    """Class decorator: make a vessel loadable from saved maps and specs by its ``name``."""
+    VESSELS[cls.name] = cls
+    return cls
+
+
+@register_vessel
 class FreeSpace(Vessel):
     """Unbounded free space; ``extent`` (a) only sizes the box used to sample start points."""
 
@@ -114,7 +141,7 @@ class FreeSpace(Vessel):
     name = "free"
 
     def __init__(self, extent: float = 100.0) -> None:
-        self.extent = check_range("world.extent", extent, 0.0, low_inclusive=False)
+        self.extent = check_range("world.vessel.extent", extent, 0.0, low_inclusive=False)
 
     @property
     def params(self) -> np.ndarray:
@@ -129,7 +156,11 @@ class FreeSpace(Vessel):
     def to_dict(self) -> dict[str, Any]:
         return {"type": self.name, "extent": self.extent}
 
+    def label(self) -> str:
+        return f"free{self.extent:g}"
 
+
+@register_vessel
 class StraightVessel(Vessel):
     """Cylinder of radius ``R`` along ``z`` from 0 to ``H``, closed at both ends.
 
@@ -141,8 +172,8 @@ class StraightVessel(Vessel):
     name = "straight"
 
     def __init__(self, radius: float, length: float) -> None:
-        self.radius = check_range("world.radius", radius, 1.0, low_inclusive=False)
-        self.length = check_range("world.length", length, 0.0, low_inclusive=False)
+        self.radius = check_range("world.vessel.radius", radius, 1.0, low_inclusive=False)
+        self.length = check_range("world.vessel.length", length, 0.0, low_inclusive=False)
 
     @property
     def params(self) -> np.ndarray:
@@ -158,7 +189,11 @@ class StraightVessel(Vessel):
     def to_dict(self) -> dict[str, Any]:
         return {"type": self.name, "radius": self.radius, "length": self.length}
 
+    def label(self) -> str:
+        return f"R{self.radius:g}_H{self.length:g}"
 
+
+@register_vessel
 class CurvedVessel(Vessel):
     """Vessel with a wavy axis and a varying radius (paper Fig. 3J-L).
 
@@ -178,17 +213,19 @@ class CurvedVessel(Vessel):
         mean_radius: float = 25.0,
         length: float = 500.0,
     ) -> None:
-        self.amplitude = check_range("world.amplitude", amplitude, 0.0)
-        self.k_axis = check_range("world.k_axis", k_axis, 0.0)
-        self.radius_amplitude = check_range("world.radius_amplitude", radius_amplitude, 0.0)
-        self.k_radius = check_range("world.k_radius", k_radius, 0.0)
-        self.mean_radius = check_range("world.mean_radius", mean_radius, 0.0, low_inclusive=False)
-        self.length = check_range("world.length", length, 0.0, low_inclusive=False)
+        self.amplitude = check_range("world.vessel.amplitude", amplitude, 0.0)
+        self.k_axis = check_range("world.vessel.k_axis", k_axis, 0.0)
+        self.radius_amplitude = check_range("world.vessel.radius_amplitude", radius_amplitude, 0.0)
+        self.k_radius = check_range("world.vessel.k_radius", k_radius, 0.0)
+        self.mean_radius = check_range(
+            "world.vessel.mean_radius", mean_radius, 0.0, low_inclusive=False
+        )
+        self.length = check_range("world.vessel.length", length, 0.0, low_inclusive=False)
         if self.mean_radius - self.radius_amplitude <= 1.0:
             raise ConfigError(
-                "world.mean_radius",
+                "world.vessel.mean_radius",
                 mean_radius,
-                f"> world.radius_amplitude + 1 = {self.radius_amplitude + 1} (narrowest radius "
+                f"> world.vessel.radius_amplitude + 1 = {self.radius_amplitude + 1} (narrowest radius "
                 "must exceed the robot radius)",
             )
 
@@ -238,3 +275,6 @@ class CurvedVessel(Vessel):
             "mean_radius": self.mean_radius,
             "length": self.length,
         }
+
+    def label(self) -> str:
+        return f"curved_A{self.amplitude:g}_R{self.mean_radius:g}_H{self.length:g}"

@@ -1,16 +1,9 @@
-"""Reproduce a figure of the paper: ``python -m microbot_rl.reproduce figure=fig4 stage=...``.
-
-Stages: ``compute`` runs the figure's cases (one case with ``case=<name>``; a Hydra multirun
-``-m case=a,b,c`` runs them as parallel jobs), ``aggregate`` turns the finished cases into
-``results/<fig>/metrics.csv`` without recomputing anything, ``plot`` draws the figure from the
-saved data only, and ``all`` does the three in turn.
-"""
+"""Running a figure's stages: ``compute`` (its cases), ``aggregate``, ``plot``."""
 
 from __future__ import annotations
 
 import sys
 
-import hydra
 import torch
 from hydra.utils import get_method
 from omegaconf import DictConfig
@@ -38,12 +31,3 @@ def run(cfg: DictConfig) -> None:
         print(get_method(f"{module}.aggregate")(cfg).to_string(index=False))
     if cfg.stage in ("plot", "all"):
         get_method(f"{module}.plot")(cfg)
-
-
-@hydra.main(config_path="../conf", config_name="reproduce", version_base="1.3")
-def main(cfg: DictConfig) -> None:
-    run(cfg)
-
-
-if __name__ == "__main__":
-    main()

@@ -11,12 +11,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from microbot_rl.controllers import DirectSteering, LearnedController, OraclePlanner
+from microbot_rl.control.baselines import DirectSteering, OraclePlanner
+from microbot_rl.control.learned import LearnedController
 from microbot_rl.errors import ConfigError
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.policy import LoadedPolicy, load_policy
-from microbot_rl.robot import RobotParams
-from microbot_rl.scene import Scene
+from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.scene import Scene
 
 CONTROLLERS = ("learned", "direct", "oracle")
 #: The 26 lattice offsets {-30, 0, 30}^3 \ 0 (a) of Figs. 2C and 3A, B.

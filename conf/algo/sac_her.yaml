@@ -1,0 +1,16 @@
+# SB3 SAC + HerReplayBuffer: a stochastic actor with an entropy bonus tuned automatically; it
+# explores through its own policy, so no action noise.
+name: sac
+learning_rate: 3.0e-4
+buffer_size: 300_000
+learning_starts: 2_000
+batch_size: 128
+tau: 0.01
+gamma: 0.99
+train_freq: 2
+gradient_steps: 1
+ent_coef: auto
+her:
+  n_sampled_goal: 4
+  goal_selection_strategy: future
+noise: null

@@ -1,0 +1,1 @@
+"""Evaluation: every metric a table reports, each a named function under test."""

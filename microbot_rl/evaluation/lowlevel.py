@@ -1,0 +1,179 @@
+"""Batched evaluation of a low-level policy: many robots in lockstep, one policy call a step."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from stable_baselines3.common.policies import BasePolicy
+
+from microbot_rl.control.controller import Controller
+from microbot_rl.control.learned import LearnedController
+from microbot_rl.control.rollout import rollout
+from microbot_rl.errors import check_int, check_range
+from microbot_rl.evaluation.stats import summarise_over_maps
+from microbot_rl.nav.policy import LoadedPolicy
+from microbot_rl.world.maps import make_scene
+from microbot_rl.world.rbc import random_axes
+from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.scene import Scene
+from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.voxel_sensor import VoxelSensor
+
+
+@dataclass(frozen=True)
+class LowLevelResult:
+    n_episodes: int
+    success_fraction: float
+    mean_steps: float  # control steps to first arrival, over successful episodes
+    mean_optimal_steps: float  # straight-line distance / (v_sp t_c), over the same episodes
+
+
+def sample_starts_targets(
+    scene: Scene,
+    n: int,
+    distance: tuple[float, float],
+    rng: np.random.Generator,
+    margin: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Free starts and free targets at a Euclidean distance uniform in ``distance`` (a)."""
+    starts, targets = [], []
+    while len(starts) < n:
+        s = scene.vessel.sample_inside(rng, 4 * n, margin)
+        s = s[~scene.blocked(s)]
+        d = rng.uniform(*distance, size=len(s))
+        t = s + random_axes(rng, len(s)) * d[:, None]
+        ok = ~scene.blocked(t) & ~scene.vessel.outside(t, margin, margin)
+        starts.extend(s[ok])
+        targets.extend(t[ok])
+    return np.array(starts[:n]), np.array(targets[:n])
+
+
+def first_arrival(traj: np.ndarray, targets: np.ndarray, threshold: float) -> np.ndarray:
+    """Control step of first arrival (inf-norm ``< threshold``) per robot, ``-1`` if never.
+
+    :param traj: ``(T + 1, N, 3)`` positions from :func:`~microbot_rl.control.rollout.rollout`
+    """
+    arrived = np.max(np.abs(traj[1:] - targets[None]), axis=2) < threshold
+    return np.where(arrived.any(axis=0), arrived.argmax(axis=0) + 1, -1)
+
+
+def evaluate_lowlevel(
+    policy: Controller | LoadedPolicy | BasePolicy,
+    scene: Scene,
+    sensor: VoxelSensor,
+    physics: RobotParams,
+    n_episodes: int = 200,
+    distance: tuple[float, float] = (10.0, 40.0),
+    max_steps: int = 200,
+    arrival_threshold: float = 2.0,
+    seed: int = 0,
+) -> LowLevelResult:
+    """Success fraction and steps to arrival against the straight-line optimum, for a trained
+    policy (anything with SB3's ``predict``) or any
+    :class:`~microbot_rl.control.controller.Controller`."""
+    rng = np.random.default_rng(seed)
+    starts, targets = sample_starts_targets(scene, n_episodes, distance, rng)
+    controller = policy if hasattr(policy, "act") else LearnedController(policy)
+    traj = rollout(
+        controller, scene, starts, random_axes(rng, n_episodes), physics, sensor,
+        lambda pos: targets, max_steps, seed=seed,
+    )  # fmt: skip
+    arrival = first_arrival(traj, targets, arrival_threshold)
+    ok = arrival > 0
+    optimal = np.linalg.norm(targets - starts, axis=1) / physics.step_length
+    return LowLevelResult(
+        n_episodes=n_episodes,
+        success_fraction=float(ok.mean()),
+        mean_steps=float(arrival[ok].mean()) if ok.any() else float("nan"),
+        mean_optimal_steps=float(optimal[ok].mean()) if ok.any() else float("nan"),
+    )
+
+
+class LowLevelEvaluator:
+    """The learning curve's scoring function: :func:`evaluate_lowlevel` on named maps.
+
+    :param worlds: named world specs (validation seeds, 2000-2999; never figure maps)
+    :param sensor: the policy's sensor
+    :param physics: physics of the evaluation (Brownian noise on)
+    :param n_episodes: robots per map, stepped in lockstep
+    :param distance: start-target Euclidean distance range (a)
+    :param max_steps: control steps per episode
+    :param arrival_threshold: inf-norm arrival distance (a)
+    :param scene_dir: cache of placed maps
+    :param seed: seed of starts, targets and noise (map ``i`` uses ``seed + i``)
+    """
+
+    def __init__(
+        self,
+        worlds: Mapping[str, WorldSpec],
+        sensor: VoxelSensor,
+        physics: RobotParams,
+        n_episodes: int = 100,
+        distance: Sequence[float] = (10.0, 40.0),
+        max_steps: int = 200,
+        arrival_threshold: float = 2.0,
+        scene_dir: str | None = None,
+        seed: int = 10_000,
+    ) -> None:
+        # A world set to null in a config (an experiment dropping a default map) is skipped.
+        self.scenes = {n: make_scene(s, scene_dir) for n, s in worlds.items() if s is not None}
+        self.sensor = sensor
+        self.physics = physics
+        self.n_episodes = check_int("callbacks.eval.evaluator.n_episodes", n_episodes, 1)
+        lo = check_range("callbacks.eval.evaluator.distance[0]", distance[0], 0.0)
+        hi = check_range("callbacks.eval.evaluator.distance[1]", distance[1], lo)
+        self.distance = (lo, hi)
+        self.max_steps = check_int("callbacks.eval.evaluator.max_steps", max_steps, 1)
+        self.arrival_threshold = check_range("callbacks.eval.evaluator.arrival_threshold",
+                                             arrival_threshold, 0.0, low_inclusive=False)  # fmt: skip
+        self.seed = check_int("callbacks.eval.evaluator.seed", seed, 0)
+
+    def __call__(self, policy: Controller | LoadedPolicy | BasePolicy) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for i, (name, scene) in enumerate(self.scenes.items()):
+            r = evaluate_lowlevel(policy, scene, self.sensor, self.physics, self.n_episodes,
+                                  self.distance, self.max_steps, self.arrival_threshold,
+                                  seed=self.seed + i)  # fmt: skip
+            out[f"{name}/success"] = r.success_fraction
+            out[f"{name}/mean_steps"] = r.mean_steps
+            out[f"{name}/mean_optimal_steps"] = r.mean_optimal_steps
+        return out
+
+
+def lowlevel_table(
+    policies: Mapping[str, LoadedPolicy],
+    cases: Sequence[Mapping],
+    map_seeds: Sequence[int],
+    n_episodes: int,
+    max_steps: int,
+    arrival_threshold: float,
+    seed: int,
+    scene_dir: str | None = None,
+) -> pd.DataFrame:
+    """``make eval-lowlevel``'s table: each case (``policy``, ``world_name``, ``world`` spec,
+    ``distance``) on every map of ``map_seeds`` (noise on); per row the mean over maps of
+    success and steps, with 95 % intervals across maps (:mod:`microbot_rl.evaluation.stats`)."""
+    rows = []
+    for case in cases:
+        pol = policies[case["policy"]]
+        physics = dataclasses.replace(pol.physics, noise=True)
+        world = case["world"]
+        seeds = map_seeds if world.rbc_fraction > 0 else map_seeds[:1]  # free space: one map
+        for k, map_seed in enumerate(seeds):
+            scene = make_scene(world.replace(seed=int(map_seed)), scene_dir)
+            r = evaluate_lowlevel(pol, scene, pol.sensor, physics, n_episodes,
+                                  tuple(case["distance"]), max_steps, arrival_threshold,
+                                  seed=seed + k)  # fmt: skip
+            rows.append({"policy": case["policy"], "world": case["world_name"],
+                         "map_seed": int(map_seed), **dataclasses.asdict(r),
+                         "steps_over_optimal": r.mean_steps / r.mean_optimal_steps})  # fmt: skip
+    per_map = pd.DataFrame(rows)
+    table = summarise_over_maps(per_map, ["policy", "world"],
+                                ["success_fraction", "mean_steps", "mean_optimal_steps",
+                                 "steps_over_optimal"])  # fmt: skip
+    table.insert(2, "n_episodes_per_map", n_episodes)
+    return table

@@ -1,0 +1,90 @@
+"""What a result was made from: the exact command, the code's commit, library versions,
+parents, and paths stored relative to the repository root (never a machine's absolute path)."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+#: The repository root (the directory holding ``conf/`` and ``results/``).
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+_LIBRARIES = ("microbot_rl", "numpy", "numba", "scipy", "torch", "stable-baselines3",
+              "gymnasium", "hydra-core", "omegaconf", "dtaidistance", "scikit-image")  # fmt: skip
+
+
+def relative_to_repo(path: str | os.PathLike) -> str:
+    """``path`` relative to the repository root if it lies inside it, else unchanged."""
+    p = Path(path).resolve()
+    try:
+        return p.relative_to(REPO_ROOT).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def resolve_repo_path(path: str | os.PathLike) -> Path:
+    """Inverse of :func:`relative_to_repo`: a relative path is taken from the repository root."""
+    p = Path(path)
+    return p if p.is_absolute() else REPO_ROOT / p
+
+
+def command_line() -> str:
+    """The exact command that started this process (``sys.orig_argv``), machine paths made
+    relative to the repository root."""
+    parts = []
+    for a in sys.orig_argv:
+        key, eq, val = a.partition("=")
+        if eq and os.path.isabs(val):
+            parts.append(f"{key}={relative_to_repo(val)}")
+        elif os.path.isabs(a):
+            parts.append(relative_to_repo(a) if Path(a).resolve().is_relative_to(REPO_ROOT)
+                         else Path(a).name)  # fmt: skip
+        else:
+            parts.append(a)
+    return " ".join(parts)
+
+
+def git_commit() -> str | None:
+    """The commit of the code that ran (``+dirty`` if the work tree had changes)."""
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True,
+                             text=True, timeout=10, check=True).stdout.strip()  # fmt: skip
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=REPO_ROOT, capture_output=True, text=True,
+                               timeout=10).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return sha + ("+dirty" if dirty else "")
+
+
+def library_versions() -> dict[str, str]:
+    out = {"python": sys.version.split()[0]}
+    for name in _LIBRARIES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            pass
+    return out
+
+
+def file_hash(path: str | os.PathLike) -> str:
+    """SHA-256 of a file's bytes (first 16 hex digits)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()[:16]
+
+
+def text_hash(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def provenance() -> dict[str, Any]:
+    """Command, commit and library versions of this process."""
+    return {"command": command_line(), "git_commit": git_commit(), "versions": library_versions()}

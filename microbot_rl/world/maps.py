@@ -1,0 +1,36 @@
+"""Building the scene a world spec asks for, with an on-disk cache of placed maps."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from microbot_rl.errors import CheckpointError
+from microbot_rl.world.rbc_placement import place_rbcs
+from microbot_rl.world.scene import Scene
+from microbot_rl.world.spec import WorldSpec
+
+
+def make_scene(spec: WorldSpec, scene_dir: str | Path | None = None) -> Scene:
+    """The scene ``spec`` asks for: RBCs placed at ``spec.rbc_fraction`` by ``spec.seed``.
+
+    With ``scene_dir`` set, the map is cached as ``<scene_dir>/<spec.name>.npz``. The name is
+    derived from every field of the spec and a cached file is used only if the spec stored in
+    it equals ``spec``; otherwise (or if it is unreadable) the scene is placed again and the
+    file rewritten, so the cache always returns exactly the scene asked for.
+    """
+    if not isinstance(spec, WorldSpec):
+        raise TypeError(f"make_scene takes a WorldSpec, not {type(spec).__name__}")
+    if scene_dir is not None:
+        path = Path(scene_dir) / f"{spec.name}.npz"
+        if path.exists():
+            try:
+                scene = Scene.load(path)
+            except CheckpointError:
+                scene = None
+            if scene is not None and scene.spec == spec:
+                return scene
+    scene = place_rbcs(spec.vessel, spec.rbc_fraction, spec.seed, voxel=spec.placement_voxel,
+                       grid_fine=spec.grid_fine)  # fmt: skip
+    if scene_dir is not None:
+        scene.save(scene_dir)
+    return scene

@@ -1,0 +1,114 @@
+"""The world spec: the one description of a map, from which its name and its scene follow.
+
+A :class:`WorldSpec` holds everything that determines a placed scene (the vessel and every
+parameter of it, the requested RBC fraction, the placement seed and the grid settings). Its
+:attr:`~WorldSpec.name` is derived from every field, so two specs share a map file only if
+they ask for the same scene; :func:`microbot_rl.world.maps.make_scene` builds or loads it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+from microbot_rl.errors import check_int, check_range
+from microbot_rl.world.vessel import Vessel
+
+#: Highest RBC volume fraction a spec accepts. Random sequential addition of these thin discs
+#: jams near 15 % in R50 and lower in narrow vessels; placement says so within seconds.
+MAX_RBC_FRACTION = 0.25
+
+
+class WorldSpec:
+    """A vessel with red blood cells placed at ``rbc_fraction`` by ``seed``; immutable.
+
+    (A plain class rather than a dataclass: OmegaConf would turn a dataclass inside a Hydra
+    config back into a config node, while a spec must stay a spec.)
+
+    :param vessel: the lumen (any registered :class:`~microbot_rl.world.vessel.Vessel`)
+    :param rbc_fraction: requested RBC volume / lumen volume, in ``[0, 0.25]``
+    :param seed: placement seed; training maps use seeds < 1000, validation 2000-2999,
+        figures and tests 3000-6999
+    :param grid_fine: edge of the query grid's cells (a); speed and memory only
+    :param placement_voxel: edge of the occupancy grid that keeps RBCs apart (a)
+    """
+
+    __slots__ = ("grid_fine", "placement_voxel", "rbc_fraction", "seed", "vessel")
+    vessel: Vessel
+    rbc_fraction: float
+    seed: int
+    grid_fine: float
+    placement_voxel: float
+
+    def __init__(
+        self,
+        vessel: Vessel,
+        rbc_fraction: float = 0.0,
+        seed: int = 0,
+        grid_fine: float = 0.5,
+        placement_voxel: float = 0.4,
+    ) -> None:
+        if not isinstance(vessel, Vessel):
+            raise TypeError(f"world.vessel must be a Vessel, not {type(vessel).__name__}")
+        values = {
+            "vessel": vessel,
+            "rbc_fraction": check_range("world.rbc_fraction", rbc_fraction, 0.0, MAX_RBC_FRACTION),
+            "seed": check_int("world.seed", seed, 0),
+            "grid_fine": check_range("world.grid_fine", grid_fine, 0.1, 10.0),
+            "placement_voxel": check_range("world.placement_voxel", placement_voxel, 0.05, 2.0),
+        }
+        for k, v in values.items():
+            object.__setattr__(self, k, v)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"WorldSpec is immutable; use .replace({name}=...)")
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, WorldSpec) and self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(self.digest)
+
+    def __repr__(self) -> str:
+        return (f"WorldSpec({self.vessel!r}, rbc_fraction={self.rbc_fraction!r}, "
+                f"seed={self.seed!r}, grid_fine={self.grid_fine!r}, "
+                f"placement_voxel={self.placement_voxel!r})")  # fmt: skip
+
+    def __reduce__(self):
+        return (WorldSpec, (self.vessel, self.rbc_fraction, self.seed, self.grid_fine,
+                            self.placement_voxel))  # fmt: skip
+
+    def replace(self, **changes: Any) -> WorldSpec:
+        """A copy with some fields changed (validated again)."""
+        fields = {k: getattr(self, k) for k in
+                  ("vessel", "rbc_fraction", "seed", "grid_fine", "placement_voxel")}  # fmt: skip
+        unknown = set(changes) - set(fields)
+        if unknown:
+            raise TypeError(f"WorldSpec has no field {sorted(unknown)[0]!r}")
+        return WorldSpec(**{**fields, **changes})
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "vessel": self.vessel.to_dict(),
+            "rbc_fraction": self.rbc_fraction,
+            "seed": self.seed,
+            "grid_fine": self.grid_fine,
+            "placement_voxel": self.placement_voxel,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> WorldSpec:
+        d = dict(d)
+        return cls(vessel=Vessel.from_dict(d.pop("vessel")), **d)
+
+    @property
+    def digest(self) -> str:
+        """Eight hex digits of a hash over every field (floats by their exact ``repr``)."""
+        blob = json.dumps(self.to_dict(), sort_keys=True, default=repr)
+        return hashlib.sha256(blob.encode()).hexdigest()[:8]
+
+    @property
+    def name(self) -> str:
+        """File-name stem, readable and unique, e.g. ``R50_H100_f0.1_seed3_1f0c9a2e``."""
+        return f"{self.vessel.label()}_f{self.rbc_fraction:g}_seed{self.seed}_{self.digest}"
