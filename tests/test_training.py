@@ -13,8 +13,8 @@ from stable_baselines3 import DDPG
 
 from microbot_rl.errors import CheckpointError
 from microbot_rl.evaluation.lowlevel import evaluate_lowlevel
-from microbot_rl.nav.policy import load_policy
 from microbot_rl.nav.checkpoint import latest_checkpoint
+from microbot_rl.nav.policy import load_policy
 from microbot_rl.nav.training import build_model, train
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
@@ -37,7 +37,8 @@ def test_smoke_training_run_writes_everything(tmp_path):
     run = tmp_path / "run"
     summary = train(smoke_cfg(tmp_path, "ship=true", "ship_dir=" + str(tmp_path / "ship")), run)
     for name in ("config.yaml", "command.txt", "provenance.json", "progress.csv",
-                 "learning_curve.csv", "learning_curve.png", "policy.pt", "summary.json"):  # fmt: skip
+                 "learning_curve.csv", "learning_curve.png", "policy.pt",
+                 "summary.json"):  # fmt: skip
         assert (run / name).is_file(), name
     ckpt = latest_checkpoint(run / "checkpoint")
     assert ckpt.name == "step_0000000300"

@@ -128,8 +128,8 @@ class LowLevelEvaluator:
         hi = check_range("callbacks.eval.evaluator.distance[1]", distance[1], lo)
         self.distance = (lo, hi)
         self.max_steps = check_int("callbacks.eval.evaluator.max_steps", max_steps, 1)
-        self.arrival_threshold = check_range("callbacks.eval.evaluator.arrival_threshold",
-                                             arrival_threshold, 0.0, low_inclusive=False)  # fmt: skip
+        key = "callbacks.eval.evaluator.arrival_threshold"
+        self.arrival_threshold = check_range(key, arrival_threshold, 0.0, low_inclusive=False)
         self.seed = check_int("callbacks.eval.evaluator.seed", seed, 0)
 
     def __call__(self, policy: Controller | LoadedPolicy | BasePolicy) -> dict[str, float]:

@@ -246,7 +246,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         "wall_clock_s": round(wall_before + wall, 1),
         "steps_per_s": round(model.num_timesteps / max(wall_before + wall, 1e-9), 1),
         # This run plus every warm-start ancestor: the policy's whole training time.
-        "training_wall_clock_s": round(wall_before + wall + (0.0 if cfg.resume else parent_wall), 1),
+        "training_wall_clock_s": round(wall_before + wall + (0 if cfg.resume else parent_wall), 1),
         "command": prov["command"],
         "git_commit": prov["git_commit"],
         "parent": prov["parent"],

@@ -1,4 +1,4 @@
-"""Monte Carlo motion of placed red blood cells, never overlapping one another, the wall or a robot."""
+"""Monte Carlo motion of placed red blood cells, never overlapping each other, walls or robots."""
 
 from __future__ import annotations
 

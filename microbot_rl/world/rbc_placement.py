@@ -211,7 +211,7 @@ def place_rbcs(
     pool = max(4096, 64 * n)
     centres = np.zeros((n, 3))
     axes = np.zeros((n, 3))
-    placed, attempts = _place_sequential(
+    placed, _ = _place_sequential(
         grid.occ,
         grid.origin,
         grid.voxel,

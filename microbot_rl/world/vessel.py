@@ -225,8 +225,8 @@ class CurvedVessel(Vessel):
             raise ConfigError(
                 "world.vessel.mean_radius",
                 mean_radius,
-                f"> world.vessel.radius_amplitude + 1 = {self.radius_amplitude + 1} (narrowest radius "
-                "must exceed the robot radius)",
+                f"> world.vessel.radius_amplitude + 1 = {self.radius_amplitude + 1} (the "
+                "narrowest radius must exceed the robot radius)",
             )
 
     @property
