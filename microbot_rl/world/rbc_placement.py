@@ -190,7 +190,7 @@ def place_rbcs(
     fraction: float,
     seed: int,
     voxel: float = 0.4,
-    max_attempts_per_cell: int = 20000,
+    max_attempts_per_cell: int = 100_000,
     **scene_kwargs: float,
 ) -> Scene:
     """A scene with RBCs at volume ``fraction`` of the lumen, none overlapping another or the wall.
