@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import NoReturn
 
 
 class ConfigError(ValueError):
@@ -28,6 +29,12 @@ class CheckpointError(RuntimeError):
     """A checkpoint or saved scene is missing or unreadable."""
 
 
+def _reject(field: str, value: object, allowed: str, argument: bool) -> NoReturn:
+    if argument:
+        raise ValueError(f"{field} = {value!r} is out of range; allowed: {allowed}")
+    raise ConfigError(field, value, allowed)
+
+
 def check_range(
     field: str,
     value: float,
@@ -36,10 +43,12 @@ def check_range(
     *,
     low_inclusive: bool = True,
     high_inclusive: bool = True,
+    argument: bool = False,
 ) -> float:
     """Return ``value`` if it lies in the interval, else raise :class:`ConfigError`.
 
-    NaN is always rejected.
+    NaN is always rejected. With ``argument=True``, ``field`` names a function argument that
+    no config sets (e.g. ``"Simulator: n_robots"``) and a plain :class:`ValueError` is raised.
     """
     lo_b = "[" if low_inclusive else "("
     hi_b = "]" if high_inclusive else ")"
@@ -47,22 +56,34 @@ def check_range(
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ConfigError(field, value, f"a number in {allowed}") from None
+        _reject(field, value, f"a number in {allowed}", argument)
     if math.isnan(v):
-        raise ConfigError(field, value, allowed)
+        _reject(field, value, allowed, argument)
     if low is not None and (v < low or (v == low and not low_inclusive)):
-        raise ConfigError(field, value, allowed)
+        _reject(field, value, allowed, argument)
     if high is not None and (v > high or (v == high and not high_inclusive)):
-        raise ConfigError(field, value, allowed)
+        _reject(field, value, allowed, argument)
     return v
 
 
-def check_int(field: str, value: int, low: int | None = None, high: int | None = None) -> int:
-    """Return ``value`` as int if it is an integer in ``[low, high]``, else raise."""
+def check_int(
+    field: str,
+    value: int,
+    low: int | None = None,
+    high: int | None = None,
+    *,
+    argument: bool = False,
+) -> int:
+    """Return ``value`` as int if it is an integer in ``[low, high]``, else raise (as
+    :func:`check_range`)."""
     allowed = f"an integer in [{'-inf' if low is None else low}, {'inf' if high is None else high}]"
-    if isinstance(value, bool) or not float(value).is_integer():
-        raise ConfigError(field, value, allowed)
+    try:
+        whole = not isinstance(value, bool) and float(value).is_integer()
+    except (TypeError, ValueError):
+        whole = False
+    if not whole:
+        _reject(field, value, allowed, argument)
     v = int(value)
     if (low is not None and v < low) or (high is not None and v > high):
-        raise ConfigError(field, value, allowed)
+        _reject(field, value, allowed, argument)
     return v

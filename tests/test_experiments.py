@@ -10,22 +10,19 @@ from hydra.core.global_hydra import GlobalHydra
 from omegaconf import open_dict
 
 from microbot_rl.cli import reproduce
-from tests.test_training import CONF, smoke_cfg
+from tests.test_training import CONF
 
 ROOT = Path(CONF).parent
 TINY_FIGURES = [
     "++params.n_robots=2", "++params.steps=8", "++params.path_steps=8",
     "++params.lattice_steps=8", "++params.max_steps=8", "++params.map_points=5",
+    "++params.length=80", "++params.map_seeds=[3001,3002]", "++params.oracle.resolution=1.0",
 ]  # fmt: skip
 
 
-@pytest.fixture(scope="module")
-def smoke_policy(tmp_path_factory) -> Path:
-    from microbot_rl.nav.training import train
-
-    tmp = tmp_path_factory.mktemp("policy")
-    train(smoke_cfg(tmp, "ship=true", f"ship_dir={tmp / 'ship'}"), tmp / "run")
-    return tmp / "ship"
+@pytest.fixture
+def smoke_policy(smoke_policy_dir: Path) -> Path:
+    return smoke_policy_dir
 
 
 def run_cli(*args: str, ok: bool = True) -> subprocess.CompletedProcess:
@@ -54,7 +51,8 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
     tmp_path, smoke_policy, monkeypatch
 ):
     figures = sorted(p.stem for p in (ROOT / "conf" / "figure").glob("*.yaml"))
-    assert figures == ["fig2", "fig3", "fig4"]
+    assert figures == ["fig2", "fig3", "fig4", "lookahead"]
+    figures.remove("lookahead")  # validation maps: its own smoke test below
     out = tmp_path / "results"
     run_cli(
         "microbot_rl.cli.reproduce", "-m", f"figure={','.join(figures)}", "stage=all",
@@ -107,4 +105,77 @@ def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy)
     cases = tmp_path / "fig4" / "cases"
     assert (cases / "f0_direct.done").is_file()
     assert "does not exist" in (cases / "f0_learned.failed").read_text()
-    assert "f0_learned FAILED" in proc.stdout
+    # The reason itself is printed, not only where it was written.
+    assert "case f0_learned FAILED: CheckpointError: policy file" in proc.stdout
+
+
+def test_invalid_inputs_keep_a_case_s_previous_results(tmp_path, smoke_policy):
+    out = tmp_path / "fig4"
+    scenes = tmp_path / "scenes"
+    common = ["microbot_rl.cli.reproduce", "figure=fig4", "stage=compute", "case=f0_learned",
+              f"out_dir={out}", f"paths.scene_dir={scenes}", *TINY_FIGURES]  # fmt: skip
+    run_cli(*common, f"policy_dir={smoke_policy}")
+    before = (out / "cases" / "f0_learned.traj.csv").read_bytes()
+    proc = run_cli(*common, "policy_dir=/nonexistent", ok=False)
+    assert "policy file" in proc.stdout
+    assert (out / "cases" / "f0_learned.traj.csv").read_bytes() == before
+    assert (out / "cases" / "f0_learned.json").is_file()
+
+
+@pytest.mark.parametrize("figure, override", [
+    ("fig3", "++cases.R50_f10.raduis=50"),
+    ("fig4", "++cases.f0_direct.controler=direct"),
+    ("fig3", "++cases.free.kind=spiral"),
+])  # fmt: skip
+def test_a_misspelt_or_unknown_case_key_fails_naming_it(tmp_path, figure, override):
+    case = override.split(".")[1]
+    proc = run_cli("microbot_rl.cli.reproduce", f"figure={figure}", "stage=compute",
+                   f"case={case}", override, f"out_dir={tmp_path / figure}", ok=False)  # fmt: skip
+    key = override.removeprefix("++").split("=")[0]
+    assert f"{key} = " in proc.stderr + proc.stdout
+
+
+def test_redrawing_a_figure_from_its_plot_data_gives_the_same_bytes(tmp_path):
+    """The committed plot inputs redraw the committed figure on a fresh clone, and figures
+    carry no creation date, so redrawing leaves git clean."""
+    import shutil
+
+    for fig in ("fig3", "fig4"):
+        src = ROOT / "results" / fig
+        if not (src / "plot_data").is_dir():
+            pytest.skip(f"results/{fig}/plot_data is not committed yet")
+        out = tmp_path / fig
+        shutil.copytree(src, out)
+        GlobalHydra.instance().clear()
+        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+            cfg = compose("reproduce", overrides=[f"figure={fig}", "stage=plot"])
+        with open_dict(cfg):
+            cfg.out_dir = str(out)
+        reproduce.run(cfg)
+        first = (out / f"{fig}.png").read_bytes(), (out / f"{fig}.pdf").read_bytes()
+        reproduce.run(cfg)
+        assert ((out / f"{fig}.png").read_bytes(), (out / f"{fig}.pdf").read_bytes()) == first
+        assert first[0] == (src / f"{fig}.png").read_bytes()
+
+
+def test_lookahead_selection_runs_on_validation_maps_and_marks_one_choice_per_vessel(
+    tmp_path, smoke_policy
+):
+    out = tmp_path / "lookahead"
+    run_cli(
+        "microbot_rl.cli.reproduce", "figure=lookahead", "stage=all", f"policy_dir={smoke_policy}",
+        f"out_dir={out}", f"paths.scene_dir={tmp_path / 'scenes'}", "++params.n_robots=2",
+        "++params.path_steps=6", "++params.length=60", "++params.map_seeds=[2000]",
+        "++cases.R12_ds13.map_seeds=[2000]", "++cases.R12_ds20.map_seeds=[2000]",
+        "++cases.R12_ds30.map_seeds=[2000]",
+    )  # fmt: skip
+    import pandas as pd
+
+    table = pd.read_csv(out / "metrics.csv")
+    assert table.groupby("vessel").chosen.sum().eq(1).all()
+    assert set(table.d_s) == {13.0, 15.0, 20.0, 30.0}
+    # Figure maps are refused for a validation study.
+    proc = run_cli("microbot_rl.cli.reproduce", "figure=lookahead", "stage=compute",
+                   "case=R50_ds20", "++params.map_seeds=[3000]", f"policy_dir={smoke_policy}",
+                   f"out_dir={out}", ok=False)  # fmt: skip
+    assert "map seeds in [2000, 2999]" in proc.stdout

@@ -4,13 +4,12 @@ import numpy as np
 import pytest
 
 from microbot_rl import FreeSpace, RobotParams, Scene, StraightVessel, VoxelSensor
-from microbot_rl.control.baselines import DirectSteering, OraclePlanner
+from microbot_rl.control.baselines import DirectSteering, OracleRoute
 from microbot_rl.control.flow import FlowRemapped, flow_heading
 from microbot_rl.control.follower import PathFollower
 from microbot_rl.control.paths import PatrolPath, StraightPath
 from microbot_rl.control.rollout import rollout
-from microbot_rl.evaluation.lowlevel import first_arrival
-from microbot_rl.evaluation.metrics import dtw_deviation, progress_slope
+from microbot_rl.evaluation.metrics import dtw_deviation, first_arrival, progress_slope
 
 
 def follow(path, controller, scene, physics, n=1, steps=3000, d_s=15.0, seed=0):
@@ -58,13 +57,29 @@ def test_oracle_finds_the_way_around_an_rbc_direct_steering_cannot():
     physics = RobotParams(noise=False)
     start, target = np.array([[0.0, 0.0, 10.0]]), np.array([[0.0, 0.0, 50.0]])
     ori = np.array([[0.0, 0.0, 1.0]])
-    arrive = {}
-    for name, ctrl in [("direct", DirectSteering(physics)),
-                       ("oracle", OraclePlanner(scene, physics, replan_every=3))]:  # fmt: skip
-        traj = rollout(ctrl, scene, start, ori, physics, VoxelSensor(), lambda p: target, 150)
-        arrive[name] = first_arrival(traj, target, 2.0)[0]
-    assert arrive["oracle"] > 0
-    assert arrive["direct"] < 0 or arrive["oracle"] <= arrive["direct"]
+    direct = rollout(DirectSteering(physics), scene, start, ori, physics, VoxelSensor(),
+                     lambda p: target, 150)  # fmt: skip
+    assert first_arrival(direct, target, 2.0)[0] < 0  # stuck behind the wall of cells
+    oracle = OracleRoute(scene, np.concatenate([start, target]), 1, waypoint_spacing=None,
+                         resolution=0.5)  # fmt: skip
+    assert not scene.blocked(oracle.route.samples).any()
+    traj = rollout(DirectSteering(physics), scene, start, ori, physics, VoxelSensor(),
+                   oracle.targets, 150, done=oracle.at_end)  # fmt: skip
+    assert oracle.at_end(traj[-1])[0]
+    # Through the gap (7 < y < 13 at the wall's height), not through the cells.
+    at_wall = traj[np.argmin(np.abs(traj[:, 0, 2] - 30.0)), 0]
+    assert abs(at_wall[1]) > 6.0 or abs(at_wall[0]) > 9.0
+
+
+def test_the_oracle_replans_from_where_a_robot_is_pushed():
+    scene = Scene(StraightVessel(14.0, 80.0))
+    route = np.array([[0.0, 0.0, 2.0], [0.0, 0.0, 78.0]])
+    oracle = OracleRoute(scene, route, 1, waypoint_spacing=None, corridor=3.0)
+    oracle.targets(np.array([[0.0, 0.0, 2.0]]))
+    far = np.array([[9.0, 0.0, 20.0]])  # 9 a off the route
+    target = oracle.targets(far)
+    assert oracle.replans == 1 and oracle.detours[0] is not None
+    assert np.linalg.norm(target - far) <= oracle.lookahead + 0.6
 
 
 def test_flow_heading_makes_ground_velocity_point_at_the_target(rng):

@@ -140,8 +140,9 @@ def test_curriculum_values():
     scene = Scene(FreeSpace())
     d = [task.distance(0, task.sample_target(rng, scene, np.zeros(3))) for _ in range(300)]
     assert 2.0 <= min(d) and max(d) <= 12.0 + 1e-9
-    with pytest.raises(ConfigError, match=r"curriculum\.fraction"):
+    with pytest.raises(ValueError, match=r"set_curriculum: fraction = 1\.5") as e:
         task.set_curriculum(1.5)
+    assert not isinstance(e.value, ConfigError)  # a call argument, not a config key
 
 
 def test_ou_noise_uses_dt_1_and_decays():

@@ -160,3 +160,52 @@ def test_bad_physics_names_the_field(field, kwargs):
     with pytest.raises(ConfigError, match=field.replace(".", r"\.")) as e:
         RobotParams(**kwargs)
     assert e.value.field == field
+
+
+@pytest.mark.parametrize(
+    "pos, ori, match",
+    [
+        ([[np.nan, 0.0, 0.0]], [[1.0, 0.0, 0.0]], "position of robot 0"),
+        ([[0.0, np.inf, 0.0]], [[1.0, 0.0, 0.0]], "position of robot 0"),
+        ([[0.0, 0.0, 0.0]], [[np.nan, 1.0, 0.0]], "orientation of robot 0"),
+        ([[0.0, 0.0, 0.0]], [[1.0, -np.inf, 0.0]], "orientation of robot 0"),
+        ([[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], "orientation of robot 0 is the zero vector"),
+    ],
+)
+def test_reset_refuses_non_finite_or_zero_states(pos, ori, match):
+    sim = free_sim()
+    with pytest.raises(ValueError, match=match) as e:
+        sim.reset(pos, ori)
+    assert not isinstance(e.value, ConfigError)  # call arguments, not config keys
+
+
+def test_reset_refuses_a_blocked_start(r25_scene):
+    sim = Simulator(r25_scene, RobotParams(noise=False), n_robots=2)
+    with pytest.raises(ValueError, match=r"start position .* of robot 1 is blocked"):
+        sim.reset([[0.0, 0.0, 50.0], [30.0, 0.0, 50.0]], [[1.0, 0.0, 0.0]] * 2)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_step_refuses_non_finite_actions_and_keeps_the_state(bad):
+    sim = free_sim(n=2, noise=False)
+    sim.reset(np.zeros((2, 3)), [[1.0, 0.0, 0.0]] * 2)
+    with pytest.raises(ValueError, match=r"action of robot 1 is \[0\.0, (nan|inf|-inf)\]"):
+        sim.step(np.array([[0.0, 0.0], [0.0, bad]]))
+    np.testing.assert_array_equal(sim.pos, 0.0)
+    np.testing.assert_array_equal(sim.ori, [[1.0, 0.0, 0.0]] * 2)
+    sim.step(np.array([[5.0, -5.0], [0.0, 0.0]]))  # finite but out of range: clipped
+    assert np.all(np.isfinite(sim.pos)) and np.allclose(np.linalg.norm(sim.ori, axis=1), 1.0)
+
+
+def test_reset_copies_the_starts():
+    starts = np.zeros((1, 3))
+    sim = free_sim(noise=False)
+    sim.reset(starts, [[1.0, 0.0, 0.0]])
+    sim.step(np.zeros((1, 2)))
+    np.testing.assert_array_equal(starts, 0.0)
+
+
+def test_simulator_batch_size_is_an_argument_not_a_config_key():
+    with pytest.raises(ValueError, match="Simulator: n_robots = 0") as e:
+        free_sim(n=0)
+    assert not isinstance(e.value, ConfigError)

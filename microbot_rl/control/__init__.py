@@ -9,11 +9,15 @@ from __future__ import annotations
 
 import importlib
 
+# The function, eagerly: a lazy name equal to its submodule's would be shadowed by the
+# submodule attribute once that is imported. (rollout imports only the world.)
+from microbot_rl.control.rollout import rollout as rollout
+
 _WHERE = {
     "Controller": "controller",
     "LearnedController": "learned",
     "DirectSteering": "baselines",
-    "OraclePlanner": "baselines",
+    "OracleRoute": "baselines",
     "steer_towards": "baselines",
     "FlowRemapped": "flow",
     "flow_heading": "flow",
@@ -21,11 +25,13 @@ _WHERE = {
     "StraightPath": "paths",
     "CenterlinePath": "paths",
     "PatrolPath": "paths",
+    "PolylinePath": "paths",
+    "plan_route": "planning",
+    "cost_to_go": "planning",
     "PathFollower": "follower",
-    "rollout": "rollout",
 }
 
-__all__ = sorted(_WHERE)
+__all__ = sorted([*_WHERE, "rollout"])
 
 
 def __getattr__(name: str):

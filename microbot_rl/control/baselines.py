@@ -1,19 +1,19 @@
 """Baseline controllers that steer a batch of robots to their current targets.
 
 - :class:`DirectSteering`: turn toward the target at the maximum rate, blind to obstacles;
-- :class:`OraclePlanner`: a shortest path on the known voxelised scene (scikit-image's
-  minimum-cost-path Dijkstra, 26-connected), followed by the same steering.
+- :class:`OracleRoute`: a route planned on the known voxelised scene
+  (:mod:`microbot_rl.control.planning`), pursued with the same steering, replanned from where
+  the robot is whenever it leaves the route's corridor.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from scipy.ndimage import binary_dilation
-from skimage.graph import MCP_Geometric
 
-from microbot_rl.errors import check_int, check_range
+from microbot_rl.control.follower import PathFollower
+from microbot_rl.control.paths import PolylinePath
+from microbot_rl.control.planning import plan_route
+from microbot_rl.errors import check_range
 from microbot_rl.world.robot import RobotParams, frames
 from microbot_rl.world.scene import Scene
 
@@ -47,74 +47,82 @@ class DirectSteering:
         return steer_towards(ori, targets - pos, self.physics)
 
 
-class OraclePlanner:
-    """Baseline that knows the whole scene: plan a shortest free path to the target on a
-    voxel grid around robot and target, re-planned every ``replan_every`` steps or when the
-    target moved, and steer toward the path point ``lookahead`` ahead.
+class OracleRoute:
+    """Baseline that knows the whole scene: the targets of a robot that follows a planned
+    collision-free route (:func:`~microbot_rl.control.planning.plan_route` through the preset
+    path's waypoints, or from a start to a point target) by pursuit ``lookahead`` ahead, and
+    replans a detour from where it actually is whenever noise or a collision pushes it more
+    than ``corridor`` off the route. Steer toward the targets with :class:`DirectSteering`.
 
+    :param scene: the known scene
+    :param waypoints: the preset path's samples (or ``[start, target]``)
+    :param n_robots: batch size
+    :param lookahead: pursuit distance along the route (a)
+    :param corridor: distance from the route (a) beyond which a detour is planned
+    :param waypoint_spacing: spacing of the waypoints the route is planned through (a); None
+        plans from the first waypoint to the last through the whole lumen (reach the end)
     :param resolution: voxel edge of the planning grid (a)
-    :param margin: grid padding around the robot-target box (a)
-    :param clearance: obstacles are grown by this many voxels, so the path keeps clear of
-        them and the turning robot does not snag on corners
+    :param clearance: decay length (a) of the soft cost that keeps routes off obstacles
     """
-
-    needs_voxels = False
 
     def __init__(
         self,
         scene: Scene,
-        physics: RobotParams,
-        resolution: float = 1.0,
-        margin: float = 12.0,
+        waypoints: np.ndarray,
+        n_robots: int,
         lookahead: float = 4.0,
-        replan_every: int = 5,
-        clearance: int = 1,
+        corridor: float = 3.0,
+        waypoint_spacing: float | None = 10.0,
+        resolution: float = 1.0,
+        clearance: float = 2.0,
     ) -> None:
         self.scene = scene
-        self.physics = physics
+        self.lookahead = check_range("oracle.lookahead", lookahead, 0.0, low_inclusive=False)
+        self.corridor = check_range("oracle.corridor", corridor, 0.0, low_inclusive=False)
         self.resolution = check_range("oracle.resolution", resolution, 0.1, 5.0)
-        self.margin = check_range("oracle.margin", margin, 0.0)
-        self.lookahead = check_range("oracle.lookahead", lookahead, 0.0)
-        self.replan_every = check_int("oracle.replan_every", replan_every, 1)
-        self.clearance = check_int("oracle.clearance", clearance, 0)
-        self._plans: dict[int, tuple[np.ndarray, np.ndarray, int]] = {}
+        self.clearance = check_range("oracle.clearance", clearance, 0.0)
+        wp = PolylinePath(waypoints)
+        if waypoint_spacing is None:  # only the end matters: plan through the whole lumen
+            low, high = scene.vessel.bounds()
+            route = plan_route(scene, wp.point(np.array([0.0, wp.q_end])), resolution,
+                               clearance=clearance, box=(low, high))  # fmt: skip
+        else:
+            spacing = check_range("oracle.waypoint_spacing", waypoint_spacing, 0.5)
+            coarse = wp.point(np.append(np.arange(0.0, wp.q_end, spacing), wp.q_end))
+            route = plan_route(scene, coarse, resolution, clearance=clearance)
+        self.route = PathFollower(PolylinePath(route), lookahead, n_robots, spacing=0.5)
+        self.detours: list = [None] * n_robots
+        self.replans = 0
 
-    def plan(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """Waypoints of a shortest free path from ``start`` to ``goal`` (lab frame)."""
-        h = self.resolution
-        low = np.minimum(start, goal) - self.margin
-        shape = np.ceil((np.maximum(start, goal) + self.margin - low) / h).astype(int) + 1
-        axes = [low[d] + h * np.arange(shape[d]) for d in range(3)]
-        grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-        blocked = self.scene.blocked(grid)
-        if self.clearance:
-            blocked = binary_dilation(blocked, iterations=self.clearance)
-        cost = np.where(blocked, np.inf, 1.0)
-        s = tuple(np.clip(np.round((start - low) / h).astype(int), 0, shape - 1))
-        g = tuple(np.clip(np.round((goal - low) / h).astype(int), 0, shape - 1))
-        cost[s] = cost[g] = 1.0
-        mcp = MCP_Geometric(cost, fully_connected=True)
-        mcp.find_costs([s], [g])
-        try:
-            idx = np.array(mcp.traceback(g))
-        except ValueError:  # unreachable: head straight for it
-            return np.array([start, goal])
-        return low + idx * h
+    @property
+    def finished_index(self) -> int:
+        return self.route.finished_index
 
-    def act(self, pos, ori, voxels, targets):
-        direction = np.empty_like(pos)
+    @property
+    def index(self) -> np.ndarray:
+        return self.route.index
+
+    def targets(self, pos: np.ndarray) -> np.ndarray:
+        out = self.route.targets(pos).copy()
+        samples = self.route.samples
         for b in range(len(pos)):
-            plan = self._plans.get(b)
-            if (
-                plan is None
-                or plan[2] >= self.replan_every
-                or np.linalg.norm(plan[1] - targets[b]) > 2.0
-            ):
-                plan = (self.plan(pos[b], targets[b]), targets[b].copy(), 0)
-            path, goal, age = plan
-            self._plans[b] = (path, goal, age + 1)
-            d = np.linalg.norm(path - pos[b], axis=1)
-            nearest = int(np.argmin(d))
-            ahead = nearest + int(math.ceil(self.lookahead / self.resolution))
-            direction[b] = path[min(ahead, len(path) - 1)] - pos[b]
-        return steer_towards(ori, direction, self.physics)
+            det = self.detours[b]
+            if det is not None:
+                if np.linalg.norm(pos[b] - det.samples[-1]) < 2.0:
+                    self.detours[b] = det = None
+                else:
+                    out[b] = det.targets(pos[b : b + 1])[0]
+                    continue
+            i = self.route.index[b]
+            window = samples[max(i - 40, 0) : i + 1]
+            if np.min(np.linalg.norm(window - pos[b], axis=1)) > self.corridor:
+                rejoin = samples[min(i + 10, len(samples) - 1)]
+                plan = plan_route(self.scene, np.array([pos[b], rejoin]), self.resolution,
+                                  clearance=self.clearance)  # fmt: skip
+                self.detours[b] = PathFollower(PolylinePath(plan), self.lookahead, 1, 0.5)
+                self.replans += 1
+                out[b] = self.detours[b].targets(pos[b : b + 1])[0]
+        return out
+
+    def at_end(self, pos: np.ndarray, tolerance: float = 3.0) -> np.ndarray:
+        return self.route.at_end(pos, tolerance)

@@ -52,3 +52,10 @@ class PathFollower:
         """Advance every robot's target monotonically and return the targets ``(N, 3)``."""
         _advance(self.samples, self.index, np.ascontiguousarray(pos, dtype=np.float64), self.d_s)
         return self.samples[self.index]
+
+    def at_end(self, pos: np.ndarray, tolerance: float = 3.0) -> np.ndarray:
+        """Per robot: its target is the path's end and it is within ``tolerance`` (a) of it."""
+        end = self.samples[-1]
+        return (self.index == self.finished_index) & (
+            np.linalg.norm(np.asarray(pos) - end, axis=1) < tolerance
+        )

@@ -77,3 +77,21 @@ class PatrolPath(Path):
         r = self.r0 * np.cos(self.k2 * q)
         return np.stack([r * np.cos(self.k3 * q), r * np.sin(self.k3 * q),
                          self.z_start + self.k1 * q], axis=-1)  # fmt: skip
+
+
+class PolylinePath(Path):
+    """A path through ``points`` (e.g. a planned route), parametrised by arc length ``q``."""
+
+    def __init__(self, points) -> None:
+        pts = np.asarray(points, dtype=np.float64)
+        keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-12])
+        self.points = pts[keep]
+        seg = np.linalg.norm(np.diff(self.points, axis=0), axis=1)
+        self.s = np.concatenate([[0.0], np.cumsum(seg)])
+        self.q_end = float(self.s[-1])
+
+    def point(self, q):
+        q = np.asarray(q, dtype=np.float64)
+        if len(self.points) == 1:
+            return np.broadcast_to(self.points[0], (*q.shape, 3)).copy()
+        return np.stack([np.interp(q, self.s, self.points[:, d]) for d in range(3)], axis=-1)

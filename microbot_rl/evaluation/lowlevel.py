@@ -14,6 +14,7 @@ from microbot_rl.control.controller import Controller
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.rollout import rollout
 from microbot_rl.errors import check_int, check_range
+from microbot_rl.evaluation.metrics import first_arrival
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.nav.policy import LoadedPolicy
 from microbot_rl.world.maps import make_scene
@@ -50,15 +51,6 @@ def sample_starts_targets(
         starts.extend(s[ok])
         targets.extend(t[ok])
     return np.array(starts[:n]), np.array(targets[:n])
-
-
-def first_arrival(traj: np.ndarray, targets: np.ndarray, threshold: float) -> np.ndarray:
-    """Control step of first arrival (inf-norm ``< threshold``) per robot, ``-1`` if never.
-
-    :param traj: ``(T + 1, N, 3)`` positions from :func:`~microbot_rl.control.rollout.rollout`
-    """
-    arrived = np.max(np.abs(traj[1:] - targets[None]), axis=2) < threshold
-    return np.where(arrived.any(axis=0), arrived.argmax(axis=0) + 1, -1)
 
 
 def evaluate_lowlevel(

@@ -1,21 +1,36 @@
-"""Pieces every figure's computation shares: controllers by name, case files, failures."""
+"""What every figure's computation shares: typed cases, controllers by name, case records.
+
+A figure config's ``cases`` are parsed into the figure's :class:`dataclasses.dataclass` schema
+(an unknown or misspelt key is a :class:`~microbot_rl.errors.ConfigError` naming
+``cases.<case>.<key>``). Each computed case writes under ``<out_dir>/cases/``:
+``<case>.json`` (its resolved spec, worlds, physics, sensor, policy path and hash, seeds,
+provenance), one CSV per table, and ``<case>.done``; a failure writes ``<case>.failed`` with
+the reason. Aggregation reads the JSON records, never the live config. What the plots need is
+written small under ``<out_dir>/plot_data/`` (committed), so ``stage=plot`` redraws every
+figure on a fresh clone.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from microbot_rl.control.baselines import DirectSteering, OraclePlanner
+from microbot_rl.control.baselines import DirectSteering, OracleRoute
+from microbot_rl.control.follower import PathFollower
 from microbot_rl.control.learned import LearnedController
+from microbot_rl.control.paths import PolylinePath
 from microbot_rl.errors import ConfigError
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.policy import LoadedPolicy, load_policy
+from microbot_rl.provenance import file_hash, provenance, relative_to_repo
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
 
@@ -24,61 +39,115 @@ CONTROLLERS = ("learned", "direct", "oracle")
 LATTICE = np.array([o for o in itertools.product((-30.0, 0.0, 30.0), repeat=3) if any(o)])
 
 
-def make_controller(name: str, scene: Scene, physics: RobotParams, policy: LoadedPolicy | None):
-    """``learned`` (the shipped policy), ``direct`` or ``oracle`` (the baselines)."""
-    if name == "learned":
-        if policy is None:
-            raise ConfigError("controller", name, "a policy_dir for 'learned'")
-        return LearnedController(policy)
-    if name == "direct":
-        return DirectSteering(physics)
-    if name == "oracle":
-        return OraclePlanner(scene, physics)
-    raise ConfigError("controller", name, f"one of {CONTROLLERS}")
+def parse_case(name: str, node: Mapping[str, Any], schema: type) -> Any:
+    """The case ``name`` of a figure config as an instance of ``schema`` (a dataclass)."""
+    fields = {f.name: f for f in dataclasses.fields(schema)}
+    for key in node:
+        if key not in fields:
+            raise ConfigError(f"cases.{name}.{key}", node[key], f"a key of {sorted(fields)}")
+    missing = dataclasses.MISSING
+    required = [f for f, v in fields.items()
+                if v.default is missing and v.default_factory is missing]  # fmt: skip
+    for key in required:
+        if key not in node:
+            raise ConfigError(f"cases.{name}.{key}", None, "a value (required)")
+    values = {k: (list(v) if hasattr(v, "__iter__") and not isinstance(v, str) else v)
+              for k, v in dict(node).items()}  # fmt: skip
+    spec = schema(**values)
+    if getattr(spec, "controller", "learned") not in CONTROLLERS:
+        raise ConfigError(f"cases.{name}.controller", spec.controller, f"one of {CONTROLLERS}")
+    return spec
 
 
-def policy_or_none(policy_dir: str | None) -> LoadedPolicy | None:
-    return load_policy(policy_dir) if policy_dir else None
+def policy_for(controller: str, policy_dir: str | None) -> LoadedPolicy | None:
+    """The shipped policy for ``learned`` cases (raises if it is missing), else None."""
+    if controller != "learned":
+        return None
+    if not policy_dir:
+        raise ConfigError("policy_dir", policy_dir, "a policy directory for 'learned' cases")
+    return load_policy(policy_dir)
+
+
+def drivers(controller: str, scene: Scene, physics: RobotParams, policy: LoadedPolicy | None,
+            waypoints: np.ndarray, n: int, d_s: float, oracle: Mapping[str, Any]):  # fmt: skip
+    """The low-level controller and the high-level target source of a path case.
+
+    ``learned`` and ``direct`` follow the preset path with Algorithm 1 (look-ahead ``d_s``);
+    ``oracle`` follows its route planned on the known scene (:class:`OracleRoute`, keyword
+    arguments ``oracle``) with direct steering.
+    """
+    if controller == "oracle":
+        return DirectSteering(physics), OracleRoute(scene, waypoints, n, **oracle)
+    low = LearnedController(policy) if controller == "learned" else DirectSteering(physics)
+    return low, PathFollower(PolylinePath(waypoints), d_s, n)
 
 
 def trajectories_frame(traj: np.ndarray, physics: RobotParams, **columns) -> pd.DataFrame:
-    """Long table ``robot, step, t, x, y, z, v_sp, w_max`` (+ constant columns) from
-    ``(T + 1, N, 3)``; the physics columns let aggregation use the speeds the case ran with."""
+    """Long table ``robot, step, t, x, y, z`` (+ constant columns) from ``(T + 1, N, 3)``."""
     steps, n = traj.shape[:2]
-    df = pd.DataFrame(
-        {
-            "robot": np.tile(np.arange(n), steps),
-            "step": np.repeat(np.arange(steps), n),
-            "x": traj[:, :, 0].ravel(),
-            "y": traj[:, :, 1].ravel(),
-            "z": traj[:, :, 2].ravel(),
-        }
-    )
+    df = pd.DataFrame({
+        "robot": np.tile(np.arange(n), steps), "step": np.repeat(np.arange(steps), n),
+        "x": traj[:, :, 0].ravel(), "y": traj[:, :, 1].ravel(), "z": traj[:, :, 2].ravel(),
+    })  # fmt: skip
     df.insert(2, "t", df["step"] * physics.t_c)
-    columns = {"v_sp": physics.v_sp, "w_max": physics.w_max, **columns}
     for k, v in columns.items():
         df[k] = v
     return df
 
 
-def run_case(out_dir: Path, case: str, compute: Callable[[], dict[str, pd.DataFrame]]) -> bool:
-    """Run one case; write its tables as ``cases/<case>.<table>.csv`` and ``<case>.done``.
-    A failure writes ``<case>.failed`` with the traceback and returns False, so the other jobs
-    of a sweep keep their results and the aggregation reports it."""
+def case_record(spec: Any, physics: RobotParams, sensor, policy_dir: str | None,
+                **extra: Any) -> dict[str, Any]:  # fmt: skip
+    """The resolved inputs of a case, as written to ``cases/<case>.json``."""
+    policy = None
+    if policy_dir and getattr(spec, "controller", "learned") == "learned":
+        pt = Path(policy_dir) / "policy.pt"
+        policy = {"path": relative_to_repo(policy_dir), "hash": file_hash(pt)}
+    return {
+        "spec": dataclasses.asdict(spec),
+        "physics": dataclasses.asdict(physics),
+        "sensor": {"size": sensor.size, "voxel_width": sensor.voxel_width},
+        "policy": policy,
+        **extra,
+        "provenance": provenance(),
+    }
+
+
+def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callable[[], dict]]]
+             ) -> bool:  # fmt: skip
+    """Run one case. ``prepare()`` validates the inputs and returns ``(record, compute)``; the
+    case's previous results are replaced only once that succeeded. ``compute()`` returns the
+    tables. Any failure writes ``<case>.failed`` with the reason and returns False, so the
+    other jobs of a sweep keep their results and the runner reports it."""
     cases = Path(out_dir) / "cases"
     cases.mkdir(parents=True, exist_ok=True)
+    try:
+        record, compute = prepare()
+    except Exception as e:
+        return _failed(cases, case, e)
     for stale in cases.glob(f"{case}.*"):
         stale.unlink()
+    atomic_write(cases / f"{case}.json", lambda t: t.write_text(json.dumps(record, indent=1)))
     try:
         tables = compute()
-    except Exception:
-        atomic_write(cases / f"{case}.failed", lambda t: t.write_text(traceback.format_exc()))
-        print(f"case {case} FAILED: see {cases / (case + '.failed')}")
-        return False
+    except Exception as e:
+        return _failed(cases, case, e)
     for name, df in tables.items():
         atomic_write_csv(df, cases / f"{case}.{name}.csv")
     atomic_write(cases / f"{case}.done", lambda t: t.write_text(json.dumps(sorted(tables))))
     return True
+
+
+def _failed(cases: Path, case: str, error: Exception) -> bool:
+    atomic_write(cases / f"{case}.failed",
+                 lambda t: t.write_text(f"{type(error).__name__}: {error}\n\n"
+                                        + traceback.format_exc()))  # fmt: skip
+    print(f"case {case} FAILED: {type(error).__name__}: {error}")
+    return False
+
+
+def failure_reason(out_dir: Path, case: str) -> str:
+    """The first line of ``cases/<case>.failed`` (the error and its message)."""
+    return (Path(out_dir) / "cases" / f"{case}.failed").read_text().splitlines()[0]
 
 
 def finished_cases(out_dir: Path, table: str) -> tuple[pd.DataFrame, list[str]]:
@@ -93,6 +162,13 @@ def finished_cases(out_dir: Path, table: str) -> tuple[pd.DataFrame, list[str]]:
     return (pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()), failed
 
 
+def case_records(out_dir: Path) -> dict[str, dict[str, Any]]:
+    """The JSON record of every finished case, by case name."""
+    cases = Path(out_dir) / "cases"
+    return {d.stem: json.loads((cases / f"{d.stem}.json").read_text())
+            for d in sorted(cases.glob("*.done"))}  # fmt: skip
+
+
 def write_metrics(out_dir: Path, metrics: pd.DataFrame, failed: list[str]) -> pd.DataFrame:
     """Write ``metrics.csv`` (rounded) and say which cases failed and are missing from it."""
     metrics = metrics.round(4)
@@ -100,3 +176,13 @@ def write_metrics(out_dir: Path, metrics: pd.DataFrame, failed: list[str]) -> pd
     if failed:
         print(f"{Path(out_dir).name}: failed cases (not in the table): {', '.join(failed)}")
     return metrics
+
+
+def write_plot_data(out_dir: Path, name: str, df: pd.DataFrame, decimals: int = 3) -> None:
+    """A small table the plot stage reads (committed with the figure)."""
+    atomic_write_csv(df.round(decimals), Path(out_dir) / "plot_data" / f"{name}.csv")
+
+
+def read_plot_data(out_dir: Path, name: str) -> pd.DataFrame:
+    path = Path(out_dir) / "plot_data" / f"{name}.csv"
+    return pd.read_csv(path) if path.is_file() else pd.DataFrame()

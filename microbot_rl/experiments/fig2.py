@@ -10,6 +10,7 @@ the plain policy, without the paper's remapping (Eqs. S3, S4 are not public).
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,13 +20,18 @@ from omegaconf import DictConfig
 from microbot_rl.control.flow import FlowRemapped
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.rollout import rollout
-from microbot_rl.evaluation.lowlevel import first_arrival
+from microbot_rl.errors import ConfigError
+from microbot_rl.evaluation.metrics import first_arrival, hovering_distance
 from microbot_rl.experiments.cases import (
     LATTICE,
+    case_record,
+    case_records,
     finished_cases,
+    read_plot_data,
     run_case,
     trajectories_frame,
     write_metrics,
+    write_plot_data,
 )
 from microbot_rl.experiments.plot_style import plt, save_figure
 from microbot_rl.io import atomic_write_csv
@@ -33,64 +39,100 @@ from microbot_rl.nav.policy import load_policy
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.vessel import FreeSpace
 
+KINDS = ("maps", "lattice", "localisation")
+LOCALISATION_TARGET = np.array([-30.0, -30.0, -30.0])
 
-def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:
+
+@dataclass
+class Fig2Case:
+    """One case of Fig. 2 (keys of ``cases.<name>`` in ``conf/figure/fig2.yaml``)."""
+
+    kind: str  # maps | lattice | localisation
+    repeats: int = 1  # robots per target
+    flow: float = 0.0  # uniform flow along x, in units of v_sp
+    remap: bool = False  # show the policy the flow-remapped target
+
+
+CASE = Fig2Case
+
+
+def compute_case(case: str, spec: Fig2Case, cfg: DictConfig) -> bool:
     p = cfg.params
 
-    def compute() -> dict[str, pd.DataFrame]:
+    def prepare():
+        if spec.kind not in KINDS:
+            raise ConfigError(f"cases.{case}.kind", spec.kind, f"one of {list(KINDS)}")
         policy = load_policy(cfg.policy_dir)
-        scene = Scene(FreeSpace())
-        flow = (spec.get("flow", 0.0) * policy.physics.v_sp, 0.0, 0.0)
-        physics = dataclasses.replace(policy.physics, noise=True, flow=flow)
-        controller = LearnedController(policy)
-        if spec.get("remap", False):
-            controller = FlowRemapped(controller, physics)
-        if spec.kind == "maps":
-            g = np.linspace(-p.map_extent, p.map_extent, int(p.map_points))
-            tx, ty = np.meshgrid(g, g, indexing="ij")
-            targets = np.stack([tx.ravel(), ty.ravel(), np.zeros(tx.size)], axis=1)
-            n = len(targets)
-            pos, ori = np.zeros((n, 3)), np.tile([1.0, 0.0, 0.0], (n, 1))
-            voxels = policy.sensor.sense(scene.arrays, pos, ori)
-            u = controller.act(pos, ori, voxels, targets)
-            return {"maps": pd.DataFrame({"target_x": targets[:, 0], "target_y": targets[:, 1],
-                                          "u1": u[:, 0], "u2": u[:, 1]})}  # fmt: skip
-        targets = LATTICE if spec.kind == "lattice" else np.array([[-30.0, -30.0, -30.0]])
-        targets = np.repeat(targets, int(spec.get("repeats", 1)), axis=0)
-        n = len(targets)
-        traj = rollout(controller, scene, np.zeros((n, 3)), np.tile([1.0, 0.0, 0.0], (n, 1)),
-                       physics, policy.sensor, lambda pos: targets, int(p.steps),
-                       seed=int(p.seed))  # fmt: skip
-        arrival = first_arrival(traj, targets, 2.0)
-        table = pd.DataFrame({
-            "target_x": targets[:, 0], "target_y": targets[:, 1], "target_z": targets[:, 2],
-            "flow": spec.get("flow", 0.0), "remap": bool(spec.get("remap", False)),
-            "arrived": arrival > 0, "arrival_steps": arrival,
-            "straight_line_steps": np.linalg.norm(targets, axis=1) / physics.step_length,
-        })  # fmt: skip
-        return {"traj": trajectories_frame(traj, physics, flow=spec.get("flow", 0.0)),
-                "targets": table}  # fmt: skip
+        physics = dataclasses.replace(policy.physics, noise=True,
+                                      flow=(spec.flow * policy.physics.v_sp, 0.0, 0.0))  # fmt: skip
+        record = case_record(spec, physics, policy.sensor, cfg.policy_dir, seed=int(p.seed))
+        return record, lambda: _compute(spec, policy, physics, p)
 
-    return run_case(Path(cfg.out_dir), case, compute)
+    return run_case(Path(cfg.out_dir), case, prepare)
+
+
+def _compute(spec: Fig2Case, policy, physics, p) -> dict[str, pd.DataFrame]:
+    scene = Scene(FreeSpace())
+    controller = LearnedController(policy)
+    if spec.remap:
+        controller = FlowRemapped(controller, physics)
+    if spec.kind == "maps":
+        g = np.linspace(-p.map_extent, p.map_extent, int(p.map_points))
+        tx, ty = np.meshgrid(g, g, indexing="ij")
+        targets = np.stack([tx.ravel(), ty.ravel(), np.zeros(tx.size)], axis=1)
+        n = len(targets)
+        pos, ori = np.zeros((n, 3)), np.tile([1.0, 0.0, 0.0], (n, 1))
+        voxels = policy.sensor.sense(scene.arrays, pos, ori)
+        u = controller.act(pos, ori, voxels, targets)
+        return {"maps": pd.DataFrame({"target_x": targets[:, 0], "target_y": targets[:, 1],
+                                      "u1": u[:, 0], "u2": u[:, 1]})}  # fmt: skip
+    targets = LATTICE if spec.kind == "lattice" else LOCALISATION_TARGET[None]
+    targets = np.repeat(targets, int(spec.repeats), axis=0)
+    n = len(targets)
+    traj = rollout(controller, scene, np.zeros((n, 3)), np.tile([1.0, 0.0, 0.0], (n, 1)),
+                   physics, policy.sensor, lambda pos: targets, int(p.steps),
+                   seed=int(p.seed))  # fmt: skip
+    arrival = first_arrival(traj, targets, 2.0)
+    table = pd.DataFrame({
+        "target_x": targets[:, 0], "target_y": targets[:, 1], "target_z": targets[:, 2],
+        "flow": spec.flow, "remap": spec.remap, "arrived": arrival > 0, "arrival_steps": arrival,
+        "straight_line_steps": np.linalg.norm(targets, axis=1) / physics.step_length,
+    })  # fmt: skip
+    return {"traj": trajectories_frame(traj, physics, flow=spec.flow), "targets": table}
 
 
 def aggregate(cfg: DictConfig) -> pd.DataFrame:
     out = Path(cfg.out_dir)
     targets, failed = finished_cases(out, "targets")
-    lattice = targets[targets.case.map(lambda c: cfg.cases[c].kind == "lattice")]
-    cols = ["target_x", "target_y", "target_z", "flow", "arrived", "arrival_steps",
-            "straight_line_steps", "remap"]  # fmt: skip
-    metrics = write_metrics(out, lattice[cols], failed)
     traj, _ = finished_cases(out, "traj")
-    loc = traj[traj.case == "localisation"]
+    maps, _ = finished_cases(out, "maps")
+    kinds = {c: r["spec"]["kind"] for c, r in case_records(out).items()}
+    lattice = targets[targets.case.map(kinds) == "lattice"]
+    cols = ["case", "target_x", "target_y", "target_z", "flow", "remap", "arrived",
+            "arrival_steps", "straight_line_steps"]  # fmt: skip
+    metrics = write_metrics(out, lattice[cols], failed)
+    loc = traj[traj.case.map(kinds) == "localisation"]
+    loc_targets = targets[targets.case.map(kinds) == "localisation"]
     if len(loc):
-        d = np.linalg.norm(loc[["x", "y", "z"]].to_numpy() - [-30.0, -30.0, -30.0], axis=1)
-        loc = loc.assign(distance=d)
-        settled = loc[loc.t >= loc.t.max() / 2]
-        radius = float((loc.v_sp / loc.w_max).iloc[0])
-        hover = pd.DataFrame([{"mean_distance_after_arrival_a": settled.distance.mean(),
+        per_robot = []
+        for robot, r in loc.groupby("robot"):
+            first = int(loc_targets.arrival_steps.iloc[robot])
+            if first > 0:
+                xyz = r[["x", "y", "z"]].to_numpy()
+                per_robot.append(hovering_distance(xyz, LOCALISATION_TARGET, first))
+        radius = cfg.physics.v_sp / cfg.physics.w_max
+        hover = pd.DataFrame([{"mean_distance_after_arrival_a": float(np.mean(per_robot)),
+                               "robots": len(per_robot),
                                "turning_radius_a": radius}])  # fmt: skip
         atomic_write_csv(hover.round(4), out / "hovering.csv")
+        d = np.linalg.norm(loc[["x", "y", "z"]].to_numpy() - LOCALISATION_TARGET, axis=1)
+        write_plot_data(out, "localisation", loc.assign(distance=d)[["robot", "t", "distance"]])
+    if len(maps):
+        write_plot_data(out, "maps", maps.drop(columns="case"))
+    shown = traj[traj.case.map(kinds) == "lattice"]
+    write_plot_data(
+        out, "trajectories", shown[shown.step % 2 == 0][["case", "robot", "x", "y", "z"]], 2
+    )
     arrived = metrics.assign(arrival_steps=metrics.arrival_steps.where(metrics.arrived))
     summary = arrived.groupby(["flow", "remap"]).agg(arrived=("arrived", "mean"),
                                           arrival_steps=("arrival_steps", "mean"))  # fmt: skip
@@ -98,33 +140,38 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
 
 
 def plot(cfg: DictConfig) -> None:
+    """Draw Fig. 2 from ``plot_data/`` only."""
     out = Path(cfg.out_dir)
-    maps, _ = finished_cases(out, "maps")
-    traj, _ = finished_cases(out, "traj")
-    fig = plt.figure(figsize=(16, 8))
+    maps = read_plot_data(out, "maps")
+    traj = read_plot_data(out, "trajectories")
+    loc = read_plot_data(out, "localisation")
+    fig = plt.figure(figsize=(17, 8.5), layout="constrained")
     for i, key in enumerate(("u1", "u2")):
         ax = fig.add_subplot(2, 4, i + 1)
         if len(maps):
             piv = maps.pivot_table(index="target_y", columns="target_x", values=key)
             im = ax.pcolormesh(piv.columns, piv.index, piv.values, cmap="RdBu_r", vmin=-1, vmax=1)
-            fig.colorbar(im, ax=ax)
-        ax.set(title=f"{'AB'[i]}  {key} / w_max (robot at 0 facing +x)", xlabel="target x (a)",
-               ylabel="target y (a)")  # fmt: skip
-    panels = [("C", "lattice", 3), ("E", "lattice_flow0.5_remap", 5),
-              ("F", "lattice_flow0.8_remap", 6), ("F'", "lattice_flow0.8", 7)]  # fmt: skip
-    for letter, case, slot in panels:
+            fig.colorbar(im, ax=ax, label=f"{key} (units of w_max)")
+        ax.set(title=f"{'AB'[i]}  action {key}, robot at 0 facing +x", xlabel="target x (a)",
+               ylabel="target y (a)", aspect="equal")  # fmt: skip
+    panels = [("C", "lattice", 3, "26 lattice targets, still fluid"),
+              ("E", "lattice_flow0.5_remap", 5, "flow 0.5 v_sp along x, remapped"),
+              ("F", "lattice_flow0.8_remap", 6, "flow 0.8 v_sp along x, remapped"),
+              ("F'", "lattice_flow0.8", 7, "flow 0.8 v_sp along x, plain policy")]  # fmt: skip
+    for letter, case, slot, title in panels:
         g = traj[traj.case == case]
         ax = fig.add_subplot(2, 4, slot, projection="3d")
         for _, r in g.groupby("robot"):
             ax.plot(r.x, r.y, r.z, lw=0.5)
         ax.scatter(*LATTICE.T, marker="^", s=8, color="k")
-        ax.set_title(f"{letter}  {case}", fontsize=9)
-    loc = traj[traj.case == "localisation"]
+        ax.set(xlabel="x (a)", ylabel="y (a)", zlabel="z (a)")
+        ax.set_title(f"{letter}  {title}", fontsize=9)
     ax = fig.add_subplot(2, 4, 4)
     for _, r in loc.groupby("robot"):
-        d = np.linalg.norm(r[["x", "y", "z"]].to_numpy() - [-30.0, -30.0, -30.0], axis=1)
-        ax.plot(r.t, d, lw=0.7)
-    ax.axhline(1.0, color="k", ls="--", lw=0.7, label="v_sp / w_max")
-    ax.set(title="D  localisation at (-30, -30, -30)", xlabel="t (tau)", ylabel="distance (a)")
+        ax.plot(r.t, r.distance, lw=0.7)
+    ax.axhline(cfg.physics.v_sp / cfg.physics.w_max, color="k", ls="--", lw=0.7,
+               label="turning radius v_sp / w_max")  # fmt: skip
+    ax.set(title="D  localisation at (-30, -30, -30) a", xlabel="t (τ)",
+           ylabel="distance to the target (a)")  # fmt: skip
     ax.legend()
     save_figure(fig, out / "fig2.png", also=("pdf",))

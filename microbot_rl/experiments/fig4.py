@@ -1,161 +1,235 @@
-"""Fig. 4: exhaustive patrol of an R = 50 vessel along the multi-helix of Eq. 2.
+"""Fig. 4: exhaustive patrol of an R = 50 vessel along the multi-helix of Eq. 2, over maps.
 
-Per case (RBC fraction x controller): ``n_robots`` robots start on the path's first point and
-follow it with Algorithm 1 (``d_s``) until their target is the path's end and they are within
-3 a of it. Metrics: elevation speed as a fraction of the optimum (a deterministic robot moving
-at ``v_sp`` exactly along the path), and the mean DTW deviation Delta (Eq. 3).
+Per case (RBC fraction x controller, :class:`Fig4Case`) and per map of ``map_seeds``:
+``n_robots`` robots start on the path's first point and follow it with Algorithm 1 (``d_s``;
+the oracle follows its planned route) until they are within ``end_tolerance`` of the end.
+Metrics (:mod:`microbot_rl.evaluation.metrics`): the elevation speed as a fraction of the
+optimum (:func:`elevation_speed_ratio`: a robot moving at ``v_sp`` exactly along the path) and
+the mean DTW deviation Delta (Eq. 3, :func:`dtw_deviation` against the part of the path the
+robot reached), per map, then the mean over maps with a 95 % t-interval across maps.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from hydra.utils import instantiate
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
-from microbot_rl.control.follower import PathFollower
 from microbot_rl.control.paths import PatrolPath
 from microbot_rl.control.rollout import rollout
-from microbot_rl.evaluation.metrics import dtw_deviation, progress_slope
+from microbot_rl.errors import ConfigError
+from microbot_rl.evaluation.metrics import (
+    dtw_deviation,
+    elevation_speed_ratio,
+    reached_end,
+    reached_part,
+)
+from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.experiments.cases import (
+    case_record,
+    case_records,
+    drivers,
     finished_cases,
-    make_controller,
-    policy_or_none,
+    policy_for,
+    read_plot_data,
     run_case,
     trajectories_frame,
     write_metrics,
+    write_plot_data,
 )
-from microbot_rl.experiments.plot_style import plt, save_figure
-from microbot_rl.io import atomic_write_csv
+from microbot_rl.experiments.plot_style import CONTROLLER_STYLE, plt, save_figure
 from microbot_rl.world.maps import make_scene
 from microbot_rl.world.rbc import random_axes
+from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import StraightVessel
 
 PAPER = {0.0: (0.859, 4.8), 0.05: (0.739, 6.0), 0.10: (0.642, 7.2)}
 
 
-def patrol_path(p: DictConfig) -> PatrolPath:
-    return PatrolPath(p.length - 1.0, r0=p.r0, k1=p.k1, k2=p.k2, k3=p.k3, z_start=1.0)
+@dataclass
+class Fig4Case:
+    """One case of Fig. 4 (keys of ``cases.<name>`` in ``conf/figure/fig4.yaml``)."""
+
+    rbc_fraction: float
+    controller: str = "learned"
+    n_robots: int | None = None  # robots a map; None: params.n_robots
+    d_s: float | None = None  # None: params.d_s
+    map_seeds: list[int] | None = None  # None: params.map_seeds
 
 
-def compute_case(case: str, spec: DictConfig, cfg: DictConfig) -> bool:
+CASE = Fig4Case
+
+
+def patrol_path(p: DictConfig | dict) -> PatrolPath:
+    return PatrolPath(p["length"] - 1.0, r0=p["r0"], k1=p["k1"], k2=p["k2"], k3=p["k3"],
+                      z_start=1.0)  # fmt: skip
+
+
+def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
     p = cfg.params
 
-    def compute() -> dict[str, pd.DataFrame]:
-        physics = instantiate(cfg.physics)
-        world = WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction, p.scene_seed)
-        scene = make_scene(world, cfg.paths.scene_dir)
-        policy = policy_or_none(cfg.policy_dir if spec.controller == "learned" else None)
+    def prepare():
+        seeds = [int(s) for s in (spec.map_seeds or p.map_seeds)]
+        if spec.rbc_fraction == 0:
+            seeds = seeds[:1]
+        bad = [s for s in seeds if not 3000 <= s <= 6999]
+        if bad:
+            raise ConfigError(f"cases.{case}.map_seeds", bad, "figure map seeds in [3000, 6999]")
+        policy = policy_for(spec.controller, cfg.policy_dir)
         sensor = policy.sensor if policy else instantiate(cfg.sensor)
-        physics = dataclasses.replace(policy.physics if policy else physics, noise=True)
-        path = patrol_path(p)
-        n = int(spec.get("n_robots", p.n_robots))
-        follower = PathFollower(path, p.d_s, n)
-        start = follower.samples[0]
-        starts = np.repeat(start[None], n, axis=0)
-        if scene.blocked(starts).any():
-            raise RuntimeError(f"the path start {start} is inside an obstacle")
-        end = follower.samples[-1]
-        rng = np.random.default_rng(p.seed)
-        traj = rollout(
-            make_controller(spec.controller, scene, physics, policy), scene, starts,
-            random_axes(rng, n), physics, sensor, follower.targets, int(p.max_steps),
-            seed=int(p.seed),
-            done=lambda pos: (follower.index == follower.finished_index)
-            & (np.linalg.norm(pos - end, axis=1) < 3.0),
-        )  # fmt: skip
-        return {"traj": trajectories_frame(traj, physics, rbc_fraction=spec.rbc_fraction,
-                                           controller=spec.controller)}  # fmt: skip
+        physics = dataclasses.replace(policy.physics if policy else instantiate(cfg.physics),
+                                      noise=True)  # fmt: skip
+        worlds = [WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction, s)
+                  for s in seeds]  # fmt: skip
+        n = int(spec.n_robots or p.n_robots)
+        d_s = float(spec.d_s or p.d_s)
+        params = OmegaConf.to_container(p, resolve=True)
+        record = case_record(spec, physics, sensor, cfg.policy_dir,
+                             worlds=[w.to_dict() for w in worlds], n_robots=n, d_s=d_s,
+                             params=params)  # fmt: skip
 
-    return run_case(Path(cfg.out_dir), case, compute)
+        def compute() -> dict[str, pd.DataFrame]:
+            samples = patrol_path(p).sample(0.25)
+            oracle = params["oracle"]
+            tol = float(p.end_tolerance)
+            frames = []
+            for k, world in enumerate(worlds):
+                scene = make_scene(world, cfg.paths.scene_dir)
+                starts = np.repeat(samples[:1], n, axis=0)
+                if scene.blocked(starts).any():
+                    raise RuntimeError(f"map {world.name}: the path start is inside an obstacle")
+                low, high = drivers(spec.controller, scene, physics, policy, samples, n, d_s,
+                                    oracle)  # fmt: skip
+                rng = np.random.default_rng(int(p.seed) + k)
+                traj = rollout(low, scene, starts, random_axes(rng, n), physics, sensor,
+                               high.targets, int(p.max_steps), seed=int(p.seed) + k,
+                               done=lambda pos, h=high: h.at_end(pos, tol))  # fmt: skip
+                frames.append(trajectories_frame(traj, physics, map_seed=world.seed))
+            return {"traj": pd.concat(frames, ignore_index=True)}
+
+        return record, compute
+
+    return run_case(Path(cfg.out_dir), case, prepare)
+
+
+def per_map(traj: pd.DataFrame, record: dict) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Elevation speed ratio and mean deviation a row per map; pointwise deviations."""
+    physics = RobotParams(**record["physics"])
+    samples = patrol_path(record["params"]).sample(2.0)
+    tol = record["params"]["end_tolerance"]
+    rows, devs = [], []
+    for seed, g in traj.groupby("map_seed"):
+        ratios, deviation = [], []
+        for robot, r in g.groupby("robot"):
+            xyz = r[["x", "y", "z"]].to_numpy()
+            hit, step = reached_end(xyz, samples[-1], tol)
+            xyz = xyz[: step + 1] if hit else xyz
+            ratios.append(elevation_speed_ratio(xyz, samples, physics.t_c, physics.v_sp))
+            d = dtw_deviation(xyz, reached_part(samples, xyz))
+            deviation.append(d)
+            devs.append(pd.DataFrame({"map_seed": seed, "robot": robot, "z": xyz[:, 2],
+                                      "deviation_a": d}))  # fmt: skip
+        rows.append({"map_seed": seed, "elevation_speed_ratio": float(np.mean(ratios)),
+                     "mean_deviation_a": float(np.mean(np.concatenate(deviation)))})  # fmt: skip
+    return pd.DataFrame(rows), pd.concat(devs, ignore_index=True)
 
 
 def aggregate(cfg: DictConfig) -> pd.DataFrame:
-    """Metrics from the finished cases' trajectories (no simulation)."""
-    p = cfg.params
+    """Metrics from the finished cases' trajectories (no simulation), and the plot data."""
     out = Path(cfg.out_dir)
     traj, failed = finished_cases(out, "traj")
-    path = patrol_path(p)
-    samples = path.sample(2.0)
-    rise = (samples[-1, 2] - samples[0, 2]) / path.length()  # dz / ds along the path
-    rows, devs = [], []
-    for (frac, ctrl), g in traj.groupby(["rbc_fraction", "controller"]):
-        optimal = float(g.v_sp.iloc[0]) * rise  # a robot at v_sp exactly on the path (a/tau)
-        slopes, deviation = [], []
-        for robot, r in g.groupby("robot"):
-            top = int(np.argmax(r["z"].to_numpy() >= samples[-1, 2] - 3.0)) or len(r)
-            r = r.iloc[: max(top, 2)]
-            slopes.append(progress_slope(r["t"], r["z"]))
-            # Align with the part of the path the robot reached (z rises monotonically on it).
-            reached = samples[: max(int(np.searchsorted(samples[:, 2], r["z"].max())), 2)]
-            d = dtw_deviation(r[["x", "y", "z"]].to_numpy(), reached)
-            deviation.append(d)
-            devs.append(pd.DataFrame({"rbc_fraction": frac, "controller": ctrl, "robot": robot,
-                                      "z": r["z"].to_numpy(), "deviation_a": d}))  # fmt: skip
-        paper = PAPER.get(round(float(frac), 2), (np.nan, np.nan))
-        rows.append({
-            "rbc_fraction": frac, "controller": ctrl, "n_robots": g["robot"].nunique(),
-            "elevation_speed_ratio": float(np.mean(slopes)) / optimal,
-            "mean_deviation_a": float(np.mean(np.concatenate(deviation))),
-            "paper_elevation_speed_ratio": paper[0] if ctrl == "learned" else np.nan,
-            "paper_mean_deviation_a": paper[1] if ctrl == "learned" else np.nan,
-        })  # fmt: skip
-    atomic_write_csv(pd.concat(devs).round(3), out / "deviation.csv")
-    cols = ["rbc_fraction", "elevation_speed_ratio", "mean_deviation_a",
-            "paper_elevation_speed_ratio", "paper_mean_deviation_a",
-            "controller", "n_robots"]  # fmt: skip
-    return write_metrics(out, pd.DataFrame(rows)[cols], failed)
+    records = case_records(out)
+    rows, devs, elevation, examples = [], [], [], []
+    for case, g in traj.groupby("case"):
+        rec = records[case]
+        spec = Fig4Case(**rec["spec"])
+        pm, dev = per_map(g, rec)
+        table = summarise_over_maps(pm.assign(case=case), ["case"],
+                                    ["elevation_speed_ratio", "mean_deviation_a"])  # fmt: skip
+        paper = PAPER.get(round(spec.rbc_fraction, 2), (np.nan, np.nan))
+        learned = spec.controller == "learned"
+        rows.append({"case": case, "rbc_fraction": spec.rbc_fraction,
+                     "controller": spec.controller, "n_robots": rec["n_robots"], "d_s": rec["d_s"],
+                     **table.iloc[0].drop("case").to_dict(),
+                     "paper_elevation_speed_ratio": paper[0] if learned else np.nan,
+                     "paper_mean_deviation_a": paper[1] if learned else np.nan})  # fmt: skip
+        binned = dev.groupby(np.round(dev.z / 2) * 2)["deviation_a"].mean()
+        devs.append(pd.DataFrame({"case": case, "z": binned.index, "deviation_a": binned.values}))
+        mean_z = g.groupby("t")["z"].mean()
+        mean_z = mean_z[(np.arange(len(mean_z)) % 10) == 0]
+        elevation.append(pd.DataFrame({"case": case, "t": mean_z.index, "z": mean_z.values}))
+        if learned:
+            first = g[(g.map_seed == g.map_seed.min()) & (g.robot == 0) & (g.step % 2 == 0)]
+            examples.append(first[["case", "t", "x", "y", "z"]])
+    metrics = pd.DataFrame(rows)
+    oracle = metrics[metrics.controller == "oracle"].set_index("rbc_fraction")
+    ref = metrics.rbc_fraction.map(oracle["elevation_speed_ratio"]) if len(oracle) else np.nan
+    metrics["elevation_speed_ratio_vs_oracle"] = np.where(
+        metrics.controller == "oracle", np.nan, metrics.elevation_speed_ratio / ref
+    )
+    write_plot_data(out, "deviation", pd.concat(devs, ignore_index=True))
+    write_plot_data(out, "elevation", pd.concat(elevation, ignore_index=True))
+    if examples:
+        write_plot_data(out, "trajectories", pd.concat(examples, ignore_index=True), 2)
+    return write_metrics(out, metrics.sort_values(["controller", "rbc_fraction"]), failed)
 
 
 def plot(cfg: DictConfig) -> None:
-    """Draw Fig. 4 from ``cases/*.traj.csv``, ``deviation.csv`` and ``metrics.csv``."""
+    """Draw Fig. 4 from ``plot_data/`` and ``metrics.csv`` only."""
     out = Path(cfg.out_dir)
-    traj, _ = finished_cases(out, "traj")
-    dev = pd.read_csv(out / "deviation.csv")
     metrics = pd.read_csv(out / "metrics.csv")
+    examples = read_plot_data(out, "trajectories")
+    elevation = read_plot_data(out, "elevation")
+    dev = read_plot_data(out, "deviation")
+    spec = metrics.set_index("case")
     samples = patrol_path(cfg.params).sample(1.0)
-    fracs = sorted(traj["rbc_fraction"].unique())
-    fig = plt.figure(figsize=(4 * (len(fracs) + 1), 11))
-    ax = fig.add_subplot(3, len(fracs) + 1, 1, projection="3d")
+    fracs = sorted(metrics.rbc_fraction.unique())
+    ncol = len(fracs) + 1
+    fig = plt.figure(figsize=(4.2 * ncol, 12), layout="constrained")
+    ax = fig.add_subplot(3, ncol, 1, projection="3d")
     ax.plot(*samples.T, lw=0.6, color="k")
-    ax.set_title("A  preset path (Eq. 2)")
-    top = fig.add_subplot(3, len(fracs) + 1, len(fracs) + 2)
+    ax.set(title="A  preset path (Eq. 2)", xlabel="x (a)", ylabel="y (a)", zlabel="z (a)")
+    top = fig.add_subplot(3, ncol, ncol + 1)
     top.plot(samples[:, 0], samples[:, 1], lw=0.4, color="k")
-    top.set_aspect("equal")
+    top.set(aspect="equal", xlabel="x (a)", ylabel="y (a)", title="preset path, top view")
     for i, f in enumerate(fracs):
-        r = traj[(traj.rbc_fraction == f) & (traj.controller == "learned") & (traj.robot == 0)]
-        if r.empty:
+        case = [c for c in examples.case.unique() if spec.loc[c, "rbc_fraction"] == f]
+        if not case:
             continue
-        ax = fig.add_subplot(3, len(fracs) + 1, i + 2, projection="3d")
+        r = examples[examples.case == case[0]]
+        ax = fig.add_subplot(3, ncol, i + 2, projection="3d")
         ax.plot(r.x, r.y, r.z, lw=0.6, color=f"C{i}")
-        ax.set_title(f"{'BCD'[i] if i < 3 else ''}  {100 * f:.0f} % RBCs")
-        t2 = fig.add_subplot(3, len(fracs) + 1, len(fracs) + 3 + i)
+        ax.set(xlabel="x (a)", ylabel="y (a)", zlabel="z (a)",
+               title=f"{'BCD'[i] if i < 3 else ''}  learned, {100 * f:.0f} % RBCs")  # fmt: skip
+        t2 = fig.add_subplot(3, ncol, ncol + 2 + i)
         t2.plot(samples[:, 0], samples[:, 1], lw=0.3, color="0.7")
         t2.plot(r.x, r.y, lw=0.4, color=f"C{i}")
-        t2.set_aspect("equal")
+        t2.set(aspect="equal", xlabel="x (a)", ylabel="y (a)", title="top view")
     ax_e = fig.add_subplot(3, 2, 5)
     ax_f = fig.add_subplot(3, 2, 6)
-    for (f, ctrl), g in traj.groupby(["rbc_fraction", "controller"]):
-        ls = {"learned": "-", "direct": "--", "oracle": ":"}.get(ctrl, "-.")
-        mean = g.groupby("t")["z"].mean()
-        ax_e.plot(mean.index, mean.values, ls=ls, color=f"C{fracs.index(f)}",
+    for case, g in elevation.groupby("case"):
+        f, ctrl = spec.loc[case, "rbc_fraction"], spec.loc[case, "controller"]
+        ax_e.plot(g.t, g.z, ls=CONTROLLER_STYLE.get(ctrl, "-."), color=f"C{fracs.index(f)}",
                   label=f"{100 * f:.0f} % {ctrl}")  # fmt: skip
-    for f in fracs:
-        d = dev[(dev.rbc_fraction == f) & (dev.controller == "learned")]
-        if len(d):
-            binned = d.groupby(np.round(d.z / 2) * 2)["deviation_a"].mean()
-            ax_f.plot(binned.index, binned.values, lw=0.8, color=f"C{fracs.index(f)}",
-                      label=f"{100 * f:.0f} %")  # fmt: skip
-    ax_e.set(xlabel="t (tau)", ylabel="elevation z (a)", title="E  elevation vs time")
-    ax_e.legend(fontsize=6, ncol=2)
-    ax_f.set(xlabel="z (a)", ylabel="Delta (a)", title="F  pointwise deviation (DTW)")
+    for case, d in dev.groupby("case"):
+        f, ctrl = spec.loc[case, "rbc_fraction"], spec.loc[case, "controller"]
+        if ctrl == "learned":
+            ax_f.plot(d.z, d.deviation_a, lw=0.8, color=f"C{fracs.index(f)}",
+                      label=f"{100 * f:.0f} % RBCs")  # fmt: skip
+    ax_e.set(xlabel="t (τ)", ylabel="mean elevation z (a)",
+             title="E  elevation against time (mean over robots and maps)")  # fmt: skip
+    ax_e.legend(fontsize=7, ncol=3)
+    ax_f.set(xlabel="z (a)", ylabel="Δ (a)", title="F  pointwise DTW deviation, learned")
     ax_f.legend(fontsize=7)
-    learned = metrics[metrics.controller == "learned"]
-    ratios = [f"{r.elevation_speed_ratio:.3f} ({100 * r.rbc_fraction:.0f} %)"
+    learned = metrics[metrics.controller == "learned"].sort_values("rbc_fraction")
+    ratios = [f"{r.elevation_speed_ratio:.2f} [{r.elevation_speed_ratio_ci_low:.2f}, "
+              f"{r.elevation_speed_ratio_ci_high:.2f}] ({100 * r.rbc_fraction:.0f} %)"
               for r in learned.itertuples()]  # fmt: skip
     fig.suptitle("Fig. 4 patrol, learned: elevation speed / optimal = " + ", ".join(ratios))
     save_figure(fig, out / "fig4.png", also=("pdf",))

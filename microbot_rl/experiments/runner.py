@@ -1,14 +1,19 @@
-"""Running a figure's stages: ``compute`` (its cases), ``aggregate``, ``plot``."""
+"""Running a figure's stages: ``compute`` (its cases), ``aggregate``, ``plot``.
+
+A figure module provides ``CASE`` (the dataclass its cases parse into), ``compute_case``,
+``aggregate`` and ``plot``.
+"""
 
 from __future__ import annotations
 
 import sys
 
 import torch
-from hydra.utils import get_method
-from omegaconf import DictConfig
+from hydra.utils import get_method, get_object
+from omegaconf import DictConfig, OmegaConf
 
 from microbot_rl.errors import ConfigError
+from microbot_rl.experiments.cases import failure_reason, parse_case
 
 STAGES = ("compute", "aggregate", "plot", "all")
 
@@ -23,9 +28,14 @@ def run(cfg: DictConfig) -> None:
         unknown = [n for n in names if n not in cfg.cases]
         if unknown:
             raise ConfigError("case", unknown[0], f"one of {list(cfg.cases)}")
+        schema = get_object(f"{module}.CASE")
+        specs = {n: parse_case(n, OmegaConf.to_container(cfg.cases[n], resolve=True), schema)
+                 for n in names}  # fmt: skip
         compute = get_method(f"{module}.compute_case")
-        ok = [compute(name, cfg.cases[name], cfg) for name in names]
-        if not all(ok) and cfg.case is not None:
+        failed = [n for n in names if not compute(n, specs[n], cfg)]
+        if failed:
+            for n in failed:
+                print(f"{cfg.figure_name} case {n} failed: {failure_reason(cfg.out_dir, n)}")
             sys.exit(1)
     if cfg.stage in ("aggregate", "all"):
         print(get_method(f"{module}.aggregate")(cfg).to_string(index=False))

@@ -69,7 +69,7 @@ class MicrobotNavEnv(gym.Env):
     ) -> None:
         super().__init__()
         if len(scenes) == 0:
-            raise ConfigError("env.scenes", [], "at least one scene")
+            raise ValueError("MicrobotNavEnv needs at least one scene")
         self.scenes = list(scenes)
         w = np.ones(len(scenes)) if weights is None else np.asarray(weights, dtype=np.float64)
         if w.shape != (len(scenes),) or np.any(w < 0) or w.sum() <= 0:

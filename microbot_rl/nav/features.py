@@ -8,6 +8,9 @@ import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
+#: Conv trunks by ``policy.arch`` (:func:`conv_trunk`).
+ARCHS = ("cpu", "paper")
+
 #: Robot-frame target is clipped to the sensor's reach (a), then scaled (authors' code).
 TARGET_CLIP = 27.5
 TARGET_SCALE = 20.0
@@ -66,7 +69,7 @@ def conv_trunk(arch: str, size: int) -> nn.Sequential:
             nn.Conv3d(8, 16, 3, stride=2 if size >= 20 else 1), nn.ReLU(),
             nn.Flatten(),
         )  # fmt: skip
-    raise ValueError(f"policy.arch = {arch!r}; allowed: 'cpu', 'paper'")
+    raise ValueError(f"policy.arch = {arch!r}; allowed: {', '.join(map(repr, ARCHS))}")
 
 
 class VoxelTargetExtractor(BaseFeaturesExtractor):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from microbot_rl.errors import ConfigError
 from microbot_rl.nav.env import MicrobotNavEnv
 from microbot_rl.nav.task import ReachTarget
 from microbot_rl.world.maps import make_scene
@@ -69,6 +70,8 @@ def vessel_env(
     :param max_episode_steps: control steps before truncation
     """
     specs = AUTHORS_MIXTURE if maps is None else tuple(maps)
+    if not specs:
+        raise ConfigError("env.maps", [], "null (the authors' mixture) or at least one world spec")
     for i, spec in enumerate(specs):
         if not isinstance(spec, WorldSpec):
             raise TypeError(f"env.maps[{i}] must be a world spec, not {type(spec).__name__}")

@@ -37,18 +37,20 @@ class ReachTarget:
         curriculum_fraction: float = 1.0,
     ) -> None:
         self.arrival_threshold = check_range(
-            "task.arrival_threshold", arrival_threshold, 0.0, low_inclusive=False
+            "env.task.arrival_threshold", arrival_threshold, 0.0, low_inclusive=False
         )
-        self.min_distance = check_range("task.min_distance", min_distance, 0.0)
+        self.min_distance = check_range("env.task.min_distance", min_distance, 0.0)
         self.max_distance = check_range(
-            "task.max_distance", max_distance, self.min_distance, low_inclusive=False
+            "env.task.max_distance", max_distance, self.min_distance, low_inclusive=False
         )
         self.curriculum_fraction = 1.0
         self.set_curriculum(curriculum_fraction)
 
     def set_curriculum(self, fraction: float) -> None:
         """Curriculum hook: draw distances up to ``fraction * max_distance`` from now on."""
-        self.curriculum_fraction = check_range("curriculum.fraction", fraction, 0.0, 1.0)
+        self.curriculum_fraction = check_range(
+            "ReachTarget.set_curriculum: fraction", fraction, 0.0, 1.0, argument=True
+        )
 
     @property
     def distance_cap(self) -> float:

@@ -33,7 +33,7 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from microbot_rl.errors import CheckpointError, check_int
+from microbot_rl.errors import CheckpointError
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.algorithms import (
     algorithm_class,
@@ -43,6 +43,7 @@ from microbot_rl.nav.algorithms import (
 )
 from microbot_rl.nav.callbacks import CheckpointCallback, CurriculumCallback, LowLevelEvalCallback
 from microbot_rl.nav.checkpoint import FILES, latest_checkpoint, read_state
+from microbot_rl.nav.config_checks import check_training_config
 from microbot_rl.nav.features import VoxelTargetExtractor
 from microbot_rl.nav.learning_curve import plot_learning_curve
 from microbot_rl.provenance import (
@@ -163,19 +164,24 @@ def _relative_paths(node: Any) -> Any:
 
 
 def train(cfg: DictConfig, run_dir: Path) -> dict:
-    """Train as configured, writing everything under ``run_dir``; returns the summary."""
+    """Train as configured, writing everything under ``run_dir``; returns the summary.
+
+    :raises ConfigError: before anything is built or written, for a bad config value
+        (:func:`~microbot_rl.nav.config_checks.check_training_config`)
+    """
+    check_training_config(cfg)
     run_dir.mkdir(parents=True, exist_ok=True)
     resolved = _relative_paths(OmegaConf.to_container(cfg, resolve=True))
     config_text = OmegaConf.to_yaml(OmegaConf.create(resolved))
     atomic_write(run_dir / "config.yaml", lambda t: t.write_text(config_text))
     prov = provenance()
     atomic_write(run_dir / "command.txt", lambda t: t.write_text(prov["command"] + "\n"))
-    torch.set_num_threads(check_int("threads", cfg.threads, 1))
+    torch.set_num_threads(cfg.threads)
     set_random_seed(cfg.seed)
-    total = check_int("total_timesteps", cfg.total_timesteps, 1)
+    total = cfg.total_timesteps
     algo_name = cfg.algo.get("name", "ddpg")
     env = make_vec_env(
-        lambda: instantiate(cfg.env), n_envs=check_int("n_envs", cfg.n_envs, 1),
+        lambda: instantiate(cfg.env), n_envs=cfg.n_envs,
         seed=cfg.seed, vec_env_cls=DummyVecEnv,
     )  # fmt: skip
     curriculum = CurriculumCallback(**cfg.curriculum)

@@ -32,9 +32,11 @@ class RBCMotion:
         voxel: float = 0.4,
     ) -> None:
         self.scene = scene
-        self.step = check_range("world.rbc_motion.step", step, 0.0)
-        self.tilt = check_range("world.rbc_motion.tilt", tilt, 0.0)
-        self.moves_per_step = check_int("world.rbc_motion.moves_per_step", moves_per_step, 0)
+        self.step = check_range("RBCMotion: step", step, 0.0, argument=True)
+        self.tilt = check_range("RBCMotion: tilt", tilt, 0.0, argument=True)
+        self.moves_per_step = check_int(
+            "RBCMotion: moves_per_step", moves_per_step, 0, argument=True
+        )
         self.grid = OccupancyGrid(scene.vessel, voxel)
         for c, a, s in zip(scene.centres, scene.axes, scene.scales, strict=True):
             self.grid.mark(c, a, s)

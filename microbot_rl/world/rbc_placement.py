@@ -200,7 +200,7 @@ def place_rbcs(
     """
     spec = WorldSpec(vessel, fraction, seed, scene_kwargs.get("grid_fine", 0.5), voxel)
     fraction, seed = spec.rbc_fraction, spec.seed
-    check_int("world.max_attempts_per_cell", max_attempts_per_cell, 1)
+    check_int("place_rbcs: max_attempts_per_cell", max_attempts_per_cell, 1, argument=True)
     rng = np.random.default_rng(seed)
     scales = draw_scales(rng, fraction * vessel.volume())
     n = len(scales)

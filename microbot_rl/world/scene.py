@@ -275,7 +275,7 @@ class Scene:
             self.axes = self.axes / np.linalg.norm(self.axes, axis=1, keepdims=True)
         self.seed = seed
         self.grid_fine = check_range("world.grid_fine", grid_fine, 0.1, 10.0)
-        self.grid_ratio = check_int("world.grid_ratio", grid_ratio, 1, 64)
+        self.grid_ratio = check_int("Scene: grid_ratio", grid_ratio, 1, 64, argument=True)
         self.refresh()
 
     @property

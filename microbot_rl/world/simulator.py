@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from microbot_rl.errors import ConfigError, check_int
+from microbot_rl.errors import check_int
 from microbot_rl.world.rbc_motion import RBCMotion
 from microbot_rl.world.robot import RobotParams, advance
 from microbot_rl.world.scene import Scene
@@ -39,7 +39,7 @@ class Simulator:
     ) -> None:
         self.scene = scene
         self.params = params or RobotParams()
-        self.n = check_int("sim.n_robots", n_robots, 1)
+        self.n = check_int("Simulator: n_robots", n_robots, 1, argument=True)
         self.rng = np.random.default_rng(seed)
         self.motion = motion
         self.pos = np.zeros((self.n, 3))
@@ -50,28 +50,31 @@ class Simulator:
         self._sig_r = math.sqrt(2.0 * self.params.d_r * self.params.dt)
 
     def reset(self, pos: np.ndarray, ori: np.ndarray) -> None:
-        """Place the robots; ``ori`` is normalised. Starts inside an obstacle are refused."""
-        pos = np.array(pos, dtype=np.float64).reshape(self.n, 3)
-        ori = np.array(ori, dtype=np.float64).reshape(self.n, 3)
+        """Place the robots; ``ori`` is normalised. NaN or infinite positions or orientations,
+        zero orientations and starts inside an obstacle are refused (:class:`ValueError`)."""
+        pos = _finite("Simulator.reset: position", np.array(pos, dtype=np.float64), (self.n, 3))
+        ori = _finite("Simulator.reset: orientation", ori, (self.n, 3))
         norm = np.linalg.norm(ori, axis=1, keepdims=True)
         if np.any(norm == 0):
-            raise ConfigError("orientation", ori.tolist(), "non-zero vectors")
+            i = int(np.flatnonzero(norm[:, 0] == 0)[0])
+            raise ValueError(f"Simulator.reset: orientation of robot {i} is the zero vector")
         bad = self.scene.blocked(pos)
         if bad.any():
-            raise ConfigError(
-                "start position",
-                pos[bad][0].tolist(),
-                "a point inside the lumen and outside every padded RBC (Scene.blocked is False)",
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(
+                f"Simulator.reset: start position {pos[i].tolist()} of robot {i} is blocked; a "
+                "start must lie inside the lumen and outside every padded RBC"
             )
         self.pos, self.ori = pos, np.ascontiguousarray(ori / norm)
         self.collided[:] = False
 
     def step(self, actions: np.ndarray) -> np.ndarray:
-        """Advance one control step ``t_c`` under ``actions`` ``(N, 2)`` in ``[-1, 1]``.
+        """Advance one control step ``t_c`` under ``actions`` ``(N, 2)`` in ``[-1, 1]`` (larger
+        values are clipped; NaN or infinite ones are refused with :class:`ValueError`).
 
         :return: ``(N,)`` bool, whether a collision held the robot back during the step
         """
-        act = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.n, 2)
+        act = _finite("Simulator.step: action", actions, (self.n, 2))
         p = self.params
         if self.motion is not None:
             self.motion.sweep(self.rng, self.pos)
@@ -92,3 +95,15 @@ class Simulator:
             self.collided,
         )
         return self.collided.copy()
+
+
+def _finite(what: str, values: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """``values`` as a contiguous float64 array of ``shape`` (``values`` itself if it is one);
+    NaN or inf raise ``ValueError`` (the kernel would carry a NaN orientation on, and clip a NaN
+    action to a full turn)."""
+    a = np.ascontiguousarray(values, dtype=np.float64).reshape(shape)
+    ok = np.isfinite(a)
+    if not ok.all():
+        i = int(np.flatnonzero(~ok.all(axis=1))[0])
+        raise ValueError(f"{what} of robot {i} is {a[i].tolist()}; it must be finite")
+    return a

@@ -119,7 +119,7 @@ class Vessel(ABC):
         d = dict(d)
         kind = d.pop("type", None)
         if kind not in VESSELS:
-            raise ConfigError("world.vessel.type", kind, f"one of {sorted(VESSELS)}")
+            raise ValueError(f"unknown vessel type {kind!r}; known: {sorted(VESSELS)}")
         return VESSELS[kind](**d)
 
 

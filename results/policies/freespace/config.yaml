@@ -88,9 +88,9 @@ callbacks:
   checkpoint:
     save_freq: 25000
 paths:
-  root: /work/main
-  scene_dir: /work/main/results/scenes
-  output_dir: /work/main/outputs/train/freespace/main
+  root: .
+  scene_dir: results/scenes
+  output_dir: outputs/train/freespace/main
 name: freespace
 seed: 1
 total_timesteps: 200000
@@ -98,4 +98,4 @@ n_envs: 1
 threads: 1
 progress_bar: false
 resume: null
-ship_dir: /work/main/results/policies/freespace
+ship_dir: results/policies/freespace

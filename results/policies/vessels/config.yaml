@@ -42,7 +42,7 @@ env:
     min_distance: 2.0
     max_distance: 40.0
   max_episode_steps: 100
-  scene_dir: /work/main/results/scenes
+  scene_dir: results/scenes
 policy:
   arch: cpu
   vector_dim: 64
@@ -96,7 +96,7 @@ callbacks:
           length: 100
         rbc_fraction: 0.1
         seed: 1000
-        scene_dir: /work/main/results/scenes
+        scene_dir: results/scenes
       R25_f10:
         _target_: microbot_rl.world.make_scene
         vessel:
@@ -105,13 +105,13 @@ callbacks:
           length: 100
         rbc_fraction: 0.1
         seed: 1000
-        scene_dir: /work/main/results/scenes
+        scene_dir: results/scenes
   checkpoint:
     save_freq: 25000
 paths:
-  root: /work/main
-  scene_dir: /work/main/results/scenes
-  output_dir: /work/main/outputs/train/vessels/final
+  root: .
+  scene_dir: results/scenes
+  output_dir: outputs/train/vessels/final
 name: vessels
 seed: 0
 total_timesteps: 225000
@@ -120,4 +120,4 @@ threads: 1
 progress_bar: false
 resume: outputs/train/vessels/main/checkpoint
 init_from: null
-ship_dir: /work/main/results/policies/vessels
+ship_dir: results/policies/vessels

@@ -42,7 +42,7 @@ env:
     min_distance: 2.0
     max_distance: 40.0
   max_episode_steps: 100
-  scene_dir: /work/main/results/scenes
+  scene_dir: results/scenes
 policy:
   arch: cpu
   vector_dim: 64
@@ -96,7 +96,7 @@ callbacks:
           length: 100
         rbc_fraction: 0.1
         seed: 1000
-        scene_dir: /work/main/results/scenes
+        scene_dir: results/scenes
       R25_f10:
         _target_: microbot_rl.world.make_scene
         vessel:
@@ -105,13 +105,13 @@ callbacks:
           length: 100
         rbc_fraction: 0.1
         seed: 1000
-        scene_dir: /work/main/results/scenes
+        scene_dir: results/scenes
   checkpoint:
     save_freq: 25000
 paths:
-  root: /work/main
-  scene_dir: /work/main/results/scenes
-  output_dir: /work/main/outputs/train/vessels_finetune/main
+  root: .
+  scene_dir: results/scenes
+  output_dir: outputs/train/vessels_finetune/main
 name: vessels_finetune
 seed: 0
 total_timesteps: 120000
@@ -119,5 +119,5 @@ n_envs: 1
 threads: 1
 progress_bar: false
 resume: null
-init_from: /work/main/outputs/snapshots/freespace_150k/policy.pt
-ship_dir: /work/main/results/policies/vessels_finetune
+init_from: outputs/snapshots/freespace_150k/policy.pt
+ship_dir: results/policies/vessels_finetune

@@ -1,0 +1,123 @@
+"""Shortest paths and cost-to-go on the known scene (the oracle's map, and Fig. 5's V_est).
+
+The free space is voxelised at ``resolution``: a voxel is blocked where a robot *centre* would
+collide (:meth:`Scene.blocked` already pads every obstacle by the robot radius), so a path
+through free voxels keeps the robot's padded centre free. On top of that, a soft clearance
+cost ``1 + clearance_weight * exp(-d / clearance)`` (``d``: distance to the nearest blocked
+voxel, from ``scipy.ndimage.distance_transform_edt``) keeps paths off the obstacles where
+there is room, without closing narrow gaps as a hard dilation would. Dijkstra on the
+26-connected grid is scikit-image's ``MCP_Geometric`` (compiled, geometric edge lengths): a
+maintained implementation, where a Python Dijkstra over ~10^5 voxels would take seconds.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+from skimage.graph import MCP_Geometric
+
+from microbot_rl.errors import check_range
+from microbot_rl.world.scene import Scene
+
+
+@dataclass(frozen=True)
+class PlanningGrid:
+    """The voxelised box ``[low, low + h * shape)`` of a scene, with its traversal costs."""
+
+    low: np.ndarray
+    resolution: float
+    blocked: np.ndarray  # (nx, ny, nz) bool
+    cost: np.ndarray  # (nx, ny, nz), inf where blocked
+
+    @classmethod
+    def build(cls, scene: Scene, low: np.ndarray, high: np.ndarray, resolution: float = 1.0,
+              clearance: float = 2.0, clearance_weight: float = 4.0,
+              hard_margin: float = 0.5) -> PlanningGrid:  # fmt: skip
+        """Voxelise ``scene`` over the box ``[low, high]``; voxels closer than ``hard_margin``
+        (a) to a blocked one are blocked too, so the straight segments between free voxel
+        centres stay free (a gap narrower than that is impassable with Brownian noise anyway)."""
+        h = check_range("oracle.resolution", resolution, 0.1, 5.0)
+        low = np.asarray(low, dtype=np.float64)
+        shape = np.ceil((np.asarray(high, dtype=np.float64) - low) / h).astype(int) + 1
+        axes = [low[d] + h * np.arange(shape[d]) for d in range(3)]
+        grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+        blocked = scene.blocked(grid)
+        cost = np.ones(blocked.shape)
+        if blocked.any():
+            d = distance_transform_edt(~blocked) * h
+            if clearance > 0:
+                cost += clearance_weight * np.exp(-d / clearance)
+            blocked = d < max(hard_margin, 1e-9)
+        cost[blocked] = np.inf
+        return cls(low, h, blocked, cost)
+
+    def index(self, points: np.ndarray) -> np.ndarray:
+        """Nearest voxel indices ``(..., 3)`` of ``points``, clipped to the grid."""
+        idx = np.round((np.asarray(points) - self.low) / self.resolution).astype(int)
+        return np.clip(idx, 0, np.array(self.blocked.shape) - 1)
+
+    def point(self, idx: np.ndarray) -> np.ndarray:
+        return self.low + np.asarray(idx) * self.resolution
+
+    def nearest_free(self, point: np.ndarray, radius: float = 6.0) -> np.ndarray | None:
+        """Index of the free voxel nearest ``point`` within ``radius`` (a), or None."""
+        c = self.index(point)
+        r = int(np.ceil(radius / self.resolution))
+        lo = np.maximum(c - r, 0)
+        hi = np.minimum(c + r + 1, self.blocked.shape)
+        sub = ~self.blocked[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
+        free = np.argwhere(sub)
+        if len(free) == 0:
+            return None
+        free = free + lo
+        return free[np.argmin(np.sum((free - c) ** 2, axis=1))]
+
+
+def shortest_path(grid: PlanningGrid, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
+    """Waypoints ``(k, 3)`` (lab frame) of the cheapest free path from ``start`` to ``goal``, or
+    None if none exists. Blocked end points are moved to the nearest free voxel."""
+    s = grid.nearest_free(start)
+    g = grid.nearest_free(goal)
+    if s is None or g is None:
+        return None
+    mcp = MCP_Geometric(grid.cost, fully_connected=True)
+    costs, _ = mcp.find_costs([tuple(s)], [tuple(g)])
+    if not np.isfinite(costs[tuple(g)]):
+        return None
+    return grid.point(np.array(mcp.traceback(tuple(g))))
+
+
+def cost_to_go(grid: PlanningGrid, goal: np.ndarray, clearance_free: bool = True) -> np.ndarray:
+    """Shortest free-path length (a) from every voxel to ``goal`` (inf where unreachable).
+
+    With ``clearance_free`` the lengths are pure geometry (unit cost per a on free voxels),
+    as Fig. 5's ``V_est`` needs; otherwise the grid's clearance-weighted costs.
+    """
+    g = grid.nearest_free(goal)
+    cost = np.where(grid.blocked, np.inf, 1.0) if clearance_free else grid.cost
+    if g is None:
+        return np.full(grid.blocked.shape, np.inf)
+    costs, _ = MCP_Geometric(cost, fully_connected=True).find_costs([tuple(g)])
+    return costs * grid.resolution
+
+
+def plan_route(scene: Scene, waypoints: np.ndarray, resolution: float = 1.0,
+               margin: float = 10.0, clearance: float = 2.0, hard_margin: float = 0.5,
+               box: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:  # fmt: skip
+    """A collision-free route through ``waypoints`` (a preset path's samples, or a start and a
+    target): consecutive waypoints are joined by shortest free paths planned in a box around
+    each leg (or in ``box`` for every leg). A leg with no free path is joined by a straight
+    segment (the robot will try)."""
+    pts = np.asarray(waypoints, dtype=np.float64)
+    route = [pts[:1]]
+    for a, b in itertools.pairwise(pts):
+        low, high = box if box is not None else (np.minimum(a, b) - margin,
+                                                 np.maximum(a, b) + margin)  # fmt: skip
+        grid = PlanningGrid.build(scene, low, high, resolution, clearance,
+                                  hard_margin=hard_margin)  # fmt: skip
+        leg = shortest_path(grid, a, b)
+        route.append(leg[1:] if leg is not None and len(leg) > 1 else b[None])
+    return np.concatenate(route)

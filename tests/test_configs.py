@@ -1,0 +1,249 @@
+"""Every option of every config group composes and instantiates; map seeds keep to their bands.
+
+In the manner of lightning-hydra-template's config tests: ``train`` (``make_scene`` for the
+``world`` group) is composed with each option of a group, and every ``_target_`` node that
+builds nothing heavy is instantiated. Whole environments and the evaluator place maps, so
+only their parts are built, and the environment itself only where its map is free space.
+
+Seed bands (:class:`~microbot_rl.world.spec.WorldSpec`): training maps < 1000, validation maps
+(the learning curve) 2000-2999, evaluation and figure maps 3000-6999. A map without RBCs is
+the same for every seed, so its seed is not checked.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from hydra.utils import get_object, instantiate
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, uses_action_noise
+from microbot_rl.nav.env import MicrobotNavEnv
+from microbot_rl.nav.registration import AUTHORS_MIXTURE
+from microbot_rl.provenance import resolve_repo_path
+from microbot_rl.world.spec import WorldSpec
+from tests.helpers import CONF, compose_cfg
+
+CONF_DIR = Path(CONF)
+TRAIN_GROUPS = ("physics", "sensor", "env", "policy", "algo", "curriculum", "callbacks")
+#: Targets that place maps when built: their parts are instantiated one by one instead.
+HEAVY = {
+    "microbot_rl.nav.registration.freespace_env",
+    "microbot_rl.nav.registration.vessel_env",
+    "microbot_rl.evaluation.lowlevel.LowLevelEvaluator",
+}
+WORLD_SPEC = "microbot_rl.world.spec.WorldSpec"
+TRAINING, VALIDATION, TEST = range(0, 1000), range(2000, 3000), range(3000, 7000)
+
+
+def options(group: str) -> list[str]:
+    """The options of a config group (its YAML files' stems)."""
+    return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
+
+
+EXPERIMENTS = options("experiment")
+
+
+def instantiate_light(node: Any, where: str = "") -> list[str]:
+    """Instantiate every ``_target_`` node under ``node`` outside :data:`HEAVY`, checking each
+    object's type; returns the dotted keys built."""
+    built: list[str] = []
+    if isinstance(node, DictConfig):
+        target = node.get("_target_")
+        if target is not None and target not in HEAVY:
+            obj = instantiate(node)
+            cls = get_object(target)
+            if isinstance(cls, type):
+                assert isinstance(obj, cls), f"{where}: {type(obj).__name__}, not {target}"
+            return [where]
+        for key in node:
+            built += instantiate_light(node[key], f"{where}.{key}".lstrip("."))
+    elif isinstance(node, ListConfig):
+        for i, item in enumerate(node):
+            built += instantiate_light(item, f"{where}[{i}]")
+    return built
+
+
+@pytest.mark.parametrize(
+    ("group", "option"), [(g, o) for g in TRAIN_GROUPS for o in options(g)], ids=str
+)
+def test_each_train_group_option_composes_and_instantiates(group: str, option: str, tmp_path: Path):
+    cfg = compose_cfg("train", tmp_path, [f"{group}={option}"])
+    built = instantiate_light(cfg)
+    assert {"physics", "sensor", "env.task"} <= set(built)
+    if group == "physics":
+        assert instantiate(cfg.physics).step_length > 0
+    elif group == "sensor":
+        sensor = instantiate(cfg.sensor)
+        assert sensor.shape == (cfg.sensor.size,) * 3
+    elif group == "env" and option == "freespace":
+        check_env(instantiate(cfg.env))
+    elif group == "policy":
+        from microbot_rl.nav.features import VoxelTargetExtractor
+        from microbot_rl.nav.observation import observation_space
+        from microbot_rl.nav.training import policy_kwargs
+
+        kwargs = policy_kwargs(cfg)
+        extractor = VoxelTargetExtractor(
+            observation_space(instantiate(cfg.sensor)), **kwargs["features_extractor_kwargs"]
+        )
+        assert extractor.features_dim > cfg.policy.vector_dim
+    elif group == "algo":
+        algo = OmegaConf.to_container(cfg.algo, resolve=True)
+        accepted = inspect.signature(algorithm_class(algo["name"])).parameters
+        unknown = set(algorithm_kwargs(algo)) - set(accepted)
+        assert not unknown, f"algo={option}: {algo['name']} takes no {sorted(unknown)}"
+        # noise is configured exactly where the algorithm explores with action noise
+        assert (algo.get("noise") is not None) == uses_action_noise(algo["name"])
+        if algo.get("noise") is not None:
+            assert "algo.noise" in built
+    elif group == "curriculum":
+        from microbot_rl.nav.callbacks import CurriculumCallback
+
+        CurriculumCallback(**cfg.curriculum)
+    elif group == "callbacks":
+        worlds = cfg.callbacks.eval.evaluator.worlds
+        assert {f"callbacks.eval.evaluator.worlds.{k}" for k in worlds} <= set(built)
+
+
+def check_env(env: MicrobotNavEnv) -> None:
+    """One reset and one step give observations in the space and a -1/0 reward."""
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    obs, reward, *_ = env.step(env.action_space.sample())
+    assert env.observation_space.contains(obs) and reward in (-1.0, 0.0)
+    env.close()
+
+
+@pytest.mark.parametrize("option", options("world"))
+def test_each_world_option_composes_into_a_world_spec(option: str, tmp_path: Path):
+    cfg = compose_cfg("make_scene", tmp_path, [f"world={option}"])
+    spec = instantiate(cfg.world)
+    assert isinstance(spec, WorldSpec)
+    assert WorldSpec.from_dict(spec.to_dict()) == spec and spec.name.endswith(spec.digest)
+    assert cfg.out_dir == str(tmp_path / "scenes")
+
+
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_each_experiment_composes(experiment: str, tmp_path: Path):
+    cfg = compose_cfg("train", tmp_path, [f"experiment={experiment}"])
+    # name picks ship_dir: two experiments sharing one would overwrite each other's policy
+    assert cfg.name == experiment
+    assert cfg.ship_dir == f"{cfg.paths.root}/results/policies/{experiment}"
+    if cfg.init_from:  # a warm start begins from a policy the repository ships
+        assert resolve_repo_path(cfg.init_from).is_file(), cfg.init_from
+    instantiate_light(cfg)  # world specs, noise, physics: cheap, and fails on a bad key
+    if experiment == "smoke":
+        check_env(instantiate(cfg.env))
+
+
+def test_eval_lowlevel_composes(tmp_path: Path):
+    cfg = compose_cfg("eval_lowlevel", tmp_path)
+    for name, path in cfg.policies.items():
+        assert (Path(path) / "policy.pt").is_file(), name
+    cases = instantiate(cfg.cases)
+    assert {c["policy"] for c in cases} == set(cfg.policies)
+    assert all(isinstance(c["world"], WorldSpec) for c in cases)
+
+
+# --- seeds -------------------------------------------------------------------------------------
+
+
+def world_specs(node: Any, where: str = "") -> Iterator[tuple[str, dict]]:
+    """``(dotted key, node)`` of every world spec in a resolved config (plain containers)."""
+    if isinstance(node, dict):
+        if node.get("_target_") == WORLD_SPEC:
+            yield where, node
+            return
+        for key, value in node.items():
+            yield from world_specs(value, f"{where}.{key}".lstrip("."))
+    elif isinstance(node, list):
+        for i, item in enumerate(node):
+            yield from world_specs(item, f"{where}[{i}]")
+
+
+def placement_seed(spec: dict) -> int | None:
+    """The seed that places the spec's RBCs (WorldSpec's default 0 if unset); ``None`` for a
+    map without RBCs, which every seed places the same."""
+    return None if float(spec.get("rbc_fraction", 0.0)) == 0.0 else int(spec.get("seed", 0))
+
+
+def out_of_band(seeds: list[tuple[str, int | None]], band: range) -> list[str]:
+    """``"<key>: seed <s>"`` for each checked seed outside ``band``."""
+    return [f"{where}: seed {s}" for where, s in seeds if s is not None and s not in band]
+
+
+def test_authors_mixture_uses_training_seeds():
+    bad = [s.name for s in AUTHORS_MIXTURE if s.rbc_fraction > 0 and s.seed not in TRAINING]
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_experiment_maps_keep_to_their_seed_bands(experiment: str, tmp_path: Path):
+    cfg = compose_cfg("train", tmp_path, [f"experiment={experiment}"])
+    specs = list(world_specs(OmegaConf.to_container(cfg, resolve=True)))
+    training = [(w, placement_seed(s)) for w, s in specs if w.startswith("env.")]
+    validation = [(w, placement_seed(s)) for w, s in specs
+                  if w.startswith("callbacks.eval.evaluator.worlds.")]  # fmt: skip
+    assert len(training) + len(validation) == len(specs), "a world spec in neither role"
+    assert validation, "no validation maps"
+    bad = out_of_band(training, TRAINING) + out_of_band(validation, VALIDATION)
+    assert not bad, f"experiment={experiment}: " + "; ".join(bad)
+
+
+def test_eval_lowlevel_maps_are_test_maps(tmp_path: Path):
+    cfg = compose_cfg("eval_lowlevel", tmp_path)
+    seeds = [(f"map_seeds[{i}]", int(s)) for i, s in enumerate(cfg.map_seeds)]
+    # map_seeds replace each case's own seed; one set on a spec must still be a test seed
+    explicit = world_specs(OmegaConf.to_container(cfg, resolve=True))
+    seeds += [(w, placement_seed(s)) for w, s in explicit if "seed" in s]
+    assert len(seeds) >= len(cfg.map_seeds) > 0
+    bad = out_of_band(seeds, TEST)
+    assert not bad, "; ".join(bad)
+
+
+def figure_seeds(node: Any, where: str = "") -> Iterator[tuple[str, int]]:
+    """Map seeds of a figure config: ``scene_seed`` and ``map_seeds`` anywhere, and ``seed``
+    inside world specs (other ``seed`` keys seed robots and noise, not maps)."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            at = f"{where}.{key}".lstrip(".")
+            if key == "scene_seed":
+                yield at, int(value)
+            elif key == "map_seeds":
+                yield from ((f"{at}[{i}]", int(s)) for i, s in enumerate(value))
+            elif key == "seed" and node.get("_target_") == WORLD_SPEC:
+                yield at, int(value)
+            else:
+                yield from figure_seeds(value, at)
+    elif isinstance(node, list):
+        for i, item in enumerate(node):
+            yield from figure_seeds(item, f"{where}[{i}]")
+
+
+FIGURES = sorted((CONF_DIR / "figure").glob("*.yaml"))
+
+
+def seeds_of_figure(path: Path) -> list[tuple[str, int]]:
+    """The map seeds of one figure config (its YAML as written)."""
+    return list(figure_seeds(OmegaConf.to_container(OmegaConf.load(path))))
+
+
+def test_figure_seed_scan_reads_the_map_seeds():
+    for fig in ("fig3", "fig4"):  # fig2 is free space only
+        assert seeds_of_figure(CONF_DIR / "figure" / f"{fig}.yaml"), fig
+
+
+@pytest.mark.parametrize("figure", FIGURES, ids=lambda p: p.stem)
+def test_figure_maps_are_test_maps(figure: Path):
+    """Figure maps are test maps; a study that declares ``params.seed_range`` (the look-ahead
+    choice, on validation maps) is held to that band, which must be validation or test."""
+    declared = OmegaConf.load(figure).get("params", {}).get("seed_range")
+    band = TEST if declared is None else range(int(declared[0]), int(declared[1]) + 1)
+    assert band.start >= 2000 and band.stop <= 7000, f"{figure.stem}: seed_range {declared}"
+    bad = out_of_band(seeds_of_figure(figure), band)
+    assert not bad, f"{figure.stem}: " + "; ".join(bad)

@@ -1,0 +1,294 @@
+"""The package layout: one-way imports between rooms, old paths aliased, shipped files sound."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import json
+import re
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import microbot_rl
+from microbot_rl._compat import MOVED
+from tests.helpers import ROOT
+
+PACKAGE = ROOT / "microbot_rl"
+#: Rooms in import order: a module may import its own room and lower ones, never a higher one.
+ROOMS: dict[str, int] = {"world": 0, "nav": 1, "control": 2, "evaluation": 3, "experiments": 4,
+                         "cli": 5}  # fmt: skip
+#: Base modules, importable from every room; they import base modules only.
+BASE_ROOM = -1
+BASE = {"errors", "io", "provenance", "plotting", "_compat"}
+#: The package itself (re-exports the world, installs the aliases) and the alias table.
+EXEMPT = {"microbot_rl", "microbot_rl._compat"}
+
+
+def room_name(room: int) -> str:
+    """``"base"`` or the room's package name."""
+    return "base" if room == BASE_ROOM else next(k for k, v in ROOMS.items() if v == room)
+
+
+def module_room(module: str) -> int | None:
+    """The room of a ``microbot_rl`` module; ``None`` if it lies in none (e.g. an old path)."""
+    parts = module.split(".")
+    if parts == ["microbot_rl"]:
+        return ROOMS["world"]  # ``import microbot_rl`` pulls in the world it re-exports
+    if parts[1] in ROOMS:
+        return ROOMS[parts[1]]
+    return BASE_ROOM if len(parts) == 2 and parts[1] in BASE else None
+
+
+def is_module(name: str) -> bool:
+    """Whether ``name`` (dotted, under microbot_rl) is a module or package on disk."""
+    path = ROOT.joinpath(*name.split("."))
+    return path.with_suffix(".py").is_file() or (path / "__init__.py").is_file()
+
+
+def static_imports(source: str, module: str, is_package: bool) -> Iterator[tuple[int, str]]:
+    """``(line, module)`` for every ``microbot_rl`` module that ``source`` imports statically:
+    ``import``, ``from ... import`` (absolute or relative), at any depth (functions too)."""
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] == "microbot_rl":
+                    yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                package = module if is_package else module.rpartition(".")[0]
+                parts = package.split(".")
+                base = ".".join(parts[: len(parts) - (node.level - 1)])
+                if node.module:
+                    base = f"{base}.{node.module}"
+            else:
+                base = node.module or ""
+            if base.split(".")[0] != "microbot_rl":
+                continue
+            for alias in node.names:
+                sub = f"{base}.{alias.name}"
+                yield node.lineno, sub if is_module(sub) else base
+
+
+def import_violations(source: str, module: str, is_package: bool = False) -> list[str]:
+    """Each import of ``module``'s source that breaks the direction of the rooms."""
+    if module in EXEMPT:
+        return []
+    own = module_room(module)
+    if own is None:
+        return [f"{module} lies in no room (rooms: {sorted(ROOMS)}; base: {sorted(BASE)})"]
+    out = []
+    for line, target in static_imports(source, module, is_package):
+        room = module_room(target)
+        if room is None:
+            out.append(f"{module}:{line} imports {target}, which lies in no room "
+                       "(an old path? import the new one)")  # fmt: skip
+        elif (own == BASE_ROOM and room != BASE_ROOM) or room > own:
+            out.append(f"{module}:{line} ({room_name(own)}) imports {target} "
+                       f"({room_name(room)}), a higher room")  # fmt: skip
+    return out
+
+
+def package_modules() -> list[tuple[Path, str, bool]]:
+    """``(file, dotted module name, is a package)`` of every module of microbot_rl."""
+    out = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        is_package = parts[-1] == "__init__"
+        out.append((path, ".".join(parts[:-1] if is_package else parts), is_package))
+    return out
+
+
+def test_rooms_import_only_lower_rooms_and_base_modules():
+    modules = package_modules()
+    assert len(modules) > 30 and {"microbot_rl.nav.training", "microbot_rl.cli.train"} <= {
+        m for _, m, _ in modules
+    }
+    bad = [v for path, module, pkg in modules
+           for v in import_violations(path.read_text(), module, pkg)]  # fmt: skip
+    assert not bad, "imports against the room order:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize(
+    ("module", "source", "offending"),
+    [
+        ("microbot_rl.nav.fake", "def f():\n    from microbot_rl.evaluation.lowlevel import x\n",
+         "microbot_rl.evaluation.lowlevel"),
+        ("microbot_rl.nav.fake", "from ..evaluation import lowlevel\n",
+         "microbot_rl.evaluation.lowlevel"),
+        ("microbot_rl.nav", "from ..control import PathFollower\n", "microbot_rl.control"),
+        ("microbot_rl.world.fake", "import microbot_rl.cli.train\n", "microbot_rl.cli.train"),
+        ("microbot_rl.io", "from microbot_rl.world import spec\n", "microbot_rl.world.spec"),
+        ("microbot_rl.errors", "from microbot_rl import FreeSpace\n", "microbot_rl"),
+        ("microbot_rl.control.fake", "from microbot_rl.robot import RobotParams\n",
+         "microbot_rl.robot"),
+    ],
+)  # fmt: skip
+def test_import_checker_catches_an_upward_import(module: str, source: str, offending: str):
+    found = import_violations(source, module, is_package=module == "microbot_rl.nav")
+    assert len(found) == 1 and re.search(rf" imports {re.escape(offending)}[ ,]", found[0]), found
+
+
+@pytest.mark.parametrize(
+    ("module", "source"),
+    [
+        ("microbot_rl.nav.fake", "from microbot_rl.world.spec import WorldSpec\n"),
+        ("microbot_rl.nav.fake", "from . import observation\nfrom .. import errors\n"),
+        ("microbot_rl.cli.fake", "import microbot_rl.experiments.fig2\nimport numpy\n"),
+        ("microbot_rl.plotting", "from microbot_rl.io import atomic_write\n"),
+        ("microbot_rl.experiments.fake", "import microbot_rl\n"),
+    ],
+)
+def test_import_checker_passes_a_downward_import(module: str, source: str):
+    assert import_violations(source, module) == []
+
+
+@pytest.mark.parametrize(("old", "new"), sorted(MOVED.items()))
+def test_old_module_path_is_the_new_module_with_a_warning(
+    old: str, new: str, monkeypatch: pytest.MonkeyPatch
+):
+    monkeypatch.delitem(sys.modules, old, raising=False)  # import afresh, so the alias warns
+    with pytest.warns(DeprecationWarning, match=f"{re.escape(old)} moved to {re.escape(new)}"):
+        module = importlib.import_module(old)
+    assert sys.modules[old] is module is importlib.import_module(new)
+
+
+def test_old_cli_path_runs_with_hydra_help():
+    proc = subprocess.run([sys.executable, "-m", "microbot_rl.train", "--help"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "powered by Hydra" in proc.stdout and "== Configuration groups ==" in proc.stdout
+    experiments = ", ".join(sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml")))
+    assert f"experiment: {experiments}\n" in proc.stdout
+
+
+def test_public_names_resolve():
+    import gymnasium
+
+    for name in microbot_rl.__all__:
+        assert getattr(microbot_rl, name) is not None, name
+    for env_id in microbot_rl.ENV_IDS:
+        assert gymnasium.spec(env_id).entry_point.startswith("microbot_rl.nav.registration:")
+
+
+def _control_names() -> list[str]:
+    import microbot_rl.control as control
+
+    return sorted(control._WHERE)
+
+
+@pytest.mark.parametrize("name", _control_names())
+def test_control_lazy_name_is_the_object_of_its_submodule(name: str):
+    import microbot_rl.control as control
+
+    sub = importlib.import_module(f"microbot_rl.control.{control._WHERE[name]}")
+    assert getattr(control, name) is getattr(sub, name)
+
+
+def test_control_rollout_is_the_function_even_after_its_submodule_is_imported():
+    import microbot_rl.control as control
+    import microbot_rl.control.rollout as module
+
+    assert control.rollout is module.rollout and callable(control.rollout)
+
+
+# --- the shipped policies ----------------------------------------------------------------------
+
+POLICIES = sorted(p for p in (ROOT / "results" / "policies").glob("*") if p.is_dir())
+
+
+def test_every_policy_a_config_names_is_shipped():
+    named = {m.group(1) for f in (ROOT / "conf").rglob("*.yaml")
+             for m in re.finditer(r"results/policies/(\w+)", f.read_text())}  # fmt: skip
+    assert named >= {"freespace", "vessels", "vessels_finetune"}
+    assert named <= {p.name for p in POLICIES}
+
+
+@pytest.mark.parametrize("policy_dir", POLICIES, ids=lambda p: p.name)
+def test_shipped_policy_gives_a_finite_deterministic_bounded_action(policy_dir: Path):
+    from microbot_rl.evaluation.lowlevel import sample_starts_targets
+    from microbot_rl.nav.observation import build_observation
+    from microbot_rl.nav.policy import load_policy
+    from microbot_rl.world.rbc import random_axes
+    from microbot_rl.world.scene import Scene
+    from microbot_rl.world.vessel import FreeSpace
+
+    pol = load_policy(policy_dir)
+    assert pol.model.observation_space["voxels"].shape == ((pol.sensor.size**3 + 7) // 8,)
+    rng = np.random.default_rng(3000)
+    scene = Scene(FreeSpace())
+    n = 32
+    pos, targets = sample_starts_targets(scene, n, (5.0, 40.0), rng)
+    ori = random_axes(rng, n)
+    obs = build_observation(pos, ori, pol.sensor.sense(scene.arrays, pos, ori), targets)
+    action, _ = pol.predict(obs, deterministic=True)
+    assert action.shape == (n, 2) and np.isfinite(action).all()
+    assert np.abs(action).max() <= 1.0
+    np.testing.assert_array_equal(pol.predict(obs, deterministic=True)[0], action)
+    assert action.std(axis=0).min() > 1e-3  # the action depends on where the target is
+
+
+@pytest.mark.parametrize("policy_dir", POLICIES, ids=lambda p: p.name)
+def test_shipped_policy_records_its_provenance(policy_dir: Path):
+    from microbot_rl.nav.training import SHIPPED_FILES
+
+    missing = [n for n in SHIPPED_FILES if not (policy_dir / n).is_file()]
+    assert not missing, f"{policy_dir.name} lacks {missing}"
+    command = (policy_dir / "command.txt").read_text().strip()
+    summary = json.loads((policy_dir / "summary.json").read_text())
+    prov = json.loads((policy_dir / "provenance.json").read_text())
+    assert prov["command"] == summary["command"] == command
+    assert {"git_commit", "versions", "parent"} <= set(prov)
+    assert prov["versions"]["torch"] == summary["torch"]
+    if prov["git_commit"] is None:
+        assert prov["git_commit_note"]
+    parent = prov["parent"]
+    if parent is not None:
+        assert not Path(parent["path"]).is_absolute()
+        if parent["kind"] == "warm_start" and not (ROOT / parent["path"]).exists():
+            # a parent that is not in the repository: say how a rerun differs
+            assert "rebuild_note" in summary, f"{policy_dir.name}: parent not shipped"
+
+
+# --- results hold no machine paths -------------------------------------------------------------
+
+TEXT_SUFFIXES = {".csv", ".json", ".yaml", ".yml", ".txt", ".md", ".svg"}
+ABSOLUTE = re.compile(r"(^|[^A-Za-z0-9_.~-])/(work|tmp|root|home|Users)/")
+
+
+def result_files() -> list[Path]:
+    """Files under results/ that git would ship (tracked or not ignored); all without git."""
+    try:
+        listed = subprocess.run(
+            ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z", "results"],
+            cwd=ROOT, capture_output=True, text=True, timeout=60, check=True,
+        ).stdout.split("\0")  # fmt: skip
+        files = [ROOT / f for f in listed if f]
+    except (OSError, subprocess.SubprocessError):
+        files = list((ROOT / "results").rglob("*"))
+    return sorted(f for f in files if f.is_file())
+
+
+def absolute_paths(text: str) -> list[tuple[int, str]]:
+    """``(line, line text)`` of each line that holds an absolute machine path."""
+    return [(i, line.strip()) for i, line in enumerate(text.splitlines(), 1)
+            if ABSOLUTE.search(line)]  # fmt: skip
+
+
+def test_absolute_path_scan_finds_machine_paths():
+    text = "a: results/policies/x\nb: /work/main/results\nc: https://example.org/home/x\n"
+    assert absolute_paths(text) == [(2, "b: /work/main/results")]
+    assert absolute_paths("cmd init_from=/tmp/p.pt") and absolute_paths("/home/u/x")
+    assert not absolute_paths("~/work/x and ./tmp/x and a_/root/x")
+
+
+def test_results_hold_no_absolute_machine_paths():
+    files = [f for f in result_files() if f.suffix in TEXT_SUFFIXES]
+    assert any(f.name == "config.yaml" for f in files)
+    found = [f"{f.relative_to(ROOT)}:{i}: {line[:160]}" for f in files
+             for i, line in absolute_paths(f.read_text(errors="replace"))]  # fmt: skip
+    assert not found, "absolute machine paths in results/:\n" + "\n".join(found)
