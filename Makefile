@@ -12,7 +12,7 @@ export OMP_NUM_THREADS ?= 1
 TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296 NUMBA_NUM_THREADS=1
 
 .PHONY: help install test test-slow lint bench bench-training clean train-freespace train-vessel eval-lowlevel \
-	figures fig2 fig3 fig4
+	figures fig2 fig3 fig4 lookahead train-robust
 # A figure: its cases as parallel Hydra jobs (joblib, 2 workers), then aggregate, then plot.
 cases = $(shell $(PY) -c "from omegaconf import OmegaConf as O; print(','.join(O.load('conf/figure/$(1).yaml').cases))" 2>/dev/null)
 define figure
@@ -48,12 +48,16 @@ bench: $(STAMP) ## simulator throughput -> results/bench/simulator.csv
 bench-training: $(STAMP) ## DDPG+HER gradient steps/s vs batch, threads, allocator -> results/bench/training.csv
 	$(PY) -m microbot_rl.cli.bench_training --out results/bench/training.csv
 
-train-freespace: $(STAMP) ## train the free-space policy (~40 min on 2 cores) -> results/policies/freespace
+train-freespace: $(STAMP) ## train the free-space policy (~60 min on one core) under outputs/ (ARGS=ship=true to ship)
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=freespace $(ARGS)
 
-train-vessel: $(STAMP) ## train the vessel policies (from scratch; fine-tuned from free space) -> results/policies/
+train-vessel: $(STAMP) ## train the vessel policies (from scratch; fine-tuned from free space) under outputs/
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels $(ARGS)
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_finetune $(ARGS)
+
+train-robust: $(STAMP) ## the robust vessel policies, DDPG (warm start) and TD3 side by side, one core each
+	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_robust $(ARGS) & \
+	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_robust_td3 $(ARGS); wait
 
 eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv
 	$(PY) -m microbot_rl.cli.eval_lowlevel
@@ -66,6 +70,11 @@ fig3: $(STAMP) ## Fig. 3 (vessels, baselines) -> results/fig3/
 
 fig4: $(STAMP) ## Fig. 4 (patrol, baselines) -> results/fig4/
 	$(call figure,fig4)
+
+lookahead: $(STAMP) ## choose Algorithm 1's d_s per vessel and for the patrol on validation maps -> results/lookahead*/
+	$(call figure,lookahead)
+	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.reproduce -m figure=lookahead_patrol stage=compute case=$(call cases,lookahead_patrol) hydra/launcher=local $(ARGS)
+	$(PY) -m microbot_rl.cli.reproduce figure=lookahead_patrol stage=aggregate $(ARGS)   # a table, no figure
 
 figures: fig2 fig3 fig4 ## all figures from the shipped policies
 

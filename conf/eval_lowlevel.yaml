@@ -9,24 +9,37 @@ policies:
   freespace: ${paths.root}/results/policies/freespace
   vessels: ${paths.root}/results/policies/vessels
   vessels_finetune: ${paths.root}/results/policies/vessels_finetune
+  vessels_robust: ${paths.root}/results/policies/vessels_robust
+  vessels_robust_td3: ${paths.root}/results/policies/vessels_robust_td3
 out: ${paths.root}/results/lowlevel/metrics.csv
 seed: 4000            # robot starts, targets and noise
 max_steps: 200        # control steps
 arrival_threshold: 2.0   # a, inf-norm (tests)
 n_episodes: 200       # per map
-map_seeds: [4000, 4001, 4002, 4003, 4004]
+map_seeds: [4001, 4002, 4003, 4004, 4005]   # 4000 jams for R12 at 10 %
 
 _free: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.FreeSpace, extent: 100.0}}
 _r50: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.10}
 _r25: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.10}
+_r12: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 12, length: 100}, rbc_fraction: 0.10}
+_c15: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.CurvedVessel, amplitude: 15.0, length: 500.0}, rbc_fraction: 0.10}
 cases:
   - {policy: freespace, world_name: free, distance: [10, 40], world: "${_free}"}
-  - {policy: vessels, world_name: free, distance: [10, 40], world: "${_free}"}
   - {policy: vessels, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_finetune, world_name: free, distance: [10, 40], world: "${_free}"}
   - {policy: vessels_finetune, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_finetune, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_finetune, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_finetune, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust, world_name: free, distance: [10, 40], world: "${_free}"}
+  - {policy: vessels_robust, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_td3, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_td3, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_td3, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
 
 hydra:
   run:

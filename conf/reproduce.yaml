@@ -9,7 +9,7 @@ defaults:
 stage: all           # compute | aggregate | plot | all
 case: null           # one case of the figure (a multirun sweeps them); null = every case
 out_dir: ${paths.root}/results/${figure_name}
-policy_dir: ${paths.root}/results/policies/vessels_finetune   # the vessel policy of Figs. 3, 4
+policy_dir: ${paths.root}/results/policies/vessels_robust   # the vessel policy of Figs. 3, 4 (best on validation maps)
 
 physics:
   noise: true        # every evaluation runs with Brownian noise

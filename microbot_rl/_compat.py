@@ -13,7 +13,9 @@ import importlib.util
 import sys
 import warnings
 
-#: old module path -> new module path
+#: old module path -> new module path. (``microbot_rl.make_scene``, the old map CLI, is not
+#: aliased: importing it would replace the public function ``microbot_rl.make_scene``; use
+#: ``microbot-make-scene``.)
 MOVED: dict[str, str] = {
     "microbot_rl.robot": "microbot_rl.world.robot",
     "microbot_rl.vessel": "microbot_rl.world.vessel",
@@ -32,7 +34,6 @@ MOVED: dict[str, str] = {
     "microbot_rl.train": "microbot_rl.cli.train",
     "microbot_rl.reproduce": "microbot_rl.cli.reproduce",
     "microbot_rl.eval_lowlevel": "microbot_rl.cli.eval_lowlevel",
-    "microbot_rl.make_scene": "microbot_rl.cli.make_scene",
     "microbot_rl.bench": "microbot_rl.cli.bench",
     "microbot_rl.bench_training": "microbot_rl.cli.bench_training",
 }

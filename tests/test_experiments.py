@@ -51,8 +51,8 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
     tmp_path, smoke_policy, monkeypatch
 ):
     figures = sorted(p.stem for p in (ROOT / "conf" / "figure").glob("*.yaml"))
-    assert figures == ["fig2", "fig3", "fig4", "lookahead"]
-    figures.remove("lookahead")  # validation maps: its own smoke test below
+    assert figures == ["fig2", "fig3", "fig4", "lookahead", "lookahead_patrol"]
+    figures = figures[:3]  # the look-ahead studies run on validation maps: tested below
     out = tmp_path / "results"
     run_cli(
         "microbot_rl.cli.reproduce", "-m", f"figure={','.join(figures)}", "stage=all",
@@ -92,21 +92,25 @@ def test_each_figure_uses_its_own_policy():
         dirs = {f: compose("reproduce", overrides=[f"figure={f}"])._get_node("policy_dir")._value()
                 for f in ("fig2", "fig3", "fig4")}  # fmt: skip
     assert dirs["fig2"].endswith("results/policies/freespace")
-    assert dirs["fig3"] == dirs["fig4"] and dirs["fig3"].endswith("vessels_finetune")
+    assert dirs["fig3"] == dirs["fig4"] and dirs["fig3"].endswith("vessels_robust")
 
 
 def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy):
-    proc = run_cli(
+    # The failing case comes first: the sweep goes on with the others.
+    sweep = run_cli(
         "microbot_rl.cli.reproduce", "-m", "figure=fig4", "stage=compute",
-        "case=f0_direct,f0_learned", "policy_dir=/nonexistent", f"out_dir={tmp_path / 'fig4'}",
+        "case=f0_learned,f0_direct", "policy_dir=/nonexistent", f"out_dir={tmp_path / 'fig4'}",
         f"paths.scene_dir={tmp_path / 'scenes'}", f"hydra.sweep.dir={tmp_path / 'sweep'}",
-        *TINY_FIGURES, ok=False,
+        *TINY_FIGURES,
     )  # fmt: skip
+    assert "case f0_learned FAILED" in sweep.stdout
+    proc = run_cli("microbot_rl.cli.reproduce", "figure=fig4", "stage=aggregate",
+                   f"out_dir={tmp_path / 'fig4'}", *TINY_FIGURES, ok=False)  # fmt: skip
     cases = tmp_path / "fig4" / "cases"
     assert (cases / "f0_direct.done").is_file()
     assert "does not exist" in (cases / "f0_learned.failed").read_text()
     # The reason itself is printed, not only where it was written.
-    assert "case f0_learned FAILED: CheckpointError: policy file" in proc.stdout
+    assert "case f0_learned failed: CheckpointError: policy file" in proc.stdout
 
 
 def test_invalid_inputs_keep_a_case_s_previous_results(tmp_path, smoke_policy):
@@ -179,3 +183,11 @@ def test_lookahead_selection_runs_on_validation_maps_and_marks_one_choice_per_ve
                    "case=R50_ds20", "++params.map_seeds=[3000]", f"policy_dir={smoke_policy}",
                    f"out_dir={out}", ok=False)  # fmt: skip
     assert "map seeds in [2000, 2999]" in proc.stdout
+    patrol = tmp_path / "lookahead_patrol"
+    run_cli(
+        "microbot_rl.cli.reproduce", "figure=lookahead_patrol", "stage=all",
+        f"policy_dir={smoke_policy}", f"out_dir={patrol}", f"paths.scene_dir={tmp_path / 'scenes'}",
+        "++params.n_robots=2", "++params.max_steps=6", "++params.map_seeds=[2000]",
+        "case=f0_ds8",
+    )  # fmt: skip
+    assert pd.read_csv(patrol / "metrics.csv").d_s.tolist() == [8.0]

@@ -118,3 +118,25 @@ def test_dtw_deviation_of_a_path_with_itself_is_zero_and_with_a_shifted_copy_the
 def test_progress_slope():
     t = np.linspace(0, 2, 50)
     assert progress_slope(t, 3.0 * t + 1.0) == pytest.approx(3.0)
+
+
+def test_the_recovery_rule_sends_a_stuck_robot_on_a_detour_then_resumes():
+    from microbot_rl.control.follower import Recovery
+
+    rule = Recovery(window=5, min_progress=2.0, detour_distance=10.0, detour_steps=3)
+    follower = PathFollower(StraightPath([0, 0, 0.0], [0, 0, 100.0]), 15.0, 2, recovery=rule,
+                            scene=Scene(FreeSpace()))  # fmt: skip
+    stuck = np.array([0.0, 0.0, 10.0])  # robot 0 never moves; robot 1 moves 2 a a step
+    targets = [follower.targets(np.array([stuck, [0.0, 0.0, 10.0 + 2.0 * k]])) for k in range(20)]
+    on_path = [abs(t[0][0]) + abs(t[0][1]) < 1e-9 for t in targets]
+    first = on_path.index(False)
+    assert first == rule.window  # a full window without progress, then the detour
+    detour = targets[first][0]
+    assert np.linalg.norm(detour - stuck) == pytest.approx(10.0)
+    assert all(np.array_equal(t[0], detour) for t in targets[first : first + rule.detour_steps])
+    assert on_path[first + rule.detour_steps]  # Algorithm 1 resumes after the detour
+    # The next detour waits another full window; the progressing robot never detours.
+    assert follower.detours == 2 and on_path.index(False, first + rule.detour_steps) >= (
+        first + rule.detour_steps + rule.window
+    )
+    assert all(abs(t[1][0]) + abs(t[1][1]) < 1e-9 for t in targets)

@@ -191,8 +191,8 @@ def test_control_lazy_name_is_the_object_of_its_submodule(name: str):
 
 def test_control_rollout_is_the_function_even_after_its_submodule_is_imported():
     import microbot_rl.control as control
-    import microbot_rl.control.rollout as module
 
+    module = importlib.import_module("microbot_rl.control.rollout")
     assert control.rollout is module.rollout and callable(control.rollout)
 
 

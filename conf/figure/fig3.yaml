@@ -5,20 +5,23 @@ figure_name: fig3
 figure_module: microbot_rl.experiments.fig3
 params:
   n_robots: 20       # robots a map
-  d_s: 15.0          # a, Algorithm 1 look-ahead (per-case values: chosen on validation maps)
+  d_s: 15.0          # a, Algorithm 1 look-ahead where a case sets none
   lattice_steps: 200
   length: 500.0      # a, vessel length of the path cases
-  path_steps: 600    # control steps; the optimum for 498 a is 249
+  path_steps: 1000   # control steps: success = the end within 4x the optimum (249)
   seed: 3000         # robot orientations and noise (map k uses seed + k)
   map_seeds: [3000, 3001, 3002, 3003, 3004]   # figure maps (3000-6999), never trained on
   end_tolerance: 3.0   # a: success = within this distance of the path's end
   oracle: {lookahead: 3.0, corridor: 3.0, resolution: 0.5, clearance: 2.0, waypoint_spacing: null}
-_r12: &r12 {kind: path, radius: 12.0, rbc_fraction: 0.10, d_s: 20.0, map_seeds: [3001, 3002, 3003, 3004, 3005]}  # 3000 jams at 9.8 %
-_r25: &r25 {kind: path, radius: 25.0, rbc_fraction: 0.10, d_s: 30.0}
-_r50f5: &r50f5 {kind: path, radius: 50.0, rbc_fraction: 0.05}
-_r50f10: &r50f10 {kind: path, radius: 50.0, rbc_fraction: 0.10}
-_c5: &c5 {kind: curved, amplitude: 5.0, rbc_fraction: 0.10, d_s: 20.0}
-_c15: &c15 {kind: curved, amplitude: 15.0, rbc_fraction: 0.10, d_s: 20.0}
+  recovery: {window: 30, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10, seed: 0}   # cases with recovery: true
+# d_s per vessel, chosen on validation maps (results/lookahead/metrics.csv: the highest success,
+# ties within 0.02 broken by speed); free space keeps params.d_s = 15 (chosen there too).
+_r12: &r12 {kind: path, radius: 12.0, rbc_fraction: 0.10, d_s: 13.0, map_seeds: [3001, 3002, 3003, 3004, 3005]}  # 3000 jams at 9.8 %
+_r25: &r25 {kind: path, radius: 25.0, rbc_fraction: 0.10, d_s: 20.0}
+_r50f5: &r50f5 {kind: path, radius: 50.0, rbc_fraction: 0.05, d_s: 30.0}
+_r50f10: &r50f10 {kind: path, radius: 50.0, rbc_fraction: 0.10, d_s: 30.0}
+_c5: &c5 {kind: curved, amplitude: 5.0, rbc_fraction: 0.10, d_s: 30.0}
+_c15: &c15 {kind: curved, amplitude: 15.0, rbc_fraction: 0.10, d_s: 30.0}
 cases:
   lattice_centre: {kind: lattice, radius: 50.0, length: 100.0, rbc_fraction: 0.02, start: [0.0, 0.0, 50.0]}
   lattice_wall: {kind: lattice, radius: 50.0, length: 100.0, rbc_fraction: 0.02, start: [40.0, 0.0, 50.0]}
@@ -30,6 +33,14 @@ cases:
   R50_f10: {<<: *r50f10}
   curved_R1_5: {<<: *c5}
   curved_R1_15: {<<: *c15}
+  R12_f10_recovery: {<<: *r12, recovery: true}
+  R25_f10_recovery: {<<: *r25, recovery: true}
+  R50_f10_recovery: {<<: *r50f10, recovery: true}
+  curved_R1_15_recovery: {<<: *c15, recovery: true}
+  R12_f10_finetune: {<<: *r12, policy: "${paths.root}/results/policies/vessels_finetune"}
+  R25_f10_finetune: {<<: *r25, policy: "${paths.root}/results/policies/vessels_finetune"}
+  R50_f10_finetune: {<<: *r50f10, policy: "${paths.root}/results/policies/vessels_finetune"}
+  curved_R1_15_finetune: {<<: *c15, policy: "${paths.root}/results/policies/vessels_finetune"}
   R12_f10_direct: {<<: *r12, controller: direct}
   R25_f10_direct: {<<: *r25, controller: direct}
   R50_f5_direct: {<<: *r50f5, controller: direct}

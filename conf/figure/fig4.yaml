@@ -16,14 +16,25 @@ params:
   seed: 3000         # robot orientations and noise (map k uses seed + k)
   map_seeds: [3000, 3001, 3002, 3003, 3004]   # figure maps (3000-6999), never trained on
   end_tolerance: 3.0   # a
-  oracle: {lookahead: 3.0, corridor: 3.0, resolution: 1.0, clearance: 2.0, waypoint_spacing: 10.0}
+  oracle: {lookahead: 3.0, corridor: 3.0, resolution: 1.0, clearance: 1.0, clearance_weight: 1.0, waypoint_spacing: 10.0}   # route through the Algorithm 1 trace
+  recovery: {window: 30, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10, seed: 0}   # cases with recovery: true
+# d_s per fraction, chosen on validation maps (results/lookahead_patrol/metrics.csv): the highest
+# elevation ratio whose mean deviation keeps within 4.5 / 5.5 / 6.5 a at 0 / 5 / 10 %.
+_f0: &f0 {rbc_fraction: 0.0, d_s: 10.0}
+_f5: &f5 {rbc_fraction: 0.05, d_s: 10.0}
+_f10: &f10 {rbc_fraction: 0.10, d_s: 15.0}
 cases:
-  f0_learned: {rbc_fraction: 0.0, controller: learned}
-  f5_learned: {rbc_fraction: 0.05, controller: learned}
-  f10_learned: {rbc_fraction: 0.10, controller: learned}
-  f0_direct: {rbc_fraction: 0.0, controller: direct}
-  f5_direct: {rbc_fraction: 0.05, controller: direct}
-  f10_direct: {rbc_fraction: 0.10, controller: direct}
-  f0_oracle: {rbc_fraction: 0.0, controller: oracle}
-  f5_oracle: {rbc_fraction: 0.05, controller: oracle}
-  f10_oracle: {rbc_fraction: 0.10, controller: oracle}
+  f0_learned: {<<: *f0}
+  f5_learned: {<<: *f5}
+  f10_learned: {<<: *f10}
+  f5_recovery: {<<: *f5, recovery: true}
+  f10_recovery: {<<: *f10, recovery: true}
+  f0_finetune: {<<: *f0, policy: "${paths.root}/results/policies/vessels_finetune"}
+  f5_finetune: {<<: *f5, policy: "${paths.root}/results/policies/vessels_finetune"}
+  f10_finetune: {<<: *f10, policy: "${paths.root}/results/policies/vessels_finetune"}
+  f0_direct: {<<: *f0, controller: direct}
+  f5_direct: {<<: *f5, controller: direct}
+  f10_direct: {<<: *f10, controller: direct}
+  f0_oracle: {<<: *f0, controller: oracle}
+  f5_oracle: {<<: *f5, controller: oracle}
+  f10_oracle: {<<: *f10, controller: oracle}

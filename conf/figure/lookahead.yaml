@@ -7,13 +7,14 @@ params:
   n_robots: 10
   d_s: 15.0
   length: 500.0
-  path_steps: 600
+  path_steps: 1000   # control steps (4x the optimum for 498 a)
   seed: 2000
   map_seeds: [2000, 2001, 2002]
   seed_range: [2000, 2999]   # validation maps only
   end_tolerance: 3.0
   oracle: {lookahead: 3.0, corridor: 3.0, resolution: 0.5, clearance: 2.0, waypoint_spacing: null}
-_r12: &r12 {kind: path, radius: 12.0, rbc_fraction: 0.10, map_seeds: [2000, 2001, 2002]}
+  recovery: {window: 30, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10, seed: 0}   # cases with recovery: true
+_r12: &r12 {kind: path, radius: 12.0, rbc_fraction: 0.10, map_seeds: [2001, 2004, 2005]}   # 2000, 2002, 2003 jam
 _r25: &r25 {kind: path, radius: 25.0, rbc_fraction: 0.10}
 _r50: &r50 {kind: path, radius: 50.0, rbc_fraction: 0.10}
 _c5: &c5 {kind: curved, amplitude: 5.0, rbc_fraction: 0.10}

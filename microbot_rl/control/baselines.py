@@ -8,14 +8,19 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from microbot_rl.control.follower import PathFollower
 from microbot_rl.control.paths import PolylinePath
 from microbot_rl.control.planning import plan_route
-from microbot_rl.errors import check_range
+from microbot_rl.control.rollout import rollout
+from microbot_rl.errors import check_int, check_range
 from microbot_rl.world.robot import RobotParams, frames
 from microbot_rl.world.scene import Scene
+from microbot_rl.world.vessel import FreeSpace
+from microbot_rl.world.voxel_sensor import VoxelSensor
 
 
 def steer_towards(ori: np.ndarray, direction: np.ndarray, physics: RobotParams) -> np.ndarray:
@@ -47,6 +52,21 @@ class DirectSteering:
         return steer_towards(ori, targets - pos, self.physics)
 
 
+def algorithm1_trace(samples: np.ndarray, d_s: float, physics: RobotParams,
+                     max_steps: int = 100_000) -> np.ndarray:  # fmt: skip
+    """The path a noise-free robot steering perfectly traces when Algorithm 1 (look-ahead
+    ``d_s``) feeds it targets along ``samples`` in free space: the preset path with its
+    corners cut as Algorithm 1 cuts them. The oracle plans its route through this trace, so it
+    is compared with the learned policy under the same high-level controller."""
+    quiet = dataclasses.replace(physics, noise=False, flow=(0.0, 0.0, 0.0))
+    follower = PathFollower(PolylinePath(samples), d_s, 1)
+    start = samples[1] - samples[0]
+    traj = rollout(DirectSteering(quiet), Scene(FreeSpace()), samples[:1],
+                   (start / np.linalg.norm(start))[None], quiet, VoxelSensor(),
+                   follower.targets, max_steps, done=follower.at_end)  # fmt: skip
+    return np.concatenate([traj[:, 0], samples[-1:]])
+
+
 class OracleRoute:
     """Baseline that knows the whole scene: the targets of a robot that follows a planned
     collision-free route (:func:`~microbot_rl.control.planning.plan_route` through the preset
@@ -63,6 +83,10 @@ class OracleRoute:
         plans from the first waypoint to the last through the whole lumen (reach the end)
     :param resolution: voxel edge of the planning grid (a)
     :param clearance: decay length (a) of the soft cost that keeps routes off obstacles
+    :param clearance_weight: its height (extra cost per a at contact)
+    :param stall_steps: control steps without progress along the route (a robot pressed
+        against an obstacle) after which a detour is planned from where it is
+    :param max_voxels: voxel budget of a whole-lumen plan; the resolution is coarsened to it
     """
 
     def __init__(
@@ -75,24 +99,36 @@ class OracleRoute:
         waypoint_spacing: float | None = 10.0,
         resolution: float = 1.0,
         clearance: float = 2.0,
+        clearance_weight: float = 4.0,
+        stall_steps: int = 15,
+        max_voxels: float = 8e6,
     ) -> None:
         self.scene = scene
         self.lookahead = check_range("oracle.lookahead", lookahead, 0.0, low_inclusive=False)
         self.corridor = check_range("oracle.corridor", corridor, 0.0, low_inclusive=False)
         self.resolution = check_range("oracle.resolution", resolution, 0.1, 5.0)
         self.clearance = check_range("oracle.clearance", clearance, 0.0)
+        self.clearance_weight = check_range("oracle.clearance_weight", clearance_weight, 0.0)
+        self.stall_steps = check_int("oracle.stall_steps", stall_steps, 1)
         wp = PolylinePath(waypoints)
         if waypoint_spacing is None:  # only the end matters: plan through the whole lumen
             low, high = scene.vessel.bounds()
+            # A whole wide vessel at a fine resolution is 10^7-10^8 voxels: coarsen to a
+            # budget (R50 H500: 0.86 a), which still resolves the gaps between cells there.
+            resolution = max(resolution, float(np.prod(high - low) / max_voxels) ** (1 / 3))
             route = plan_route(scene, wp.point(np.array([0.0, wp.q_end])), resolution,
-                               clearance=clearance, box=(low, high))  # fmt: skip
+                               clearance=clearance, box=(low, high),
+                               clearance_weight=clearance_weight)  # fmt: skip
         else:
             spacing = check_range("oracle.waypoint_spacing", waypoint_spacing, 0.5)
             coarse = wp.point(np.append(np.arange(0.0, wp.q_end, spacing), wp.q_end))
-            route = plan_route(scene, coarse, resolution, clearance=clearance)
+            route = plan_route(scene, coarse, resolution, clearance=clearance,
+                               clearance_weight=clearance_weight)  # fmt: skip
         self.route = PathFollower(PolylinePath(route), lookahead, n_robots, spacing=0.5)
         self.detours: list = [None] * n_robots
         self.replans = 0
+        self._last_index = np.zeros(n_robots, dtype=np.int64)
+        self._stalled = np.zeros(n_robots, dtype=np.int64)
 
     @property
     def finished_index(self) -> int:
@@ -105,6 +141,9 @@ class OracleRoute:
     def targets(self, pos: np.ndarray) -> np.ndarray:
         out = self.route.targets(pos).copy()
         samples = self.route.samples
+        moved = self.route.index > self._last_index
+        self._stalled = np.where(moved, 0, self._stalled + 1)
+        self._last_index = self.route.index.copy()
         for b in range(len(pos)):
             det = self.detours[b]
             if det is not None:
@@ -115,10 +154,14 @@ class OracleRoute:
                     continue
             i = self.route.index[b]
             window = samples[max(i - 40, 0) : i + 1]
-            if np.min(np.linalg.norm(window - pos[b], axis=1)) > self.corridor:
-                rejoin = samples[min(i + 10, len(samples) - 1)]
+            off = np.min(np.linalg.norm(window - pos[b], axis=1)) > self.corridor
+            stalled = self._stalled[b] >= self.stall_steps and i < self.finished_index
+            if off or stalled:
+                self._stalled[b] = 0
+                rejoin = samples[min(i + (20 if stalled else 10), len(samples) - 1)]
                 plan = plan_route(self.scene, np.array([pos[b], rejoin]), self.resolution,
-                                  clearance=self.clearance)  # fmt: skip
+                                  clearance=self.clearance,
+                                  clearance_weight=self.clearance_weight)  # fmt: skip
                 self.detours[b] = PathFollower(PolylinePath(plan), self.lookahead, 1, 0.5)
                 self.replans += 1
                 out[b] = self.detours[b].targets(pos[b : b + 1])[0]

@@ -50,7 +50,9 @@ class PlanningGrid:
             d = distance_transform_edt(~blocked) * h
             if clearance > 0:
                 cost += clearance_weight * np.exp(-d / clearance)
-            blocked = d < max(hard_margin, 1e-9)
+            # A free voxel next to a blocked one (d = h) is dropped too when h > hard_margin:
+            # the diagonal between two free centres may clip a blocked corner otherwise.
+            blocked = d <= max(hard_margin, h) - 1e-9 if h <= hard_margin else d <= h
         cost[blocked] = np.inf
         return cls(low, h, blocked, cost)
 
@@ -106,7 +108,8 @@ def cost_to_go(grid: PlanningGrid, goal: np.ndarray, clearance_free: bool = True
 
 def plan_route(scene: Scene, waypoints: np.ndarray, resolution: float = 1.0,
                margin: float = 10.0, clearance: float = 2.0, hard_margin: float = 0.5,
-               box: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:  # fmt: skip
+               box: tuple[np.ndarray, np.ndarray] | None = None,
+               clearance_weight: float = 4.0) -> np.ndarray:  # fmt: skip
     """A collision-free route through ``waypoints`` (a preset path's samples, or a start and a
     target): consecutive waypoints are joined by shortest free paths planned in a box around
     each leg (or in ``box`` for every leg). A leg with no free path is joined by a straight
@@ -116,8 +119,8 @@ def plan_route(scene: Scene, waypoints: np.ndarray, resolution: float = 1.0,
     for a, b in itertools.pairwise(pts):
         low, high = box if box is not None else (np.minimum(a, b) - margin,
                                                  np.maximum(a, b) + margin)  # fmt: skip
-        grid = PlanningGrid.build(scene, low, high, resolution, clearance,
-                                  hard_margin=hard_margin)  # fmt: skip
+        grid = PlanningGrid.build(scene, low, high, resolution, clearance, clearance_weight,
+                                  hard_margin)  # fmt: skip
         leg = shortest_path(grid, a, b)
         route.append(leg[1:] if leg is not None and len(leg) > 1 else b[None])
     return np.concatenate(route)

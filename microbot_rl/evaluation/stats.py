@@ -35,14 +35,14 @@ def mean_ci(values: Sequence[float], level: float = 0.95,
 def summarise_over_maps(per_map: pd.DataFrame, by: Sequence[str],
                         metrics: Sequence[str]) -> pd.DataFrame:  # fmt: skip
     """One row per group of ``by``: ``n_maps``, and for each metric its mean over maps with
-    ``<metric>_ci_low`` and ``<metric>_ci_high`` (fractions, ``*_fraction``, clipped to
-    ``[0, 1]``)."""
+    ``<metric>_ci_low`` and ``<metric>_ci_high``, clipped to the metric's range: ``[0, 1]``
+    for fractions (``*_fraction``), ``[0, inf)`` for the others (speeds, times, distances)."""
     rows = []
     for key, g in per_map.groupby(list(by), sort=False, dropna=False):
         row = dict(zip(by, key if isinstance(key, tuple) else (key,), strict=True))
         row["n_maps"] = len(g)
         for m in metrics:
-            bounds = (0.0, 1.0) if m.endswith("_fraction") else None
+            bounds = (0.0, 1.0) if m.endswith("_fraction") else (0.0, np.inf)
             row[m], row[f"{m}_ci_low"], row[f"{m}_ci_high"] = mean_ci(g[m].to_numpy(),
                                                                        bounds=bounds)  # fmt: skip
         rows.append(row)

@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from microbot_rl.control.baselines import DirectSteering, OracleRoute
-from microbot_rl.control.follower import PathFollower
+from microbot_rl.control.baselines import DirectSteering, OracleRoute, algorithm1_trace
+from microbot_rl.control.follower import PathFollower, Recovery
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.paths import PolylinePath
 from microbot_rl.errors import ConfigError
@@ -69,17 +69,22 @@ def policy_for(controller: str, policy_dir: str | None) -> LoadedPolicy | None:
 
 
 def drivers(controller: str, scene: Scene, physics: RobotParams, policy: LoadedPolicy | None,
-            waypoints: np.ndarray, n: int, d_s: float, oracle: Mapping[str, Any]):  # fmt: skip
+            waypoints: np.ndarray, n: int, d_s: float, oracle: Mapping[str, Any],
+            recovery: Mapping[str, Any] | None = None):  # fmt: skip
     """The low-level controller and the high-level target source of a path case.
 
-    ``learned`` and ``direct`` follow the preset path with Algorithm 1 (look-ahead ``d_s``);
-    ``oracle`` follows its route planned on the known scene (:class:`OracleRoute`, keyword
-    arguments ``oracle``) with direct steering.
+    ``learned`` and ``direct`` follow the preset path with Algorithm 1 (look-ahead ``d_s``;
+    with the :class:`Recovery` rule if ``recovery`` gives its parameters); ``oracle`` follows
+    its route planned on the known scene (:class:`OracleRoute`, keyword arguments ``oracle``)
+    with direct steering.
     """
     if controller == "oracle":
+        if oracle.get("waypoint_spacing") is not None:  # follow the path as Algorithm 1 does
+            waypoints = algorithm1_trace(waypoints, d_s, physics)
         return DirectSteering(physics), OracleRoute(scene, waypoints, n, **oracle)
     low = LearnedController(policy) if controller == "learned" else DirectSteering(physics)
-    return low, PathFollower(PolylinePath(waypoints), d_s, n)
+    rule = Recovery(**recovery) if recovery is not None else None
+    return low, PathFollower(PolylinePath(waypoints), d_s, n, recovery=rule, scene=scene)
 
 
 def trajectories_frame(traj: np.ndarray, physics: RobotParams, **columns) -> pd.DataFrame:

@@ -68,6 +68,8 @@ class Fig3Case:
     d_s: float | None = None  # Algorithm 1 look-ahead (a); None: params.d_s
     n_robots: int | None = None  # robots a map; None: params.n_robots
     map_seeds: list[int] | None = None  # None: params.map_seeds
+    recovery: bool = False  # Algorithm 1 with the recovery rule (params.recovery)
+    policy: str | None = None  # a policy directory for this case; None: policy_dir
 
     def vessel(self) -> Vessel:
         if self.kind == "curved":
@@ -111,14 +113,15 @@ def compute_case(case: str, spec: Fig3Case, cfg: DictConfig) -> bool:
 
     def prepare():
         seeds = _check(case, spec, p)
-        policy = policy_for(spec.controller, cfg.policy_dir)
+        policy_dir = spec.policy or cfg.policy_dir
+        policy = policy_for(spec.controller, policy_dir)
         sensor = policy.sensor if policy else instantiate(cfg.sensor)
         physics = dataclasses.replace(policy.physics if policy else instantiate(cfg.physics),
                                       noise=True)  # fmt: skip
         worlds = [WorldSpec(spec.vessel(), spec.rbc_fraction, s) for s in seeds]
         n = int(spec.n_robots or p.n_robots)
         d_s = float(spec.d_s or p.d_s)
-        record = case_record(spec, physics, sensor, cfg.policy_dir,
+        record = case_record(spec, physics, sensor, policy_dir,
                              worlds=[w.to_dict() for w in worlds], n_robots=n, d_s=d_s,
                              seed=int(p.seed), end_tolerance=float(p.end_tolerance))  # fmt: skip
 
@@ -162,7 +165,9 @@ def _lattice(scene, spec, physics, sensor, policy, rng, p):
 def _path(scene, spec, physics, sensor, policy, rng, p, n, d_s):
     waypoints = spec.waypoints(scene.vessel)
     oracle = OmegaConf.to_container(p.oracle, resolve=True)
-    low, high = drivers(spec.controller, scene, physics, policy, waypoints, n, d_s, oracle)
+    recovery = OmegaConf.to_container(p.recovery, resolve=True) if spec.recovery else None
+    low, high = drivers(spec.controller, scene, physics, policy, waypoints, n, d_s, oracle,
+                        recovery)  # fmt: skip
     start = free_point_near(scene, waypoints[0], rng)
     return rollout(low, scene, np.repeat(start[None], n, 0), random_axes(rng, n), physics, sensor,
                    high.targets, int(p.path_steps), seed=int(rng.integers(2**31)),
@@ -202,6 +207,8 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         rec = records[case]
         spec = Fig3Case(**rec["spec"])
         world = {"case": case, "kind": spec.kind, "controller": spec.controller,
+                 "recovery": spec.recovery, "policy": (rec["policy"] or {}).get("path"),
+                 "main": not spec.recovery and spec.policy is None,
                  "R": spec.radius if spec.kind != "curved" else None,
                  "R1": spec.amplitude if spec.kind == "curved" else None,
                  "rbc_fraction": spec.rbc_fraction}  # fmt: skip
@@ -230,6 +237,8 @@ def _vs_oracle(metrics: pd.DataFrame) -> None:
     """Learned (and direct) over oracle, per world, for success and speed."""
     key = ["kind", "R", "R1", "rbc_fraction"]
     oracle = metrics[metrics.controller == "oracle"].set_index(key)
+    if "recovery" not in metrics:
+        metrics["recovery"] = False
     for col in ("success_fraction", "speed_ratio"):
         ref = metrics[key].apply(
             lambda r, col=col: oracle[col].get(tuple(r), np.nan) if len(oracle) else np.nan,
@@ -245,14 +254,16 @@ def _plot_data(out: Path, traj: pd.DataFrame, records: dict) -> None:
     for case, g in traj.groupby("case"):
         spec = Fig3Case(**records[case]["spec"])
         first = g[g.map_seed == g.map_seed.min()]
-        if spec.controller == "learned":
+        if spec.controller == "learned" and not spec.recovery and spec.policy is None:
             robots = first.robot.unique()[: 26 if spec.kind == "lattice" else 6]
             sub = first[first.robot.isin(robots) & (first.step % 2 == 0)]
             keep.append(sub[["case", "robot", "t", "x", "y", "z"]])
-        if spec.kind != "lattice":
+        if spec.kind != "lattice" and not spec.recovery and spec.policy is None:
             samples = spec.waypoints(spec.vessel())
             L = path_progress(g[["x", "y", "z"]].to_numpy(), samples)
-            mean = g.assign(L=L).groupby("t")["L"].mean()
+            # A map's rollout ends when all its robots are done: they stay at their end.
+            wide = g.assign(L=L).pivot_table(index="t", columns=["map_seed", "robot"], values="L")
+            mean = wide.ffill().mean(axis=1)
             mean = mean[(np.arange(len(mean)) % 5) == 0]
             progress.append(pd.DataFrame({"case": case, "controller": spec.controller,
                                           "t": mean.index, "L": mean.values}))  # fmt: skip

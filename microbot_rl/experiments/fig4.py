@@ -61,6 +61,8 @@ class Fig4Case:
     n_robots: int | None = None  # robots a map; None: params.n_robots
     d_s: float | None = None  # None: params.d_s
     map_seeds: list[int] | None = None  # None: params.map_seeds
+    recovery: bool = False  # Algorithm 1 with the recovery rule (params.recovery)
+    policy: str | None = None  # a policy directory for this case; None: policy_dir
 
 
 CASE = Fig4Case
@@ -78,10 +80,12 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
         seeds = [int(s) for s in (spec.map_seeds or p.map_seeds)]
         if spec.rbc_fraction == 0:
             seeds = seeds[:1]
-        bad = [s for s in seeds if not 3000 <= s <= 6999]
+        lo, hi = p.get("seed_range", (3000, 6999))
+        bad = [s for s in seeds if not lo <= s <= hi]
         if bad:
-            raise ConfigError(f"cases.{case}.map_seeds", bad, "figure map seeds in [3000, 6999]")
-        policy = policy_for(spec.controller, cfg.policy_dir)
+            raise ConfigError(f"cases.{case}.map_seeds", bad, f"map seeds in [{lo}, {hi}]")
+        policy_dir = spec.policy or cfg.policy_dir
+        policy = policy_for(spec.controller, policy_dir)
         sensor = policy.sensor if policy else instantiate(cfg.sensor)
         physics = dataclasses.replace(policy.physics if policy else instantiate(cfg.physics),
                                       noise=True)  # fmt: skip
@@ -90,7 +94,7 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
         n = int(spec.n_robots or p.n_robots)
         d_s = float(spec.d_s or p.d_s)
         params = OmegaConf.to_container(p, resolve=True)
-        record = case_record(spec, physics, sensor, cfg.policy_dir,
+        record = case_record(spec, physics, sensor, policy_dir,
                              worlds=[w.to_dict() for w in worlds], n_robots=n, d_s=d_s,
                              params=params)  # fmt: skip
 
@@ -104,8 +108,9 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
                 starts = np.repeat(samples[:1], n, axis=0)
                 if scene.blocked(starts).any():
                     raise RuntimeError(f"map {world.name}: the path start is inside an obstacle")
+                rule = params["recovery"] if spec.recovery else None
                 low, high = drivers(spec.controller, scene, physics, policy, samples, n, d_s,
-                                    oracle)  # fmt: skip
+                                    oracle, rule)  # fmt: skip
                 rng = np.random.default_rng(int(p.seed) + k)
                 traj = rollout(low, scene, starts, random_axes(rng, n), physics, sensor,
                                high.targets, int(p.max_steps), seed=int(p.seed) + k,
@@ -155,16 +160,21 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         paper = PAPER.get(round(spec.rbc_fraction, 2), (np.nan, np.nan))
         learned = spec.controller == "learned"
         rows.append({"case": case, "rbc_fraction": spec.rbc_fraction,
-                     "controller": spec.controller, "n_robots": rec["n_robots"], "d_s": rec["d_s"],
+                     "controller": spec.controller, "recovery": spec.recovery,
+                     "policy": (rec["policy"] or {}).get("path"),
+                     "main": not spec.recovery and spec.policy is None,
+                     "n_robots": rec["n_robots"], "d_s": rec["d_s"],
                      **table.iloc[0].drop("case").to_dict(),
                      "paper_elevation_speed_ratio": paper[0] if learned else np.nan,
                      "paper_mean_deviation_a": paper[1] if learned else np.nan})  # fmt: skip
         binned = dev.groupby(np.round(dev.z / 2) * 2)["deviation_a"].mean()
         devs.append(pd.DataFrame({"case": case, "z": binned.index, "deviation_a": binned.values}))
-        mean_z = g.groupby("t")["z"].mean()
+        # A map's rollout ends when all its robots are done: they stay where they ended.
+        wide = g.pivot_table(index="t", columns=["map_seed", "robot"], values="z")
+        mean_z = wide.ffill().mean(axis=1)
         mean_z = mean_z[(np.arange(len(mean_z)) % 10) == 0]
         elevation.append(pd.DataFrame({"case": case, "t": mean_z.index, "z": mean_z.values}))
-        if learned:
+        if learned and not spec.recovery and spec.policy is None:
             first = g[(g.map_seed == g.map_seed.min()) & (g.robot == 0) & (g.step % 2 == 0)]
             examples.append(first[["case", "t", "x", "y", "z"]])
     metrics = pd.DataFrame(rows)
@@ -187,32 +197,38 @@ def plot(cfg: DictConfig) -> None:
     examples = read_plot_data(out, "trajectories")
     elevation = read_plot_data(out, "elevation")
     dev = read_plot_data(out, "deviation")
-    spec = metrics.set_index("case")
+    # The figure shows the figure policy and the baselines; variants are rows of the table.
+    main = metrics[metrics["main"]]
+    spec = main.set_index("case")
+    elevation = elevation[elevation.case.isin(spec.index)]
+    dev = dev[dev.case.isin(spec.index)]
     samples = patrol_path(cfg.params).sample(1.0)
     fracs = sorted(metrics.rbc_fraction.unique())
     ncol = len(fracs) + 1
     fig = plt.figure(figsize=(4.2 * ncol, 12), layout="constrained")
-    ax = fig.add_subplot(3, ncol, 1, projection="3d")
+    grid = fig.add_gridspec(3, 2 * ncol)
+    ax = fig.add_subplot(grid[0, 0:2], projection="3d")
     ax.plot(*samples.T, lw=0.6, color="k")
     ax.set(title="A  preset path (Eq. 2)", xlabel="x (a)", ylabel="y (a)", zlabel="z (a)")
-    top = fig.add_subplot(3, ncol, ncol + 1)
+    top = fig.add_subplot(grid[1, 0:2])
     top.plot(samples[:, 0], samples[:, 1], lw=0.4, color="k")
     top.set(aspect="equal", xlabel="x (a)", ylabel="y (a)", title="preset path, top view")
     for i, f in enumerate(fracs):
-        case = [c for c in examples.case.unique() if spec.loc[c, "rbc_fraction"] == f]
+        case = [c for c in examples.case.unique()
+                if c in spec.index and spec.loc[c, "rbc_fraction"] == f]  # fmt: skip
         if not case:
             continue
         r = examples[examples.case == case[0]]
-        ax = fig.add_subplot(3, ncol, i + 2, projection="3d")
+        ax = fig.add_subplot(grid[0, 2 * i + 2 : 2 * i + 4], projection="3d")
         ax.plot(r.x, r.y, r.z, lw=0.6, color=f"C{i}")
         ax.set(xlabel="x (a)", ylabel="y (a)", zlabel="z (a)",
                title=f"{'BCD'[i] if i < 3 else ''}  learned, {100 * f:.0f} % RBCs")  # fmt: skip
-        t2 = fig.add_subplot(3, ncol, ncol + 2 + i)
+        t2 = fig.add_subplot(grid[1, 2 * i + 2 : 2 * i + 4])
         t2.plot(samples[:, 0], samples[:, 1], lw=0.3, color="0.7")
         t2.plot(r.x, r.y, lw=0.4, color=f"C{i}")
         t2.set(aspect="equal", xlabel="x (a)", ylabel="y (a)", title="top view")
-    ax_e = fig.add_subplot(3, 2, 5)
-    ax_f = fig.add_subplot(3, 2, 6)
+    ax_e = fig.add_subplot(grid[2, :ncol])
+    ax_f = fig.add_subplot(grid[2, ncol:])
     for case, g in elevation.groupby("case"):
         f, ctrl = spec.loc[case, "rbc_fraction"], spec.loc[case, "controller"]
         ax_e.plot(g.t, g.z, ls=CONTROLLER_STYLE.get(ctrl, "-."), color=f"C{fracs.index(f)}",
@@ -227,9 +243,10 @@ def plot(cfg: DictConfig) -> None:
     ax_e.legend(fontsize=7, ncol=3)
     ax_f.set(xlabel="z (a)", ylabel="Δ (a)", title="F  pointwise DTW deviation, learned")
     ax_f.legend(fontsize=7)
-    learned = metrics[metrics.controller == "learned"].sort_values("rbc_fraction")
+    learned = main[main.controller == "learned"].sort_values("rbc_fraction")
     ratios = [f"{r.elevation_speed_ratio:.2f} [{r.elevation_speed_ratio_ci_low:.2f}, "
               f"{r.elevation_speed_ratio_ci_high:.2f}] ({100 * r.rbc_fraction:.0f} %)"
               for r in learned.itertuples()]  # fmt: skip
-    fig.suptitle("Fig. 4 patrol, learned: elevation speed / optimal = " + ", ".join(ratios))
+    fig.suptitle("Fig. 4 patrol, learned: elevation speed / optimal (mean [95 % CI] over maps) = "
+                 + ", ".join(ratios))  # fmt: skip
     save_figure(fig, out / "fig4.png", also=("pdf",))

@@ -55,8 +55,8 @@ def plot(cfg: DictConfig) -> None:
             chosen = g[g.chosen]
             ax.plot(chosen.d_s, chosen[m], "*", ms=12, color=f"C{k}")
     axes[0].set(xlabel="look-ahead d_s (a)", ylabel="success fraction",
-                title="validation maps: success (★ chosen)")  # fmt: skip
+                title="success on validation maps (mean, 95 % CI; ★ chosen)")  # fmt: skip
     axes[1].set(xlabel="look-ahead d_s (a)", ylabel="speed along the path / v_sp",
-                title="validation maps: speed ratio")  # fmt: skip
+                title="speed along the path on validation maps")  # fmt: skip
     axes[0].legend(fontsize=7)
     save_figure(fig, out / "lookahead.png")

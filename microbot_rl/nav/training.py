@@ -149,7 +149,19 @@ def _parent(cfg: DictConfig, resumed_from: Path | None) -> dict[str, Any] | None
         out["total_timesteps"] = s.get("total_timesteps")
         out["training_wall_clock_s"] = s.get("training_wall_clock_s", s.get("wall_clock_s"))
         out["parent"] = s.get("parent")
+    elif (run / "provenance.json").is_file():  # an interrupted run: no summary yet
+        out["parent"] = json.loads((run / "provenance.json").read_text()).get("parent")
     return out
+
+
+def _ancestor_wall_clock(parent: dict[str, Any] | None) -> float:
+    """Training time of the warm-start ancestors (a resumed run's own earlier time is already
+    in its checkpoint's wall clock)."""
+    if parent is None:
+        return 0.0
+    if parent["kind"] == "resume":
+        return _ancestor_wall_clock(parent.get("parent"))
+    return float(parent.get("training_wall_clock_s") or 0.0)
 
 
 def _relative_paths(node: Any) -> Any:
@@ -243,7 +255,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
     done_already = eval_cb.rows and eval_cb.rows[-1]["timesteps"] == model.num_timesteps
     final = eval_cb.rows[-1] if done_already else eval_cb.evaluate()
     atomic_write(run_dir / "policy.pt", lambda t: model.policy.save(t))
-    parent_wall = (prov["parent"] or {}).get("training_wall_clock_s") or 0.0
+    parent_wall = _ancestor_wall_clock(prov["parent"])
     summary = {
         "name": cfg.name,
         "algo": algo_name,
@@ -252,7 +264,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         "wall_clock_s": round(wall_before + wall, 1),
         "steps_per_s": round(model.num_timesteps / max(wall_before + wall, 1e-9), 1),
         # This run plus every warm-start ancestor: the policy's whole training time.
-        "training_wall_clock_s": round(wall_before + wall + (0 if cfg.resume else parent_wall), 1),
+        "training_wall_clock_s": round(wall_before + wall + parent_wall, 1),
         "command": prov["command"],
         "git_commit": prov["git_commit"],
         "parent": prov["parent"],
