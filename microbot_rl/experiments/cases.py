@@ -107,8 +107,11 @@ def case_record(spec: Any, physics: RobotParams, sensor, policy_dir: str | None,
     if policy_dir and getattr(spec, "controller", "learned") == "learned":
         pt = Path(policy_dir) / "policy.pt"
         policy = {"path": relative_to_repo(policy_dir), "hash": file_hash(pt)}
+    fields = dataclasses.asdict(spec)
+    if fields.get("policy"):
+        fields["policy"] = relative_to_repo(fields["policy"])
     return {
-        "spec": dataclasses.asdict(spec),
+        "spec": fields,
         "physics": dataclasses.asdict(physics),
         "sensor": {"size": sensor.size, "voxel_width": sensor.voxel_width},
         "policy": policy,

@@ -263,10 +263,15 @@ def _plot_data(out: Path, traj: pd.DataFrame, records: dict) -> None:
             L = path_progress(g[["x", "y", "z"]].to_numpy(), samples)
             # A map's rollout ends when all its robots are done: they stay at their end.
             wide = g.assign(L=L).pivot_table(index="t", columns=["map_seed", "robot"], values="L")
-            mean = wide.ffill().mean(axis=1)
-            mean = mean[(np.arange(len(mean)) % 5) == 0]
-            progress.append(pd.DataFrame({"case": case, "controller": spec.controller,
-                                          "t": mean.index, "L": mean.values}))  # fmt: skip
+            wide = wide.ffill()
+            per_map = wide.T.groupby(level="map_seed").mean().T  # the spread between maps
+            every = (np.arange(len(wide)) % 5) == 0
+            progress.append(pd.DataFrame({
+                "case": case, "controller": spec.controller, "t": wide.index[every],
+                "L": wide.mean(axis=1)[every].values,
+                "L_map_min": per_map.min(axis=1)[every].values,
+                "L_map_max": per_map.max(axis=1)[every].values,
+            }))  # fmt: skip
     write_plot_data(out, "trajectories", pd.concat(keep, ignore_index=True), 2)
     write_plot_data(out, "progress", pd.concat(progress, ignore_index=True), 2)
 
@@ -305,14 +310,17 @@ def plot(cfg: DictConfig) -> None:
     worlds = sorted({_world(spec_of[c]) for c in progress.case.unique()})
     for c, g in progress.groupby("case", sort=False):
         m = spec_of[c]
-        ax_c.plot(g.t, g.L, ls=CONTROLLER_STYLE.get(m.controller, "-."), lw=1.1,
-                  color=f"C{worlds.index(_world(m)) % 10}",
+        colour = f"C{worlds.index(_world(m)) % 10}"
+        ax_c.plot(g.t, g.L, ls=CONTROLLER_STYLE.get(m.controller, "-."), lw=1.1, color=colour,
                   label=f"{_world(m)}, {m.controller}")  # fmt: skip
+        if m.controller == "learned" and "L_map_min" in g:
+            ax_c.fill_between(g.t, g.L_map_min, g.L_map_max, color=colour, alpha=0.12, lw=0)
     tmax, lmax = progress.t.max(), progress.L.max()
     ax_c.plot([0, lmax / V_SP], [0, lmax], "k", lw=0.6, label="v_sp t (optimal)")
     ax_c.set_ylim(0, 1.08 * lmax)
     ax_c.set(xlabel="t (τ)", ylabel="mean distance along the path ⟨L⟩ (a)",
-             title="C  progress along the path (mean over robots and maps)")  # fmt: skip
+             title="C  progress along the path (mean over robots and maps; band: the spread of "
+                   "the per-map means, learned)")  # fmt: skip
     ax_c.set_xlim(0, tmax)
     ax_c.legend(fontsize=6.5, ncol=4, loc="lower right", title="vessel, controller (colour, line)",
                 title_fontsize=7)  # fmt: skip
