@@ -120,6 +120,20 @@ class LowLevelEvalCallback(BaseCallback):
         return True
 
 
+class WallClockLimit(BaseCallback):
+    """Stop learning once the run (with the wall clock of the run it resumes) has trained for
+    ``max_seconds``: algorithms are compared at equal wall clock, not at equal steps."""
+
+    def __init__(self, max_seconds: float, wall_offset: float = 0.0, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        self.max_seconds = check_range("max_wall_clock_s", max_seconds, 0.0, low_inclusive=False)
+        self.wall_offset = wall_offset
+        self._t0 = time.time()
+
+    def _on_step(self) -> bool:
+        return self.wall_offset + time.time() - self._t0 < self.max_seconds
+
+
 class CheckpointCallback(BaseCallback):
     """Every ``save_freq`` steps write a checkpoint (:func:`~microbot_rl.nav.checkpoint.
     write_checkpoint`: model, replay buffer and schedule state in one directory renamed into

@@ -41,7 +41,12 @@ from microbot_rl.nav.algorithms import (
     policy_class,
     uses_action_noise,
 )
-from microbot_rl.nav.callbacks import CheckpointCallback, CurriculumCallback, LowLevelEvalCallback
+from microbot_rl.nav.callbacks import (
+    CheckpointCallback,
+    CurriculumCallback,
+    LowLevelEvalCallback,
+    WallClockLimit,
+)
 from microbot_rl.nav.checkpoint import FILES, latest_checkpoint, read_state
 from microbot_rl.nav.config_checks import check_training_config
 from microbot_rl.nav.features import VoxelTargetExtractor
@@ -233,6 +238,9 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
     ckpt = CheckpointCallback(
         run_dir / "checkpoint", cfg.callbacks.checkpoint.save_freq, curriculum, wall_before
     )
+    callbacks = [curriculum, eval_cb, ckpt]
+    if cfg.get("max_wall_clock_s"):
+        callbacks.append(WallClockLimit(cfg.max_wall_clock_s, wall_before))
     # Ctrl-C, and the SIGTERM a scheduler sends before killing a job, both save a checkpoint
     # (a background shell job starts with SIGINT ignored, so it is re-enabled here).
     signal.signal(signal.SIGINT, signal.default_int_handler)
@@ -241,7 +249,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
     try:
         model.learn(
             total_timesteps=max(total - model.num_timesteps, 0),
-            callback=[curriculum, eval_cb, ckpt],
+            callback=callbacks,
             log_interval=20,
             progress_bar=bool(cfg.progress_bar),
             reset_num_timesteps=not cfg.resume,
