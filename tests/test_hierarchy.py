@@ -1,5 +1,7 @@
 """High-level controller, baselines, flow remapping and path metrics."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -8,6 +10,7 @@ from microbot_rl.control.baselines import DirectSteering, OracleRoute
 from microbot_rl.control.flow import FlowRemapped, flow_heading
 from microbot_rl.control.follower import PathFollower
 from microbot_rl.control.paths import PatrolPath, StraightPath
+from microbot_rl.control.planning import plan_route
 from microbot_rl.control.rollout import rollout
 from microbot_rl.evaluation.metrics import dtw_deviation, first_arrival, progress_slope
 
@@ -69,6 +72,18 @@ def test_oracle_finds_the_way_around_an_rbc_direct_steering_cannot():
     # Through the gap (7 < y < 13 at the wall's height), not through the cells.
     at_wall = traj[np.argmin(np.abs(traj[:, 0, 2] - 30.0)), 0]
     assert abs(at_wall[1]) > 6.0 or abs(at_wall[0]) > 9.0
+
+
+def test_a_route_skips_a_waypoint_inside_a_cell_instead_of_a_straight_line_through_it():
+    # One cell sits on the axis at z = 30; the preset path's waypoint there is inside it.
+    scene = Scene(StraightVessel(14.0, 60.0), [[0.0, 0.0, 30.0]], [[0.0, 0.0, 1.0]], [1.5])
+    waypoints = np.array([[0.0, 0.0, z] for z in (5.0, 15.0, 30.0, 45.0, 55.0)])
+    assert scene.blocked(waypoints[2:3]).all()
+    route = plan_route(scene, waypoints, resolution=1.0, margin=3.0)
+    segments = np.concatenate([np.linspace(a, b, 25) for a, b in itertools.pairwise(route)])
+    assert not scene.blocked(segments).any()  # no straight fallback through the cell
+    np.testing.assert_allclose(route[[0, -1]], waypoints[[0, -1]], atol=1.0)
+    assert np.all(np.linalg.norm(np.diff(route, axis=0), axis=1) < 2.0)  # one connected route
 
 
 def test_the_oracle_replans_from_where_a_robot_is_pushed():

@@ -91,3 +91,28 @@ def test_confidence_interval_across_maps():
     table = summarise_over_maps(per_map, ["case"], ["x"])
     assert list(table.n_maps) == [3, 2] and list(table.x) == [2.0, 5.0]
     assert table.x_ci_low.iloc[1] == table.x_ci_high.iloc[1] == 5.0
+
+
+def test_time_to_quality_finds_the_first_evaluation_meeting_both_bars():
+    import math
+
+    import pandas as pd
+
+    from microbot_rl.errors import ConfigError
+    from microbot_rl.evaluation.training_speed import time_to_quality
+
+    curve = pd.DataFrame({
+        "timesteps": [10, 20, 30, 40],
+        "wall_s": [100.0, 200.0, 300.0, 400.0],
+        "R50_f10/success": [0.90, 0.96, 0.97, 0.99],
+        "R50_f10/mean_steps": [20.0, 20.0, 12.0, 11.0],
+        "R50_f10/mean_optimal_steps": [10.0, 10.0, 10.0, 10.0],
+    })  # fmt: skip
+    strict = time_to_quality(curve, "R50_f10", 0.95, 1.3, wall_offset=50.0)
+    assert (strict["timesteps"], strict["wall_s"]) == (30.0, 350.0)
+    loose = time_to_quality(curve, "R50_f10", 0.95)
+    assert loose["timesteps"] == 20.0 and loose["best_ratio_at_success"] == 1.1
+    never = time_to_quality(curve, "R50_f10", 0.95, 1.05)
+    assert math.isnan(never["wall_s"]) and math.isnan(never["timesteps"])
+    with pytest.raises(ConfigError, match="R12_f10"):
+        time_to_quality(curve, "R12_f10")

@@ -12,7 +12,6 @@ maintained implementation, where a Python Dijkstra over ~10^5 voxels would take 
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -109,18 +108,34 @@ def cost_to_go(grid: PlanningGrid, goal: np.ndarray, clearance_free: bool = True
 def plan_route(scene: Scene, waypoints: np.ndarray, resolution: float = 1.0,
                margin: float = 10.0, clearance: float = 2.0, hard_margin: float = 0.5,
                box: tuple[np.ndarray, np.ndarray] | None = None,
-               clearance_weight: float = 4.0) -> np.ndarray:  # fmt: skip
+               clearance_weight: float = 4.0, max_skip: int = 3) -> np.ndarray:  # fmt: skip
     """A collision-free route through ``waypoints`` (a preset path's samples, or a start and a
     target): consecutive waypoints are joined by shortest free paths planned in a box around
-    each leg (or in ``box`` for every leg). A leg with no free path is joined by a straight
-    segment (the robot will try)."""
+    each leg (or in ``box`` for every leg), each leg starting where the last one ended.
+
+    A waypoint inside a cell, or in a pocket the leg cannot reach, is skipped: the leg goes on
+    to one of the next ``max_skip`` waypoints instead, in a box twice as wide. Only where none
+    of those is reachable is the leg a straight segment (the robot will try).
+    """
     pts = np.asarray(waypoints, dtype=np.float64)
     route = [pts[:1]]
-    for a, b in itertools.pairwise(pts):
-        low, high = box if box is not None else (np.minimum(a, b) - margin,
-                                                 np.maximum(a, b) + margin)  # fmt: skip
-        grid = PlanningGrid.build(scene, low, high, resolution, clearance, clearance_weight,
-                                  hard_margin)  # fmt: skip
-        leg = shortest_path(grid, a, b)
-        route.append(leg[1:] if leg is not None and len(leg) > 1 else b[None])
+    here, j = pts[0], 1
+    while j < len(pts):
+        leg, k = None, j
+        for k in range(j, min(j + max_skip + 1, len(pts))):
+            wide = margin * (2.0 if k > j else 1.0)
+            low, high = box if box is not None else (np.minimum(here, pts[k]) - wide,
+                                                     np.maximum(here, pts[k]) + wide)  # fmt: skip
+            grid = PlanningGrid.build(scene, low, high, resolution, clearance, clearance_weight,
+                                      hard_margin)  # fmt: skip
+            leg = shortest_path(grid, here, pts[k])
+            if leg is not None and len(leg) > 1:
+                break
+            leg = None
+        if leg is None:
+            route.append(pts[j][None])
+            here, j = pts[j], j + 1
+        else:
+            route.append(leg[1:])
+            here, j = leg[-1], k + 1
     return np.concatenate(route)

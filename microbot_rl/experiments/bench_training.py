@@ -3,6 +3,11 @@
 Writes ``results/bench/training.csv``: DDPG+HER gradient steps per second on the free-space
 task (the default CPU network, 11^3 sensor) against batch size, torch threads and the glibc
 allocator setting, each configuration in a fresh process; and env steps per second.
+
+Writes ``results/bench/time_to_quality.csv`` from the shipped policies' learning curves
+(validation maps): for each policy, the wall clock (its warm-start ancestors' included) at
+which R50 10 % success first reaches 0.95 at <= 1.3x the optimal steps, the same without the
+step bound, and the env steps and gradient updates per second the run achieved.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from microbot_rl.evaluation.training_speed import step_ratio, time_to_quality
 from microbot_rl.io import atomic_write_csv
 
 GLIBC = "glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
@@ -55,14 +61,62 @@ def measure(batch_size: int, threads: int, steps: int) -> dict:
             "env_steps_per_s": round(2000 / (time.perf_counter() - t0), 1)}  # fmt: skip
 
 
+def quality_table(policies: Path, world: str = "R50_f10", max_ratio: float = 1.3) -> pd.DataFrame:
+    """One row per shipped policy under ``policies`` whose learning curve scores ``world``."""
+    from omegaconf import OmegaConf
+
+    rows = []
+    for summary_file in sorted(policies.glob("*/summary.json")):
+        run = summary_file.parent
+        summary = json.loads(summary_file.read_text())
+        curve = pd.read_csv(run / "learning_curve.csv")
+        if f"{world}/success" not in curve:
+            continue
+        algo = OmegaConf.load(run / "config.yaml").algo
+        ancestors = float(summary.get("training_wall_clock_s") or summary["wall_clock_s"])
+        ancestors -= float(summary["wall_clock_s"])
+        strict = time_to_quality(curve, world, 0.95, max_ratio, wall_offset=ancestors)
+        loose = time_to_quality(curve, world, 0.95, wall_offset=ancestors)
+        parent = summary.get("parent") or {}
+        while parent.get("kind") == "resume":  # the warm start a resumed run descends from
+            parent = parent.get("parent") or {}
+        rows.append({
+            "policy": run.name,
+            "algo": summary.get("algo", algo.get("name", "ddpg")),
+            "warm_start_from": Path(parent["path"]).parent.name if parent.get("path") else "",
+            "timesteps": int(summary["total_timesteps"]),
+            "training_wall_clock_min": round((ancestors + summary["wall_clock_s"]) / 60, 1),
+            "env_steps_per_s": summary["steps_per_s"],
+            "updates_per_s": round(summary["steps_per_s"] * algo["gradient_steps"]
+                                   / algo["train_freq"], 1),
+            f"min_to_success0.95_ratio{max_ratio}": round(strict["wall_s"] / 60, 1),
+            "min_to_success0.95": round(loose["wall_s"] / 60, 1),
+            "best_ratio_at_success0.95": round(loose["best_ratio_at_success"], 2),
+            "final_success": float(curve[f"{world}/success"].iloc[-1]),
+            "final_ratio": round(float(step_ratio(curve, world).iloc[-1]), 2),
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("results/bench/training.csv"))
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--one", nargs=2, type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--policies", type=Path, default=Path("results/policies"))
+    ap.add_argument(
+        "--quality-only",
+        action="store_true",
+        help="only the time-to-quality table (no gradient-step timing)",
+    )
     args = ap.parse_args()
     if args.one:
         print(json.dumps(measure(args.one[0], args.one[1], args.steps)))
+        return
+    quality = quality_table(args.policies)
+    atomic_write_csv(quality, args.out.with_name("time_to_quality.csv"))
+    print(quality.to_string(index=False))
+    if args.quality_only:
         return
     rows = []
     grid = [(b, 1, g) for b, g in itertools.product((64, 128, 256), (False, True))]
