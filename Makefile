@@ -24,13 +24,19 @@ endef
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-18s %s\n", $$1, $$2}'
 
-$(STAMP): pyproject.toml
+LOCK := requirements.lock
+# TORCH_INDEX=<index URL>: take torch (the lock's version) from that index first, e.g. its CPU
+# or a CUDA build; the lock then keeps it (README, "Dependencies").
+TORCH_INDEX ?=
+$(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[dev]'
+	$(if $(TORCH_INDEX),$(PY) -m pip install -q "$$(grep -E '^torch==' $(LOCK))" --index-url $(TORCH_INDEX))
+	$(PY) -m pip install -q -r $(LOCK)
+	$(PY) -m pip install -q -e . --no-deps
 	touch $(STAMP)
 
-install: $(STAMP) ## create .venv and install the package with its pinned dependencies
+install: $(STAMP) ## create .venv and install the package with the exact versions of requirements.lock
 
 lint: $(STAMP) ## ruff lint (fails on any error)
 	$(PY) -m ruff check microbot_rl tests
@@ -77,6 +83,88 @@ lookahead: $(STAMP) ## choose Algorithm 1's d_s per vessel and for the patrol on
 	$(PY) -m microbot_rl.cli.reproduce figure=lookahead_patrol stage=aggregate $(ARGS)   # a table, no figure
 
 figures: fig2 fig3 fig4 ## all figures from the shipped policies
+
+# The locks: exact versions for CPython 3.11 on Linux x86_64, resolved against torch's CPU wheel
+# (so no CUDA libraries) and written `torch==X`, which pip matches with any build of X. `make lock`
+# keeps the pins that pyproject.toml's ranges still allow (ARGS=--upgrade to refresh them); the
+# cluster and zoo locks are resolved with the main lock as constraints, so they change none of its
+# versions (`pip install -r requirements-zoo.lock` adds the RL Zoo).
+CLUSTER_LOCK := requirements-cluster.lock
+ZOO_LOCK := requirements-zoo.lock
+TORCH_FIND_LINKS ?= $(or $(PIP_FIND_LINKS),https://download.pytorch.org/whl/cpu/torch/)
+COMPILE = $(VENV)/bin/uv pip compile -q pyproject.toml --python-version 3.11 \
+	--python-platform x86_64-manylinux_2_28 --find-links $(TORCH_FIND_LINKS) \
+	--custom-compile-command 'make lock' $(ARGS)
+
+.PHONY: lock test-cluster
+LOCKS := $(LOCK) $(CLUSTER_LOCK) $(ZOO_LOCK)
+lock: $(STAMP) ## re-resolve requirements*.lock from pyproject.toml
+	# uv keeps the pins it finds in the locks: hand it back the CPU build it resolved.
+	sed -i -E 's/^(torch==[0-9.]+)$$/\1+cpu/' $(wildcard $(LOCKS))
+	$(COMPILE) --extra dev -o $(LOCK)
+	$(COMPILE) --extra dev --extra cluster -c $(LOCK) -o $(CLUSTER_LOCK)
+	$(COMPILE) --extra dev --extra zoo -c $(LOCK) -o $(ZOO_LOCK)
+	sed -i -E 's/^(torch==[^+ ]+)\+cpu/\1/' $(LOCKS)
+
+# --no-deps: the lock is complete, and pip would refuse its one override (pyproject's [tool.uv]).
+$(VENV)/.installed-cluster: $(STAMP) $(CLUSTER_LOCK)
+	$(PY) -m pip install -q --no-deps -r $(CLUSTER_LOCK)
+	touch $@
+
+test-cluster: $(VENV)/.installed-cluster ## install .[cluster]; Ray and submitit sweeps here must equal joblib's
+	$(PY) -m pytest -q -n 0 -m cluster tests/test_cluster.py
+
+.PHONY: movies
+# Movies S1-S4 replay the committed trajectories of Figs. 2-4 (results/fig*/plot_data/): no
+# simulation, so they need those files, which `make fig2 fig3 fig4` rewrite.
+MOVIE_DATA := results/fig2/plot_data/trajectories.csv results/fig3/plot_data/trajectories.csv \
+	results/fig4/plot_data/trajectories.csv
+movies: $(STAMP) $(MOVIE_DATA) ## Movies S1-S4 from the saved trajectories of Figs. 2-4 -> results/movies/
+	$(call figure,movies)
+
+.PHONY: figS4 figS5 figS6
+figS4: $(STAMP) ## Fig. S4 (the free-space policy at turning radius 1, 2, 4 a, rescaled and plain) -> results/figS4/
+	$(call figure,figS4)
+
+figS5: $(STAMP) ## Fig. S5 (free-space lattice in a uniform flow, remapped and plain) -> results/figS5/
+	$(call figure,figS5)
+
+figS6: $(STAMP) ## Fig. S6 (R50 vessel with RBCs in a uniform flow, remapped and plain, 5 maps) -> results/figS6/
+	$(call figure,figS6)
+
+.PHONY: fig5
+fig5: $(STAMP) ## Fig. 5 (t-SNE of the critic, V against the shortest-path V_est; toy and R50 10 %) -> results/fig5/
+	$(call figure,fig5)
+
+.PHONY: export-policies view zoo-enjoy
+export-policies: $(STAMP) ## write model.zip (SB3's model file: DDPG.load, the RL Zoo) beside each shipped policy.pt
+	$(PY) -m microbot_rl.cli.export_model $(wildcard results/policies/*)
+
+FIG ?= fig3
+CASE ?= R50_f10
+view: $(STAMP) ## interactive 3-D HTML of a figure case (FIG=fig3 CASE=R50_f10) -> outputs/view/
+	$(PY) -m microbot_rl.view figure=$(FIG) case=$(CASE)
+
+# rl_zoo3.enjoy --exp-id -1 reads <folder>/<algo>/<env id, its '/' written '-'>.zip.
+POLICY ?= vessels_robust
+ZOO_ALGO ?= ddpg
+ZOO_ENV ?= VesselNav-v0
+zoo-enjoy: $(STAMP) ## replay a shipped policy with rl_zoo3.enjoy (POLICY=, ZOO_ALGO=, ZOO_ENV=; needs .[zoo])
+	mkdir -p outputs/zoo/$(ZOO_ALGO)
+	cp results/policies/$(POLICY)/model.zip outputs/zoo/$(ZOO_ALGO)/microbot_rl-$(ZOO_ENV).zip
+	$(PY) -m rl_zoo3.enjoy --algo $(ZOO_ALGO) --env microbot_rl/$(ZOO_ENV) --gym-packages microbot_rl \
+		-f outputs/zoo --exp-id -1 --no-render --deterministic -n 1000
+
+.PHONY: figure-variants fig3-variants fig4-variants
+# The variant rows of Figs. 3 and 4 (the recovery rule, the previous policy vessels_finetune) on
+# the figures' maps: their own tables, each row beside the figure's (run after fig3 fig4).
+figure-variants: fig3-variants fig4-variants ## Figs. 3, 4 variants on the figure maps -> results/fig{3,4}_variants/
+
+fig3-variants: $(STAMP) ## Fig. 3 variants (recovery rule, vessels_finetune) -> results/fig3_variants/
+	$(call figure,fig3_variants)
+
+fig4-variants: $(STAMP) ## Fig. 4 variants (recovery rule, vessels_finetune) -> results/fig4_variants/
+	$(call figure,fig4_variants)
 
 clean: ## remove caches (keeps .venv and results/)
 	rm -rf .pytest_cache .ruff_cache .hypothesis

@@ -1,9 +1,18 @@
 # microbot-eval   (make eval-lowlevel): the shipped low-level policies, noise on, on test maps
 # (seeds 3000-6999: never training, never validation). Each case runs on every map of its
 # world and reports the mean over maps with a 95 % t-interval across maps.
+# Your own map: microbot-eval policy_dir=results/policies/vessels_robust world=straight
+# world.vessel.radius=25 world.rbc_fraction=0.1 world.seed=4100   (or map=<file.npz>)
 defaults:
   - paths: default
+  - world: null       # your own world (conf/world/: straight, curved, free); with policy_dir=
   - _self_
+
+device: auto          # torch device: auto = the GPU when present, else CPU
+policy_dir: null      # your own map: one policy directory (with world=... or map=...)
+map: null             # your own map: a saved map (.npz from microbot-make-scene)
+world_seeds: null     # your own world on these map seeds (null: world.seed)
+distance: [10, 25]    # a, start-target distance on your own map
 
 policies:
   freespace: ${paths.root}/results/policies/freespace
@@ -11,7 +20,7 @@ policies:
   vessels_finetune: ${paths.root}/results/policies/vessels_finetune
   vessels_robust: ${paths.root}/results/policies/vessels_robust
   vessels_robust_td3: ${paths.root}/results/policies/vessels_robust_td3
-out: ${paths.root}/results/lowlevel/metrics.csv
+out: null            # null: results/lowlevel/metrics.csv, or lowlevel.csv in the run dir (own map)
 seed: 4000            # robot starts, targets and noise
 max_steps: 200        # control steps
 arrival_threshold: 2.0   # a, inf-norm (tests)

@@ -3,6 +3,7 @@ defaults:
   - paths: default
   - physics: default
   - sensor: authors
+  - world/rbc_motion: still   # world.rbc_motion: RBCs still (brownian: moving)
   - _self_
   - figure: fig4      # after _self_: a figure may override policy_dir and the rest
 

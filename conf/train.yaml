@@ -2,6 +2,7 @@
 defaults:
   - physics: default
   - sensor: authors
+  - world/rbc_motion: still   # world.rbc_motion: RBCs still (brownian: moving)
   - env: freespace
   - policy: cpu
   - algo: ddpg_her
@@ -18,7 +19,7 @@ total_timesteps: 200_000
 n_envs: 1
 threads: 1            # torch intra-op threads; 1 per process is fastest on these 2-core machines
 progress_bar: true
-device: cpu           # torch device of the learner
+device: auto          # torch device of the learner: auto = the GPU when present, else CPU
 resume: null          # <run_dir>/checkpoint (its newest step_*) or one step_* directory
 init_from: null       # a policy.pt whose weights a fresh run starts from (warm start)
 max_wall_clock_s: null  # stop (and finish normally) after this much training, resumes included

@@ -19,11 +19,14 @@ from microbot_rl.world.voxel_sensor import VoxelSensor
 
 _compat.install()
 
-#: Gymnasium ids registered on import, usable with ``gymnasium.make``.
+#: Gymnasium ids registered on import, usable with ``gymnasium.make``. The episode length is
+#: gymnasium's ``TimeLimit`` (100 steps; ``gymnasium.make(id, max_episode_steps=N)``), so the env
+#: itself is made without one.
 ENV_IDS = ("microbot_rl/FreeSpaceNav-v0", "microbot_rl/VesselNav-v0")
 for _id, _entry in zip(ENV_IDS, ("freespace_env", "vessel_env"), strict=True):
     if _id not in gymnasium.registry:
-        gymnasium.register(_id, entry_point=f"microbot_rl.nav.registration:{_entry}")
+        gymnasium.register(_id, entry_point=f"microbot_rl.nav.registration:{_entry}",
+                           max_episode_steps=100, kwargs={"max_episode_steps": None})  # fmt: skip
 
 __all__ = [
     "ENV_IDS",

@@ -33,11 +33,25 @@ def resolve_repo_path(path: str | os.PathLike) -> Path:
     return p if p.is_absolute() else REPO_ROOT / p
 
 
+def _sweep_job_command() -> list[str] | None:
+    """In a Hydra multirun job (run by a joblib, Ray or submitit worker, whose own command line
+    says nothing), the command that reruns this one job: its entry point and overrides."""
+    try:
+        from hydra.core.hydra_config import HydraConfig
+        from hydra.types import RunMode
+    except ImportError:
+        return None
+    if not HydraConfig.initialized() or HydraConfig.get().mode != RunMode.MULTIRUN:
+        return None
+    hc = HydraConfig.get()
+    return ["python", "-m", f"microbot_rl.cli.{hc.job.name}", *hc.overrides.task]
+
+
 def command_line() -> str:
-    """The exact command that started this process (``sys.orig_argv``), machine paths made
-    relative to the repository root."""
+    """The exact command that started this process (``sys.orig_argv``; in a sweep, the command
+    of this one job), machine paths made relative to the repository root."""
     parts = []
-    for a in sys.orig_argv:
+    for a in _sweep_job_command() or sys.orig_argv:
         key, eq, val = a.partition("=")
         if eq and os.path.isabs(val):
             parts.append(f"{key}={relative_to_repo(val)}")
@@ -69,6 +83,8 @@ def library_versions() -> dict[str, str]:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             pass
+    if "torch" in sys.modules:  # the build too: 2.13.0+cpu, 2.13.0+cu130 (metadata drops it)
+        out["torch"] = sys.modules["torch"].__version__
     return out
 
 

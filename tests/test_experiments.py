@@ -1,5 +1,6 @@
 """Smoke multiruns over every experiment config, and figures drawn from saved data only."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -51,8 +52,11 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
     tmp_path, smoke_policy, monkeypatch
 ):
     figures = sorted(p.stem for p in (ROOT / "conf" / "figure").glob("*.yaml"))
-    assert figures == ["fig2", "fig3", "fig4", "lookahead", "lookahead_patrol"]
-    figures = figures[:3]  # the look-ahead studies run on validation maps: tested below
+    assert {"fig2", "fig3", "fig3_variants", "fig4", "fig4_variants", "lookahead",
+            "lookahead_patrol"} <= set(figures)  # fmt: skip
+    # The look-ahead studies run on validation maps, the variants beside a figure's table:
+    # tested below and in tests/test_figure_variants.py.
+    figures = ["fig2", "fig3", "fig4"]
     out = tmp_path / "results"
     run_cli(
         "microbot_rl.cli.reproduce", "-m", f"figure={','.join(figures)}", "stage=all",
@@ -63,6 +67,22 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
     for fig in figures:
         assert (out / fig / "metrics.csv").is_file()
         assert (out / fig / f"{fig}.png").is_file() and (out / fig / f"{fig}.pdf").is_file()
+    # Moving RBCs, on the still cases' maps, side by side with them.
+    import pandas as pd
+
+    for fig, case, still, metric in (("fig3", "R25_f10_moving", "R25_f10", "success_fraction"),
+                                     ("fig4", "f10_moving", "f10_learned",
+                                      "elevation_speed_ratio")):  # fmt: skip
+        table = pd.read_csv(out / fig / "metrics.csv").set_index("case")
+        row = table.loc[case]
+        assert row.rbc_motion and not table.loc[still].rbc_motion and row.still_case == still
+        assert row[f"{metric}_still"] == pytest.approx(table.loc[still, metric], abs=1e-4)
+        assert row[f"{metric}_change"] == pytest.approx(row[metric] - row[f"{metric}_still"],
+                                                        abs=1e-3)  # fmt: skip
+        records = [json.loads((out / fig / "cases" / f"{c}.json").read_text())
+                   for c in (case, still)]  # fmt: skip
+        assert records[0]["worlds"] == records[1]["worlds"]
+        assert records[0]["rbc_motion"]["enabled"] and not records[1]["rbc_motion"]["enabled"]
     # Aggregating and plotting again must not simulate anything.
     import microbot_rl.world.simulator
 

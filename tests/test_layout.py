@@ -27,6 +27,8 @@ BASE_ROOM = -1
 BASE = {"errors", "io", "provenance", "plotting", "_compat"}
 #: The package itself (re-exports the world, installs the aliases) and the alias table.
 EXEMPT = {"microbot_rl", "microbot_rl._compat"}
+#: Top-level entry points (``python -m microbot_rl.view``): thin shims of a cli module.
+ENTRY_POINTS = {"view"}
 
 
 def room_name(room: int) -> str:
@@ -41,6 +43,8 @@ def module_room(module: str) -> int | None:
         return ROOMS["world"]  # ``import microbot_rl`` pulls in the world it re-exports
     if parts[1] in ROOMS:
         return ROOMS[parts[1]]
+    if len(parts) == 2 and parts[1] in ENTRY_POINTS:
+        return ROOMS["cli"]
     return BASE_ROOM if len(parts) == 2 and parts[1] in BASE else None
 
 

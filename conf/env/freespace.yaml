@@ -8,3 +8,4 @@ task:
   min_distance: 2.0
   max_distance: 45.0       # S_m (a): the curriculum's final cap
 max_episode_steps: 100
+render_mode: null        # rgb_array: env.render() returns a frame (RecordVideo)

@@ -14,4 +14,6 @@ task:
   min_distance: 2.0
   max_distance: 40.0
 max_episode_steps: 100
+render_mode: null        # rgb_array: env.render() returns a frame (RecordVideo)
 scene_dir: ${paths.scene_dir}
+rbc_motion: ${world.rbc_motion}   # still unless world/rbc_motion=brownian

@@ -1,6 +1,9 @@
 # @package _global_
 # Fig. 3: lattice targets in an R50 vessel (A, B), the 500 a axis path (C-I), curved vessels
-# (J-L), learned against the direct-steering and oracle baselines, on 5 maps per case.
+# (J-L), learned against the direct-steering and oracle baselines, on 5 maps per case; R25 and
+# R50 at 10 % also with moving RBCs (world.rbc_motion switched on) on the same maps. Variants
+# (the recovery rule, the previous policy) are conf/figure/fig3_variants.yaml.
+# Cases are listed longest first, so a 2-worker sweep ends with short jobs on both workers.
 figure_name: fig3
 figure_module: microbot_rl.experiments.fig3
 params:
@@ -23,33 +26,27 @@ _r50f10: &r50f10 {kind: path, radius: 50.0, rbc_fraction: 0.10, d_s: 30.0}
 _c5: &c5 {kind: curved, amplitude: 5.0, rbc_fraction: 0.10, d_s: 30.0}
 _c15: &c15 {kind: curved, amplitude: 15.0, rbc_fraction: 0.10, d_s: 30.0}
 cases:
-  lattice_centre: {kind: lattice, radius: 50.0, length: 100.0, rbc_fraction: 0.02, start: [0.0, 0.0, 50.0]}
-  lattice_wall: {kind: lattice, radius: 50.0, length: 100.0, rbc_fraction: 0.02, start: [40.0, 0.0, 50.0]}
-  free: {kind: path, radius: null, rbc_fraction: 0.0}
-  free_direct: {kind: path, radius: null, rbc_fraction: 0.0, controller: direct}
+  R50_f10_oracle: {<<: *r50f10, controller: oracle, n_robots: 8}
+  R50_f5_oracle: {<<: *r50f5, controller: oracle, n_robots: 8}
+  R25_f10_oracle: {<<: *r25, controller: oracle, n_robots: 8}
+  curved_R1_5_oracle: {<<: *c5, controller: oracle, n_robots: 8}
+  curved_R1_15_oracle: {<<: *c15, controller: oracle, n_robots: 8}
+  R12_f10_oracle: {<<: *r12, controller: oracle, n_robots: 8}
+  R50_f10_moving: {<<: *r50f10, rbc_motion: true}
+  R25_f10_moving: {<<: *r25, rbc_motion: true}
+  curved_R1_15: {<<: *c15}
+  curved_R1_5: {<<: *c5}
   R12_f10: {<<: *r12}
   R25_f10: {<<: *r25}
-  R50_f5: {<<: *r50f5}
   R50_f10: {<<: *r50f10}
-  curved_R1_5: {<<: *c5}
-  curved_R1_15: {<<: *c15}
-  R12_f10_recovery: {<<: *r12, recovery: true}
-  R25_f10_recovery: {<<: *r25, recovery: true}
-  R50_f10_recovery: {<<: *r50f10, recovery: true}
-  curved_R1_15_recovery: {<<: *c15, recovery: true}
-  R12_f10_finetune: {<<: *r12, policy: "${paths.root}/results/policies/vessels_finetune"}
-  R25_f10_finetune: {<<: *r25, policy: "${paths.root}/results/policies/vessels_finetune"}
-  R50_f10_finetune: {<<: *r50f10, policy: "${paths.root}/results/policies/vessels_finetune"}
-  curved_R1_15_finetune: {<<: *c15, policy: "${paths.root}/results/policies/vessels_finetune"}
+  R50_f5: {<<: *r50f5}
+  curved_R1_5_direct: {<<: *c5, controller: direct}
+  curved_R1_15_direct: {<<: *c15, controller: direct}
   R12_f10_direct: {<<: *r12, controller: direct}
   R25_f10_direct: {<<: *r25, controller: direct}
   R50_f5_direct: {<<: *r50f5, controller: direct}
   R50_f10_direct: {<<: *r50f10, controller: direct}
-  curved_R1_5_direct: {<<: *c5, controller: direct}
-  curved_R1_15_direct: {<<: *c15, controller: direct}
-  R12_f10_oracle: {<<: *r12, controller: oracle, n_robots: 8}
-  R25_f10_oracle: {<<: *r25, controller: oracle, n_robots: 8}
-  R50_f5_oracle: {<<: *r50f5, controller: oracle, n_robots: 8}
-  R50_f10_oracle: {<<: *r50f10, controller: oracle, n_robots: 8}
-  curved_R1_5_oracle: {<<: *c5, controller: oracle, n_robots: 8}
-  curved_R1_15_oracle: {<<: *c15, controller: oracle, n_robots: 8}
+  free: {kind: path, radius: null, rbc_fraction: 0.0}
+  free_direct: {kind: path, radius: null, rbc_fraction: 0.0, controller: direct}
+  lattice_centre: {kind: lattice, radius: 50.0, length: 100.0, rbc_fraction: 0.02, start: [0.0, 0.0, 50.0]}
+  lattice_wall: {kind: lattice, radius: 50.0, length: 100.0, rbc_fraction: 0.02, start: [40.0, 0.0, 50.0]}

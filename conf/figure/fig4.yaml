@@ -1,6 +1,8 @@
 # @package _global_
 # Fig. 4: patrol of the R = 50 vessel along Eq. 2 at 0, 5, 10 % RBCs, on 5 maps per fraction;
-# learned against the direct-steering and oracle baselines.
+# learned against the direct-steering and oracle baselines; 10 % also with moving RBCs
+# (world.rbc_motion switched on) on the same maps. Variants (the recovery rule, the previous
+# policy) are conf/figure/fig4_variants.yaml. Cases are listed longest first (2-worker sweeps).
 figure_name: fig4
 figure_module: microbot_rl.experiments.fig4
 params:
@@ -24,17 +26,13 @@ _f0: &f0 {rbc_fraction: 0.0, d_s: 10.0}
 _f5: &f5 {rbc_fraction: 0.05, d_s: 10.0}
 _f10: &f10 {rbc_fraction: 0.10, d_s: 15.0}
 cases:
-  f0_learned: {<<: *f0}
-  f5_learned: {<<: *f5}
-  f10_learned: {<<: *f10}
-  f5_recovery: {<<: *f5, recovery: true}
-  f10_recovery: {<<: *f10, recovery: true}
-  f0_finetune: {<<: *f0, policy: "${paths.root}/results/policies/vessels_finetune"}
-  f5_finetune: {<<: *f5, policy: "${paths.root}/results/policies/vessels_finetune"}
-  f10_finetune: {<<: *f10, policy: "${paths.root}/results/policies/vessels_finetune"}
-  f0_direct: {<<: *f0, controller: direct}
-  f5_direct: {<<: *f5, controller: direct}
-  f10_direct: {<<: *f10, controller: direct}
-  f0_oracle: {<<: *f0, controller: oracle}
-  f5_oracle: {<<: *f5, controller: oracle}
   f10_oracle: {<<: *f10, controller: oracle}
+  f10_moving: {<<: *f10, rbc_motion: true}
+  f10_learned: {<<: *f10}
+  f5_learned: {<<: *f5}
+  f5_oracle: {<<: *f5, controller: oracle}
+  f0_learned: {<<: *f0}
+  f10_direct: {<<: *f10, controller: direct}
+  f5_direct: {<<: *f5, controller: direct}
+  f0_oracle: {<<: *f0, controller: oracle}
+  f0_direct: {<<: *f0, controller: direct}

@@ -1,8 +1,15 @@
-"""``microbot-eval`` (``make eval-lowlevel``): the shipped low-level policies on test maps.
+"""``microbot-eval`` (``make eval-lowlevel``): low-level policies on test maps.
 
-Noise on, maps with seeds never used in training or validation, all episodes of a map stepped
-in lockstep through one batched policy call. Writes ``results/lowlevel/metrics.csv``
-(:func:`microbot_rl.evaluation.lowlevel.lowlevel_table`).
+Noise on, all episodes of a map stepped in lockstep through one batched policy call.
+
+- With no ``policy_dir``: every shipped policy on the test maps (seeds never used in training or
+  validation) -> ``results/lowlevel/metrics.csv``
+  (:func:`microbot_rl.evaluation.lowlevel.lowlevel_table`).
+- Your own map: ``microbot-eval policy_dir=<policy dir> world=straight world.vessel.radius=25
+  world.rbc_fraction=0.1 world.seed=4100`` (any ``conf/world/`` group and its keys; several
+  maps with ``world_seeds=[...]``) or ``map=<file.npz>`` (a map saved by
+  ``microbot-make-scene``) -> ``out`` (default: ``lowlevel.csv`` in the run directory; never
+  ``results/lowlevel/metrics.csv``) (:func:`microbot_rl.evaluation.lowlevel.own_map_table`).
 """
 
 from __future__ import annotations
@@ -13,20 +20,38 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from microbot_rl.evaluation.lowlevel import lowlevel_table
+from microbot_rl.errors import ConfigError
+from microbot_rl.evaluation.lowlevel import (
+    SHIPPED_TABLE,
+    lowlevel_table,
+    own_map_out,
+    own_map_table,
+)
 from microbot_rl.io import atomic_write_csv
-from microbot_rl.nav.policy import load_policy
+from microbot_rl.nav.policy import check_device, load_policy
 
 
 @hydra.main(config_path="../../conf", config_name="eval_lowlevel", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    policies = {name: load_policy(path) for name, path in cfg.policies.items()}
-    table = lowlevel_table(
-        policies, instantiate(cfg.cases), list(cfg.map_seeds), int(cfg.n_episodes),
-        int(cfg.max_steps), float(cfg.arrival_threshold), int(cfg.seed), cfg.paths.scene_dir,
-    )  # fmt: skip
-    atomic_write_csv(table.round(4), Path(cfg.out))
+    device = check_device("device", cfg.device)
+    runs = (int(cfg.n_episodes), int(cfg.max_steps), float(cfg.arrival_threshold), int(cfg.seed))
+    world = cfg.get("world")
+    if cfg.policy_dir is None and world is None and cfg.map is None:
+        policies = {name: load_policy(path, device) for name, path in cfg.policies.items()}
+        table = lowlevel_table(policies, instantiate(cfg.cases), list(cfg.map_seeds), *runs,
+                               cfg.paths.scene_dir)  # fmt: skip
+        out = Path(cfg.out or Path(cfg.paths.root) / SHIPPED_TABLE)
+    else:
+        if cfg.policy_dir is None:
+            raise ConfigError("policy_dir", None, "a policy directory for your own map")
+        out = own_map_out(cfg.out or Path(cfg.paths.output_dir) / "lowlevel.csv", cfg.paths.root)
+        table = own_map_table(load_policy(cfg.policy_dir, device), Path(cfg.policy_dir).name,
+                              None if world is None else instantiate(world), cfg.map,
+                              cfg.world_seeds, list(cfg.distance), *runs,
+                              cfg.paths.scene_dir)  # fmt: skip
+    atomic_write_csv(table.round(4), out)
     print(table.to_string(index=False))
+    print(f"table: {out}")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,14 @@
-"""Reusing a still-fluid controller in a uniform external flow, without retraining."""
+"""Reusing a still-fluid controller in a uniform external flow, without retraining.
+
+The paper's Eq. S4 is not public; the derivation: in a uniform flow ``v_f`` the robot's ground
+velocity is ``v_sp p + v_f``. A policy trained in still fluid turns ``p`` toward its target and
+then swims straight at it; to keep that behaviour, show it a virtual target along the heading
+``p*`` whose ground velocity points at the true target (:func:`flow_heading`), at the true
+distance. The robot then crosses the flow on the straight line to the target at the ground
+speed :func:`ground_speed`, the fastest any heading gives along that line; the still-fluid
+policy's turning and hovering are unchanged, only the straight part is re-aimed. The
+remapping knows nothing of obstacles: near an RBC the virtual target can lie behind it.
+"""
 
 from __future__ import annotations
 
@@ -8,24 +18,38 @@ from microbot_rl.control.controller import Controller
 from microbot_rl.world.robot import RobotParams
 
 
-def flow_heading(direction: np.ndarray, flow: np.ndarray, v_sp: float) -> np.ndarray:
-    """Unit heading ``p`` that makes the ground velocity ``v_sp p + v_f`` point along
-    ``direction``.
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
+
+
+def ground_speed(direction: np.ndarray, flow: np.ndarray, v_sp: float) -> np.ndarray:
+    """Ground speed ``g`` along the unit ``direction`` when the heading is :func:`flow_heading`
+    (shape ``direction.shape[:-1]``); ``0`` where the flow outruns the robot in that direction.
 
     Write the ground velocity as ``g d`` (``d`` the unit direction, ``g > 0``). Then
     ``v_sp p = g d - v_f`` and ``|p| = 1`` give ``g^2 - 2 g (d . v_f) + |v_f|^2 - v_sp^2 = 0``,
-    ``g = d . v_f + sqrt((d . v_f)^2 - |v_f|^2 + v_sp^2)``. Where no ``g > 0`` exists (the flow
-    outruns the robot in that direction) the heading is straight against the flow.
+    ``g = d . v_f + sqrt((d . v_f)^2 - |v_f|^2 + v_sp^2)``: the larger root, the fastest way
+    along ``d``.
     """
-    d = direction / np.maximum(np.linalg.norm(direction, axis=-1, keepdims=True), 1e-12)
-    dv = np.sum(d * flow, axis=-1, keepdims=True)
-    disc = dv**2 - np.sum(flow * flow, axis=-1, keepdims=True) + v_sp**2
+    d = _unit(np.asarray(direction, dtype=np.float64))
+    flow = np.asarray(flow, dtype=np.float64)
+    dv = np.sum(d * flow, axis=-1)
+    disc = dv**2 - np.sum(flow * flow, axis=-1) + v_sp**2
     g = dv + np.sqrt(np.maximum(disc, 0.0))
-    heading = (g * d - flow) / v_sp
+    return np.where((disc >= 0) & (g > 0), g, 0.0)
+
+
+def flow_heading(direction: np.ndarray, flow: np.ndarray, v_sp: float) -> np.ndarray:
+    """Unit heading ``p = (g d - v_f) / v_sp`` that makes the ground velocity ``v_sp p + v_f``
+    point along ``direction`` at the speed ``g`` of :func:`ground_speed`. Where no ``g > 0``
+    exists (the flow outruns the robot in that direction) the heading is straight against the
+    flow."""
+    d = _unit(np.asarray(direction, dtype=np.float64))
+    flow = np.asarray(flow, dtype=np.float64)
+    g = ground_speed(d, flow, v_sp)[..., None]
     against = -flow / max(np.linalg.norm(flow), 1e-12)
-    ok = (disc >= 0) & (g > 0)
-    heading = np.where(ok, heading, against)
-    return heading / np.maximum(np.linalg.norm(heading, axis=-1, keepdims=True), 1e-12)
+    heading = np.where(g > 0, (g * d - flow) / v_sp, against)
+    return _unit(heading)
 
 
 class FlowRemapped:

@@ -7,6 +7,7 @@ from collections.abc import Callable
 import numpy as np
 
 from microbot_rl.control.controller import Controller
+from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.simulator import Simulator
@@ -25,6 +26,7 @@ def rollout(
     seed: int = 0,
     done: Callable[[np.ndarray], np.ndarray] | None = None,
     record_targets: list | None = None,
+    rbc_motion: RBCMotionParams = STILL,
 ) -> np.ndarray:
     """Step ``len(starts)`` robots together for up to ``max_steps`` control steps.
 
@@ -32,16 +34,21 @@ def rollout(
         constant for point targets, a :class:`~microbot_rl.control.paths.PathFollower` for paths)
     :param done: maps positions to a per-robot bool; the loop ends once all are done
     :param record_targets: if a list, each step's targets are appended to it
+    :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``); moving ones move a
+        fresh copy of ``scene``, which stays the placed map
     :return: positions ``(T + 1, N, 3)``, ``T <= max_steps``
     """
-    sim = Simulator(scene, physics, n_robots=len(starts), seed=seed)
+    moving_scene, motion = rbc_motion.start(scene, physics.t_c)
+    sim = Simulator(moving_scene, physics, n_robots=len(starts), seed=seed, motion=motion)
     sim.reset(starts, orientations)
     traj = [sim.pos.copy()]
     for _ in range(max_steps):
         tgt = targets(sim.pos)
         if record_targets is not None:
             record_targets.append(tgt.copy())
-        voxels = sensor.sense(scene.arrays, sim.pos, sim.ori) if controller.needs_voxels else None
+        voxels = (
+            sensor.sense(sim.scene.arrays, sim.pos, sim.ori) if controller.needs_voxels else None
+        )
         sim.step(controller.act(sim.pos, sim.ori, voxels, tgt))
         traj.append(sim.pos.copy())
         if done is not None and np.all(done(sim.pos)):

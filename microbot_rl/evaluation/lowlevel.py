@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -13,7 +14,7 @@ from stable_baselines3.common.policies import BasePolicy
 from microbot_rl.control.controller import Controller
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.rollout import rollout
-from microbot_rl.errors import check_int, check_range
+from microbot_rl.errors import ConfigError, check_int, check_range
 from microbot_rl.evaluation.metrics import first_arrival
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.nav.policy import LoadedPolicy
@@ -136,6 +137,42 @@ class LowLevelEvaluator:
         return out
 
 
+def per_map_rows(
+    policy_name: str,
+    policy: LoadedPolicy,
+    world_name: str,
+    scenes: Iterable[Scene],
+    distance: Sequence[float],
+    n_episodes: int,
+    max_steps: int,
+    arrival_threshold: float,
+    seed: int,
+) -> list[dict]:
+    """One row per map: :func:`evaluate_lowlevel` of ``policy`` (noise on) on each of
+    ``scenes`` (map ``k`` with seed ``seed + k``), with ``steps_over_optimal``."""
+    physics = dataclasses.replace(policy.physics, noise=True)
+    rows = []
+    for k, scene in enumerate(scenes):
+        r = evaluate_lowlevel(policy, scene, policy.sensor, physics, n_episodes,
+                              tuple(distance), max_steps, arrival_threshold,
+                              seed=seed + k)  # fmt: skip
+        rows.append({"policy": policy_name, "world": world_name, "map_seed": scene.seed,
+                     **dataclasses.asdict(r),
+                     "steps_over_optimal": r.mean_steps / r.mean_optimal_steps})  # fmt: skip
+    return rows
+
+
+def summarise_rows(rows: Sequence[dict], n_episodes: int) -> pd.DataFrame:
+    """Per-map rows of :func:`per_map_rows` as a table: per policy and world the mean over maps
+    of success and steps, with 95 % intervals across maps (:mod:`microbot_rl.evaluation.stats`;
+    NaN for a single map)."""
+    table = summarise_over_maps(pd.DataFrame(rows), ["policy", "world"],
+                                ["success_fraction", "mean_steps", "mean_optimal_steps",
+                                 "steps_over_optimal"])  # fmt: skip
+    table.insert(2, "n_episodes_per_map", n_episodes)
+    return table
+
+
 def lowlevel_table(
     policies: Mapping[str, LoadedPolicy],
     cases: Sequence[Mapping],
@@ -151,21 +188,76 @@ def lowlevel_table(
     success and steps, with 95 % intervals across maps (:mod:`microbot_rl.evaluation.stats`)."""
     rows = []
     for case in cases:
-        pol = policies[case["policy"]]
-        physics = dataclasses.replace(pol.physics, noise=True)
         world = case["world"]
         seeds = map_seeds if world.rbc_fraction > 0 else map_seeds[:1]  # free space: one map
-        for k, map_seed in enumerate(seeds):
-            scene = make_scene(world.replace(seed=int(map_seed)), scene_dir)
-            r = evaluate_lowlevel(pol, scene, pol.sensor, physics, n_episodes,
-                                  tuple(case["distance"]), max_steps, arrival_threshold,
-                                  seed=seed + k)  # fmt: skip
-            rows.append({"policy": case["policy"], "world": case["world_name"],
-                         "map_seed": int(map_seed), **dataclasses.asdict(r),
-                         "steps_over_optimal": r.mean_steps / r.mean_optimal_steps})  # fmt: skip
-    per_map = pd.DataFrame(rows)
-    table = summarise_over_maps(per_map, ["policy", "world"],
-                                ["success_fraction", "mean_steps", "mean_optimal_steps",
-                                 "steps_over_optimal"])  # fmt: skip
-    table.insert(2, "n_episodes_per_map", n_episodes)
-    return table
+        scenes = (make_scene(world.replace(seed=int(s)), scene_dir) for s in seeds)
+        rows += per_map_rows(case["policy"], policies[case["policy"]], case["world_name"],
+                             scenes, case["distance"], n_episodes, max_steps,
+                             arrival_threshold, seed)  # fmt: skip
+    return summarise_rows(rows, n_episodes)
+
+
+#: The shipped policies' table (``make eval-lowlevel``), relative to the repository root; an
+#: evaluation on your own map never writes it.
+SHIPPED_TABLE = Path("results/lowlevel") / "metrics.csv"
+
+
+def own_map_out(out: str | Path, root: str | Path) -> Path:
+    """``out`` if it is not the shipped table (:data:`SHIPPED_TABLE` under ``root``).
+
+    :raises ConfigError: naming ``out`` if it is
+    """
+    path = Path(out).resolve()
+    if path == (Path(root) / SHIPPED_TABLE).resolve():
+        allowed = f"a new file, not {SHIPPED_TABLE} (the shipped policies' table)"
+        raise ConfigError("out", str(out), allowed)
+    return path
+
+
+def own_map_scenes(
+    world: WorldSpec | None,
+    map_file: str | Path | None,
+    seeds: Sequence[int] | None = None,
+    scene_dir: str | None = None,
+) -> tuple[str, list[Scene]]:
+    """The maps of an evaluation on your own world: a name for the table and the scenes.
+
+    :param world: a world spec (``world=straight world.vessel.radius=25 ...``), placed on each
+        of ``seeds`` (None: its own seed)
+    :param map_file: or a saved map (``.npz`` from ``microbot-make-scene``), used as it is
+    :raises ConfigError: unless exactly one of ``world`` and ``map_file`` is given
+    :raises CheckpointError: for a missing or unreadable map file
+    """
+    if (world is None) == (map_file is None):
+        allowed = "exactly one of world=<conf/world group> and map=<file.npz>"
+        raise ConfigError("map", str(map_file), allowed)
+    if map_file is not None:
+        return Path(map_file).stem, [Scene.load(map_file)]
+    if not isinstance(world, WorldSpec):
+        raise ConfigError("world", world, "a world spec (conf/world/: straight, curved, free)")
+    seeds = [world.seed] if seeds is None else [int(s) for s in seeds]
+    if not seeds:
+        raise ConfigError("world_seeds", [], "null (the world's seed) or at least one seed")
+    name = f"{world.vessel.label()}_f{world.rbc_fraction:g}"
+    return name, [make_scene(world.replace(seed=s), scene_dir) for s in seeds]
+
+
+def own_map_table(
+    policy: LoadedPolicy,
+    policy_name: str,
+    world: WorldSpec | None,
+    map_file: str | Path | None,
+    world_seeds: Sequence[int] | None,
+    distance: Sequence[float],
+    n_episodes: int,
+    max_steps: int,
+    arrival_threshold: float,
+    seed: int,
+    scene_dir: str | None = None,
+) -> pd.DataFrame:
+    """``policy`` on your own maps (:func:`own_map_scenes`), as :func:`lowlevel_table` scores
+    the shipped ones: one row, the mean over the maps (95 % interval if more than one)."""
+    name, scenes = own_map_scenes(world, map_file, world_seeds, scene_dir)
+    rows = per_map_rows(policy_name, policy, name, scenes, distance, n_episodes, max_steps,
+                        arrival_threshold, seed)  # fmt: skip
+    return summarise_rows(rows, n_episodes)

@@ -13,26 +13,33 @@ figure on a fresh clone.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import json
 import traceback
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from hydra.utils import instantiate
+from omegaconf import OmegaConf
 
 from microbot_rl.control.baselines import DirectSteering, OracleRoute, algorithm1_trace
 from microbot_rl.control.follower import PathFollower, Recovery
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.paths import PolylinePath
 from microbot_rl.errors import ConfigError
+from microbot_rl.evaluation.stats import mean_ci
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.policy import LoadedPolicy, load_policy
 from microbot_rl.provenance import file_hash, provenance, relative_to_repo
+from microbot_rl.world.maps import make_scene
+from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
+from microbot_rl.world.spec import WorldSpec
 
 CONTROLLERS = ("learned", "direct", "oracle")
 #: The 26 lattice offsets {-30, 0, 30}^3 \ 0 (a) of Figs. 2C and 3A, B.
@@ -85,6 +92,72 @@ def drivers(controller: str, scene: Scene, physics: RobotParams, policy: LoadedP
     low = LearnedController(policy) if controller == "learned" else DirectSteering(physics)
     rule = Recovery(**recovery) if recovery is not None else None
     return low, PathFollower(PolylinePath(waypoints), d_s, n, recovery=rule, scene=scene)
+
+
+@functools.lru_cache(maxsize=12)
+def placed_map(spec: WorldSpec, scene_dir: str | None) -> Scene:
+    """:func:`~microbot_rl.world.maps.make_scene`, kept in memory for the next case of the same
+    worker: a sweep's cases share their maps (learned, direct, oracle, moving RBCs), and
+    reading one of 500 a and building its grids takes 0.5-3 s. Nothing mutates a placed map
+    (moving RBCs move a copy), so sharing it is safe; 12 maps hold ~0.5 GB at most."""
+    return make_scene(spec, scene_dir)
+
+
+def rbc_motion_for(spec: Any, cfg: Any) -> RBCMotionParams:
+    """The RBC motion of a case: ``world.rbc_motion`` (still unless configured), switched on
+    where the case sets ``rbc_motion: true``."""
+    node = OmegaConf.select(cfg, "world.rbc_motion")
+    motion = STILL if node is None else instantiate(node)
+    if getattr(spec, "rbc_motion", False):
+        motion = dataclasses.replace(motion, enabled=True)
+    return motion
+
+
+def moving_vs_still(specs: Mapping[str, Any], per_map: Mapping[str, pd.DataFrame],
+                    metrics: Sequence[str]) -> pd.DataFrame:  # fmt: skip
+    """Each case with moving RBCs beside the case that differs from it only by still RBCs (so
+    the same maps): ``still_case``, ``<metric>_still`` (its mean over the shared maps) and
+    ``<metric>_change``, moving minus still, the mean of the per-map differences with their
+    95 % t-interval (``_change_ci_low``, ``_change_ci_high``)."""
+    rows = []
+    for case, spec in specs.items():
+        if not getattr(spec, "rbc_motion", False):
+            continue
+        twin = dataclasses.replace(spec, rbc_motion=False)
+        still = next((c for c, s in specs.items() if s == twin), None)
+        if still is None:
+            continue
+        moving, ref = per_map[case].set_index("map_seed"), per_map[still].set_index("map_seed")
+        shared = moving.index.intersection(ref.index)
+        row: dict[str, Any] = {"case": case, "still_case": still}
+        for m in metrics:
+            row[f"{m}_still"] = float(ref.loc[shared, m].mean())
+            diff = (moving.loc[shared, m] - ref.loc[shared, m]).to_numpy()
+            change = dict(zip(("", "_ci_low", "_ci_high"), mean_ci(diff), strict=True))
+            row.update({f"{m}_change{k}": v for k, v in change.items()})
+        rows.append(row)
+    return pd.DataFrame(rows, columns=["case", "still_case"] if not rows else None)
+
+
+def beside_main(metrics: pd.DataFrame, main_metrics: str | Path, key: Sequence[str],
+                columns: Sequence[str]) -> pd.DataFrame:  # fmt: skip
+    """A table of variants with, beside each row, the figure's own learned row of the same world
+    (same ``key``, from the figure's ``main_metrics`` table): ``main_case`` and ``<column>_main``
+    with its interval (``<column>_main_ci_low``, ``<column>_main_ci_high``)."""
+    path = Path(main_metrics)
+    if not path.is_file():
+        print(f"{path} does not exist yet: the variants are shown without the figure's rows")
+        return metrics
+    main = pd.read_csv(path)
+    own = (main.controller == "learned") & main["main"].astype(bool)
+    if "rbc_motion" in main:
+        own &= ~main["rbc_motion"].astype(bool)
+    cols = [f"{c}{k}" for c in columns for k in ("", "_ci_low", "_ci_high")]
+    main = main.loc[own, [*key, "case", *cols]]
+    names = {"case": "main_case"} | {
+        f"{c}{k}": f"{c}_main{k}" for c in columns for k in ("", "_ci_low", "_ci_high")
+    }
+    return metrics.merge(main.rename(columns=names), on=list(key), how="left")
 
 
 def trajectories_frame(traj: np.ndarray, physics: RobotParams, **columns) -> pd.DataFrame:
@@ -168,6 +241,18 @@ def finished_cases(out_dir: Path, table: str) -> tuple[pd.DataFrame, list[str]]:
     ]
     failed = sorted(f.stem for f in cases.glob("*.failed"))
     return (pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()), failed
+
+
+def configured(table: pd.DataFrame, cases: Sequence[str]) -> pd.DataFrame:
+    """The rows of ``table`` whose case the figure config lists: a case left in ``cases/`` by
+    another config (a row that moved to a variants figure, a renamed case) is dropped, so a
+    table never mixes in results the config no longer asks for."""
+    if "case" not in table:
+        return table
+    stale = sorted(set(table.case) - set(cases))
+    if stale:
+        print(f"not in the figure config, left out of the table: {', '.join(stale)}")
+    return table[table.case.isin(list(cases))]
 
 
 def case_records(out_dir: Path) -> dict[str, dict[str, Any]]:

@@ -33,7 +33,7 @@ from microbot_rl.experiments.cases import (
     write_metrics,
     write_plot_data,
 )
-from microbot_rl.experiments.plot_style import plt, save_figure
+from microbot_rl.experiments.plot_style import label_3d, plt, save_figure
 from microbot_rl.io import atomic_write_csv
 from microbot_rl.nav.policy import load_policy
 from microbot_rl.world.scene import Scene
@@ -121,7 +121,8 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
                 xyz = r[["x", "y", "z"]].to_numpy()
                 per_robot.append(hovering_distance(xyz, LOCALISATION_TARGET, first))
         radius = cfg.physics.v_sp / cfg.physics.w_max
-        hover = pd.DataFrame([{"mean_distance_after_arrival_a": float(np.mean(per_robot)),
+        mean = float(np.mean(per_robot)) if per_robot else np.nan  # no robot arrived
+        hover = pd.DataFrame([{"mean_distance_after_arrival_a": mean,
                                "robots": len(per_robot),
                                "turning_radius_a": radius}])  # fmt: skip
         atomic_write_csv(hover.round(4), out / "hovering.csv")
@@ -140,38 +141,57 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
 
 
 def plot(cfg: DictConfig) -> None:
-    """Draw Fig. 2 from ``plot_data/`` only."""
+    """Draw Fig. 2 from ``plot_data/`` only: the policy's maps and the localisation on top, the
+    3-D lattice panels below."""
     out = Path(cfg.out_dir)
     maps = read_plot_data(out, "maps")
     traj = read_plot_data(out, "trajectories")
     loc = read_plot_data(out, "localisation")
-    fig = plt.figure(figsize=(17, 8.5), layout="constrained")
-    for i, key in enumerate(("u1", "u2")):
-        ax = fig.add_subplot(2, 4, i + 1)
+    fig = plt.figure(figsize=(17, 9.5), layout="constrained")
+    top, bottom = fig.subfigures(2, 1, height_ratios=[1, 1.05])
+    row = top.subplots(1, 3)
+    names = {"u1": "in-plane turn u1 (rotation rate / w_max)",
+             "u2": "out-of-plane turn u2 (rotation rate / w_max)"}  # fmt: skip
+    for ax, key, letter in zip(row[:2], ("u1", "u2"), "AB", strict=True):
         if len(maps):
             piv = maps.pivot_table(index="target_y", columns="target_x", values=key)
             im = ax.pcolormesh(piv.columns, piv.index, piv.values, cmap="RdBu_r", vmin=-1, vmax=1)
-            fig.colorbar(im, ax=ax, label=f"{key} (units of w_max)")
-        ax.set(title=f"{'AB'[i]}  action {key}, robot at 0 facing +x", xlabel="target x (a)",
-               ylabel="target y (a)", aspect="equal")  # fmt: skip
-    panels = [("C", "lattice", 3, "26 lattice targets, still fluid"),
-              ("E", "lattice_flow0.5_remap", 5, "flow 0.5 v_sp along x, remapped"),
-              ("F", "lattice_flow0.8_remap", 6, "flow 0.8 v_sp along x, remapped"),
-              ("F'", "lattice_flow0.8", 7, "flow 0.8 v_sp along x, plain policy")]  # fmt: skip
-    for letter, case, slot, title in panels:
+            top.colorbar(im, ax=ax, label=names[key], shrink=0.9)
+        ax.plot(0, 0, marker=">", color="k", ms=7)
+        ax.set(title=f"{letter}  the policy's {names[key].split(' (')[0]} for a target at "
+                     "(x, y, 0)\nrobot at the origin facing +x (arrow)",
+               xlabel="target x (a)", ylabel="target y (a)", aspect="equal")  # fmt: skip
+        ax.title.set_fontsize(10)
+    _draw_localisation(row[2], loc, cfg.physics.v_sp / cfg.physics.w_max)
+    panels = [("C", "lattice", "26 lattice targets, still fluid"),
+              ("E", "lattice_flow0.5_remap", "flow 0.5 v_sp along +x, remapped policy"),
+              ("F", "lattice_flow0.8_remap", "flow 0.8 v_sp along +x, remapped policy"),
+              ("F′", "lattice_flow0.8", "flow 0.8 v_sp along +x, plain policy")]  # fmt: skip
+    for k, (letter, case, title) in enumerate(panels):
         g = traj[traj.case == case]
-        ax = fig.add_subplot(2, 4, slot, projection="3d")
+        ax = bottom.add_subplot(1, 4, k + 1, projection="3d")
         for _, r in g.groupby("robot"):
             ax.plot(r.x, r.y, r.z, lw=0.5)
-        ax.scatter(*LATTICE.T, marker="^", s=8, color="k")
-        ax.set(xlabel="x (a)", ylabel="y (a)", zlabel="z (a)")
-        ax.set_title(f"{letter}  {title}", fontsize=9)
-    ax = fig.add_subplot(2, 4, 4)
+        ax.scatter(*LATTICE.T, marker="^", s=10, color="k", depthshade=False, label="targets")
+        label_3d(ax, f"{letter}  {title}")
+    bottom.axes[0].legend(loc="upper left", fontsize=8, frameon=False)
+    save_figure(fig, out / "fig2.png", also=("pdf",))
+
+
+def _draw_localisation(ax, loc: pd.DataFrame, turning_radius: float) -> None:
+    """Fig. 2D: distance to the target against time, with the hovering after arrival zoomed."""
+    inset = ax.inset_axes([0.42, 0.4, 0.54, 0.5])
     for _, r in loc.groupby("robot"):
         ax.plot(r.t, r.distance, lw=0.7)
-    ax.axhline(cfg.physics.v_sp / cfg.physics.w_max, color="k", ls="--", lw=0.7,
-               label="turning radius v_sp / w_max")  # fmt: skip
-    ax.set(title="D  localisation at (-30, -30, -30) a", xlabel="t (τ)",
+        inset.plot(r.t, r.distance, lw=0.6)
+    for a in (ax, inset):
+        a.axhline(turning_radius, color="k", ls="--", lw=0.7)
+    ax.plot([], [], color="k", ls="--", lw=0.7, label="turning radius v_sp / w_max")
+    inset.set(ylim=(0, 4 * turning_radius), xlim=(1.0, float(loc.t.max()) if len(loc) else 4.0),
+              title="after arrival (zoom)", xlabel="t (τ)", ylabel="distance (a)")  # fmt: skip
+    inset.title.set_fontsize(8)
+    inset.tick_params(labelsize=7)
+    ax.set(title="D  localisation at the target (-30, -30, -30) a, 4 robots", xlabel="t (τ)",
            ylabel="distance to the target (a)")  # fmt: skip
-    ax.legend()
-    save_figure(fig, out / "fig2.png", also=("pdf",))
+    ax.title.set_fontsize(10)
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, 0.08), fontsize=8, frameon=False)

@@ -13,6 +13,11 @@ Path cases run on every map of ``map_seeds``. Metrics (:mod:`microbot_rl.evaluat
 success (:func:`reached_end` within ``end_tolerance``), speed ratio (:func:`speed_ratio`, up to
 arrival) and time to the end, first per map, then the mean over maps with a 95 % t-interval
 across maps (:mod:`microbot_rl.evaluation.stats`); learned rows also give learned / oracle.
+A case with ``rbc_motion: true`` moves the RBCs (``world.rbc_motion`` switched on) on the maps
+of its still twin, and its row gives the paired change (:func:`~microbot_rl.experiments.cases.
+moving_vs_still`). With ``main_metrics`` set (``conf/figure/fig3_variants.yaml``) the table is
+one of variants, each row beside the figure's own (:func:`~microbot_rl.experiments.cases.
+beside_main`), and the plot compares them.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from microbot_rl.control.flow import FlowRemapped
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.paths import CenterlinePath, StraightPath
 from microbot_rl.control.rollout import rollout
@@ -34,19 +40,34 @@ from microbot_rl.evaluation.metrics import first_arrival, path_progress, reached
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.experiments.cases import (
     LATTICE,
+    beside_main,
     case_record,
     case_records,
+    configured,
     drivers,
     finished_cases,
+    moving_vs_still,
+    placed_map,
     policy_for,
+    rbc_motion_for,
     read_plot_data,
     run_case,
     trajectories_frame,
     write_metrics,
     write_plot_data,
 )
-from microbot_rl.experiments.plot_style import CONTROLLER_STYLE, plt, save_figure
-from microbot_rl.world.maps import make_scene
+from microbot_rl.experiments.plot_style import (
+    RBC_COLOUR,
+    WALL_COLOUR,
+    cells_table,
+    colours,
+    draw_cells,
+    label_3d,
+    line_style,
+    plot_variants,
+    plt,
+    save_figure,
+)
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
@@ -70,6 +91,9 @@ class Fig3Case:
     map_seeds: list[int] | None = None  # None: params.map_seeds
     recovery: bool = False  # Algorithm 1 with the recovery rule (params.recovery)
     policy: str | None = None  # a policy directory for this case; None: policy_dir
+    flow: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # uniform, units of v_sp
+    remap: bool = False  # the low-level controller behind FlowRemapped (Fig. S6)
+    rbc_motion: bool = False  # RBCs in Brownian motion (world.rbc_motion, switched on)
 
     def vessel(self) -> Vessel:
         if self.kind == "curved":
@@ -116,25 +140,28 @@ def compute_case(case: str, spec: Fig3Case, cfg: DictConfig) -> bool:
         policy_dir = spec.policy or cfg.policy_dir
         policy = policy_for(spec.controller, policy_dir)
         sensor = policy.sensor if policy else instantiate(cfg.sensor)
-        physics = dataclasses.replace(policy.physics if policy else instantiate(cfg.physics),
-                                      noise=True)  # fmt: skip
+        base = policy.physics if policy else instantiate(cfg.physics)
+        physics = dataclasses.replace(base, noise=True,
+                                      flow=tuple(base.v_sp * np.asarray(spec.flow)))  # fmt: skip
         worlds = [WorldSpec(spec.vessel(), spec.rbc_fraction, s) for s in seeds]
         n = int(spec.n_robots or p.n_robots)
         d_s = float(spec.d_s or p.d_s)
+        motion = rbc_motion_for(spec, cfg)
         record = case_record(spec, physics, sensor, policy_dir,
                              worlds=[w.to_dict() for w in worlds], n_robots=n, d_s=d_s,
-                             seed=int(p.seed), end_tolerance=float(p.end_tolerance))  # fmt: skip
+                             seed=int(p.seed), end_tolerance=float(p.end_tolerance),
+                             rbc_motion=dataclasses.asdict(motion))  # fmt: skip
 
         def compute() -> dict[str, pd.DataFrame]:
             frames, targets = [], []
             for k, world in enumerate(worlds):
-                scene = make_scene(world, cfg.paths.scene_dir)
+                scene = placed_map(world, cfg.paths.scene_dir)
                 rng = np.random.default_rng(int(p.seed) + k)
                 if spec.kind == "lattice":
-                    traj, tg = _lattice(scene, spec, physics, sensor, policy, rng, p)
+                    traj, tg = _lattice(scene, spec, physics, sensor, policy, rng, p, motion)
                     targets.append(tg.assign(map_seed=world.seed))
                 else:
-                    traj = _path(scene, spec, physics, sensor, policy, rng, p, n, d_s)
+                    traj = _path(scene, spec, physics, sensor, policy, rng, p, n, d_s, motion)
                 frames.append(trajectories_frame(traj, physics, map_seed=world.seed))
             out = {"traj": pd.concat(frames, ignore_index=True)}
             if targets:
@@ -146,14 +173,15 @@ def compute_case(case: str, spec: Fig3Case, cfg: DictConfig) -> bool:
     return run_case(Path(cfg.out_dir), case, prepare)
 
 
-def _lattice(scene, spec, physics, sensor, policy, rng, p):
+def _lattice(scene, spec, physics, sensor, policy, rng, p, motion):
     start = free_point_near(scene, np.asarray(spec.start, float), rng)
     targets = start + LATTICE
     targets = targets[~scene.blocked(targets) & ~scene.vessel.outside(targets, 2.0, 2.0)]
     n = len(targets)
     traj = rollout(LearnedController(policy), scene, np.repeat(start[None], n, 0),
                    np.tile([1.0, 0.0, 0.0], (n, 1)), physics, sensor, lambda pos: targets,
-                   int(p.lattice_steps), seed=int(rng.integers(2**31)))  # fmt: skip
+                   int(p.lattice_steps), seed=int(rng.integers(2**31)),
+                   rbc_motion=motion)  # fmt: skip
     arrival = first_arrival(traj, targets, 2.0)
     table = pd.DataFrame({"robot": np.arange(n), "tx": targets[:, 0], "ty": targets[:, 1],
                           "tz": targets[:, 2], "arrival_step": arrival,
@@ -162,16 +190,19 @@ def _lattice(scene, spec, physics, sensor, policy, rng, p):
     return traj, table
 
 
-def _path(scene, spec, physics, sensor, policy, rng, p, n, d_s):
+def _path(scene, spec, physics, sensor, policy, rng, p, n, d_s, motion):
     waypoints = spec.waypoints(scene.vessel)
     oracle = OmegaConf.to_container(p.oracle, resolve=True)
     recovery = OmegaConf.to_container(p.recovery, resolve=True) if spec.recovery else None
     low, high = drivers(spec.controller, scene, physics, policy, waypoints, n, d_s, oracle,
                         recovery)  # fmt: skip
+    if spec.remap:
+        low = FlowRemapped(low, physics)
     start = free_point_near(scene, waypoints[0], rng)
     return rollout(low, scene, np.repeat(start[None], n, 0), random_axes(rng, n), physics, sensor,
                    high.targets, int(p.path_steps), seed=int(rng.integers(2**31)),
-                   done=lambda pos: high.at_end(pos, float(p.end_tolerance)))  # fmt: skip
+                   done=lambda pos: high.at_end(pos, float(p.end_tolerance)),
+                   rbc_motion=motion)  # fmt: skip
 
 
 def per_map(traj: pd.DataFrame, record: dict) -> pd.DataFrame:
@@ -200,15 +231,17 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     """Metrics from the finished cases' saved trajectories (no simulation), and the plot data."""
     out = Path(cfg.out_dir)
     traj, failed = finished_cases(out, "traj")
+    traj = configured(traj, cfg.cases)
     targets, _ = finished_cases(out, "targets")
     records = case_records(out)
-    rows = []
+    rows, specs, maps = [], {}, {}
     for case, g in traj.groupby("case"):
         rec = records[case]
-        spec = Fig3Case(**rec["spec"])
+        spec = specs[case] = Fig3Case(**rec["spec"])
         world = {"case": case, "kind": spec.kind, "controller": spec.controller,
                  "recovery": spec.recovery, "policy": (rec["policy"] or {}).get("path"),
                  "main": not spec.recovery and spec.policy is None,
+                 "rbc_motion": spec.rbc_motion,
                  "R": spec.radius if spec.kind != "curved" else None,
                  "R1": spec.amplitude if spec.kind == "curved" else None,
                  "rbc_fraction": spec.rbc_fraction}  # fmt: skip
@@ -223,24 +256,33 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
                                                    * rec["physics"]["t_c"])}])  # fmt: skip
         else:
             pm = per_map(g, rec)
+        maps[case] = pm
         table = summarise_over_maps(pm.assign(case=case), ["case"],
                                     ["success_fraction", "speed_ratio", "mean_time"])  # fmt: skip
         rows.append({**world, "n_robots": rec.get("n_robots", g.robot.nunique()),
                      "d_s": rec.get("d_s"), **table.iloc[0].drop("case").to_dict()})  # fmt: skip
     metrics = pd.DataFrame(rows)
     _vs_oracle(metrics)
-    _plot_data(out, traj, records)
+    moving = moving_vs_still(specs, maps, ["success_fraction", "speed_ratio"])
+    metrics = metrics.merge(moving, on="case", how="left")
+    if cfg.get("main_metrics"):  # a table of variants: each row beside the figure's own
+        metrics = beside_main(metrics, cfg.main_metrics, WORLD_KEY,
+                              ["success_fraction", "speed_ratio"])  # fmt: skip
+    else:
+        _plot_data(out, traj, records, cfg.paths.scene_dir)
     return write_metrics(out, metrics, failed)
+
+
+WORLD_KEY = ["kind", "R", "R1", "rbc_fraction"]
 
 
 def _vs_oracle(metrics: pd.DataFrame) -> None:
     """Learned (and direct) over oracle, per world, for success and speed."""
-    key = ["kind", "R", "R1", "rbc_fraction"]
-    oracle = metrics[metrics.controller == "oracle"].set_index(key)
+    oracle = metrics[metrics.controller == "oracle"].set_index(WORLD_KEY)
     if "recovery" not in metrics:
         metrics["recovery"] = False
     for col in ("success_fraction", "speed_ratio"):
-        ref = metrics[key].apply(
+        ref = metrics[WORLD_KEY].apply(
             lambda r, col=col: oracle[col].get(tuple(r), np.nan) if len(oracle) else np.nan,
             axis=1,
         )
@@ -248,17 +290,31 @@ def _vs_oracle(metrics: pd.DataFrame) -> None:
                                                 metrics[col] / ref)  # fmt: skip
 
 
-def _plot_data(out: Path, traj: pd.DataFrame, records: dict) -> None:
-    """Decimated trajectories (first map, a few robots) and mean progress curves."""
-    keep, progress = [], []
+#: RBCs drawn under a path panel: those within this distance (a) of the projection plane.
+SLAB = 8.0
+
+
+def _plot_data(out: Path, traj: pd.DataFrame, records: dict, scene_dir: str | None) -> None:
+    """Decimated trajectories (first map, a few robots), the RBCs under them (that map's cells
+    near the drawn plane) and mean progress curves."""
+    keep, progress, cells = [], [], []
     for case, g in traj.groupby("case"):
         spec = Fig3Case(**records[case]["spec"])
+        if spec.recovery or spec.policy is not None:
+            continue
         first = g[g.map_seed == g.map_seed.min()]
-        if spec.controller == "learned" and not spec.recovery and spec.policy is None:
+        if spec.controller == "learned" and not spec.rbc_motion:
             robots = first.robot.unique()[: 26 if spec.kind == "lattice" else 6]
             sub = first[first.robot.isin(robots) & (first.step % 2 == 0)]
             keep.append(sub[["case", "robot", "t", "x", "y", "z"]])
-        if spec.kind != "lattice" and not spec.recovery and spec.policy is None:
+            world = WorldSpec.from_dict(records[case]["worlds"][0])
+            if world.rbc_fraction > 0:
+                scene = placed_map(world, scene_dir)
+                table = cells_table(scene.centres, scene.axes, scene.scales)
+                if spec.kind != "lattice":  # near the plane the panel shows
+                    table = table[table[_depth(spec.kind)].abs() < SLAB]
+                cells.append(table.assign(case=case))
+        if spec.kind != "lattice":
             samples = spec.waypoints(spec.vessel())
             L = path_progress(g[["x", "y", "z"]].to_numpy(), samples)
             # A map's rollout ends when all its robots are done: they stay at their end.
@@ -267,16 +323,32 @@ def _plot_data(out: Path, traj: pd.DataFrame, records: dict) -> None:
             per_map = wide.T.groupby(level="map_seed").mean().T  # the spread between maps
             every = (np.arange(len(wide)) % 5) == 0
             progress.append(pd.DataFrame({
-                "case": case, "controller": spec.controller, "t": wide.index[every],
-                "L": wide.mean(axis=1)[every].values,
+                "case": case, "controller": spec.controller, "rbc_motion": spec.rbc_motion,
+                "t": wide.index[every], "L": wide.mean(axis=1)[every].values,
                 "L_map_min": per_map.min(axis=1)[every].values,
                 "L_map_max": per_map.max(axis=1)[every].values,
             }))  # fmt: skip
     write_plot_data(out, "trajectories", pd.concat(keep, ignore_index=True), 2)
     write_plot_data(out, "progress", pd.concat(progress, ignore_index=True), 2)
+    if cells:
+        write_plot_data(out, "rbcs", pd.concat(cells, ignore_index=True), 2)
+
+
+def _lateral(kind: str) -> str:
+    """The horizontal axis of a path panel: the curved vessels' axis bends in y."""
+    return "y" if kind == "curved" else "x"
+
+
+def _depth(kind: str) -> str:
+    """The axis a path panel looks along."""
+    return "x" if kind == "curved" else "y"
 
 
 V_SP = 100.0  # a/tau, only for the optimal-progress reference line
+OPTIMAL = {"color": "0.55", "lw": 3.0, "alpha": 0.45, "solid_capstyle": "butt"}
+#: Panel order of the path cases (D-J): free space, straight vessels, curved vessels.
+WORLD_ORDER = ["free space", "R12, 10 %", "R25, 10 %", "R50, 5 %", "R50, 10 %",
+               "curved R1=5, 10 %", "curved R1=15, 10 %"]  # fmt: skip
 
 
 def _world(m) -> str:
@@ -288,61 +360,138 @@ def _world(m) -> str:
     return f"R{m.R:g}, {100 * m.rbc_fraction:g} %"
 
 
+def _order(name: str) -> int:
+    return WORLD_ORDER.index(name) if name in WORLD_ORDER else len(WORLD_ORDER)
+
+
+def _mean_ci(m, col: str) -> str:
+    """``mean [low, high]`` of a metrics row's column (the mean alone with one map)."""
+    low, high = getattr(m, f"{col}_ci_low"), getattr(m, f"{col}_ci_high")
+    mean = getattr(m, col)
+    return f"{mean:.2f}" if np.isnan(low) else f"{mean:.2f} [{low:.2f}, {high:.2f}]"
+
+
 def plot(cfg: DictConfig) -> None:
-    """Draw Fig. 3 from ``plot_data/`` and ``metrics.csv`` only."""
+    """Draw Fig. 3 from ``plot_data/`` and ``metrics.csv`` only (a table of variants: beside
+    the figure's own rows)."""
     out = Path(cfg.out_dir)
+    metrics = pd.read_csv(out / "metrics.csv")
+    if cfg.get("main_metrics"):
+        plot_variants(metrics, _world, ("success_fraction", "speed_ratio"),
+                      ("success (fraction of robots at the end)",
+                       "speed ratio (path speed / v_sp)"),
+                      "Fig. 3 variants on the figure maps",
+                      out / f"{cfg.figure_name}.png")  # fmt: skip
+        return
     traj = read_plot_data(out, "trajectories")
     progress = read_plot_data(out, "progress")
-    metrics = pd.read_csv(out / "metrics.csv")
+    rbcs = read_plot_data(out, "rbcs")
     spec_of = {r.case: r for r in metrics.itertuples()}
     lattice = [c for c in traj.case.unique() if spec_of[c].kind == "lattice"]
-    paths = [c for c in traj.case.unique() if spec_of[c].kind != "lattice"]
-    ncol = max(len(paths), 4)
-    fig = plt.figure(figsize=(2.9 * ncol, 8.2), layout="constrained")
+    paths = sorted((c for c in traj.case.unique() if spec_of[c].kind != "lattice"),
+                   key=lambda c: _order(_world(spec_of[c])))  # fmt: skip
+    ncol = max(len(paths), 5)
+    fig = plt.figure(figsize=(2.6 * ncol, 9.6), layout="constrained")
+    top, bottom = fig.subfigures(2, 1, height_ratios=[1, 1.15])
+    grid = top.add_gridspec(1, 4, width_ratios=[1, 1, 0.08, 3.0])
     for i, c in enumerate(lattice[:2]):
-        ax = fig.add_subplot(2, ncol, i + 1, projection="3d")
-        for _, r in traj[traj.case == c].groupby("robot"):
-            ax.plot(r.x, r.y, r.z, lw=0.5)
-        ax.set(xlabel="x (a)", ylabel="y (a)", zlabel="z (a)")
-        ax.set_title(f"{'AB'[i]}  lattice targets, {c.replace('lattice_', '')} start",
-                     fontsize=8)  # fmt: skip
-    ax_c = fig.add_subplot(2, ncol, (3, ncol))
-    worlds = sorted({_world(spec_of[c]) for c in progress.case.unique()})
+        ax = top.add_subplot(grid[0, i], projection="3d")
+        _draw_lattice(ax, traj[traj.case == c], rbcs[rbcs.case == c] if len(rbcs) else rbcs,
+                      spec_of[c])  # fmt: skip
+        start = "the vessel centre" if "centre" in c else "near the wall"
+        label_3d(ax, f"{'AB'[i]}  lattice targets from {start}\n"
+                     f"R50, 2 % RBCs; success {spec_of[c].success_fraction:.2f}")  # fmt: skip
+    _draw_progress(top.add_subplot(grid[0, 3]), top, progress, spec_of)
+    for i, c in enumerate(paths):
+        ax = bottom.add_subplot(1, ncol, i + 1)
+        m = spec_of[c]
+        _draw_path_panel(ax, traj[traj.case == c], rbcs[rbcs.case == c] if len(rbcs) else rbcs, m)
+        moving = metrics[metrics.still_case == c] if "still_case" in metrics else metrics[:0]
+        lines = [
+            f"{'DEFGHIJKL'[i]}  {_world(m)}",
+            f"success {_mean_ci(m, 'success_fraction')}",
+            f"speed {_mean_ci(m, 'speed_ratio')}, {m.n_maps} map{'s' * (m.n_maps > 1)}",
+        ]
+        lines += [f"moving RBCs: success {r.success_fraction:.2f}, speed {r.speed_ratio:.2f}"
+                  for r in moving.itertuples()]  # fmt: skip
+        ax.set_title("\n".join(lines), fontsize=7.5, loc="left")
+    bottom.suptitle(
+        "D-J  trajectories of 6 robots on the first map (projection; shaded: RBCs "
+        f"within {SLAB:g} a of the drawn plane; lines: vessel wall)",
+        fontsize=9,
+    )
+    save_figure(fig, out / "fig3.png", also=("pdf",))
+
+
+def _draw_lattice(ax, traj: pd.DataFrame, cells: pd.DataFrame, m) -> None:
+    """Fig. 3A, B: lattice trajectories in 3-D above the vessel wall and the RBCs' centres."""
+    for _, r in traj.groupby("robot"):
+        ax.plot(r.x, r.y, r.z, lw=0.6)
+    lo = traj[["x", "y", "z"]].min().to_numpy() - 5
+    hi = traj[["x", "y", "z"]].max().to_numpy() + 5
+    if len(cells):
+        near = cells[((cells[["x", "y", "z"]] > lo) & (cells[["x", "y", "z"]] < hi)).all(axis=1)]
+        ax.scatter(near.x, near.y, near.z, s=6 * near.s**2, color=RBC_COLOUR, alpha=0.5,
+                   depthshade=False, label="RBC centres")  # fmt: skip
+    if not np.isnan(m.R):
+        phi = np.linspace(0, 2 * np.pi, 181)
+        wall = np.column_stack([m.R * np.cos(phi), m.R * np.sin(phi)])
+        inside = ((wall > lo[:2]) & (wall < hi[:2])).all(axis=1)
+        for z in (lo[2] + 5, hi[2] - 5):
+            ax.plot(*np.where(inside[:, None], wall, np.nan).T, np.full(len(phi), z),
+                    color=WALL_COLOUR, lw=0.8)  # fmt: skip
+    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]))
+
+
+def _draw_progress(ax, fig, progress: pd.DataFrame, spec_of: dict) -> None:
+    """Fig. 3C: mean progress along the path against time, a colour per vessel and a line
+    style per controller, with the spread between maps for the learned controller."""
+    worlds = sorted({_world(spec_of[c]) for c in progress.case.unique()}, key=_order)
+    colour = colours(worlds)
     for c, g in progress.groupby("case", sort=False):
         m = spec_of[c]
-        colour = f"C{worlds.index(_world(m)) % 10}"
-        ax_c.plot(g.t, g.L, ls=CONTROLLER_STYLE.get(m.controller, "-."), lw=1.1, color=colour,
-                  label=f"{_world(m)}, {m.controller}")  # fmt: skip
-        if m.controller == "learned" and "L_map_min" in g:
-            ax_c.fill_between(g.t, g.L_map_min, g.L_map_max, color=colour, alpha=0.12, lw=0)
+        moving = bool(m.rbc_motion)
+        ax.plot(g.t, g.L, ls=line_style(m.controller, moving), lw=1.3 if moving else 1.1,
+                color=colour[_world(m)])  # fmt: skip
+        if m.controller == "learned" and not moving and "L_map_min" in g:
+            ax.fill_between(g.t, g.L_map_min, g.L_map_max, color=colour[_world(m)], alpha=0.1,
+                            lw=0)  # fmt: skip
     tmax, lmax = progress.t.max(), progress.L.max()
-    ax_c.plot([0, lmax / V_SP], [0, lmax], "k", lw=0.6, label="v_sp t (optimal)")
-    ax_c.set_ylim(0, 1.08 * lmax)
-    ax_c.set(xlabel="t (τ)", ylabel="mean distance along the path ⟨L⟩ (a)",
-             title="C  progress along the path (mean over robots and maps; band: the spread of "
-                   "the per-map means, learned)")  # fmt: skip
-    ax_c.set_xlim(0, tmax)
-    ax_c.legend(fontsize=6.5, ncol=4, loc="lower right", title="vessel, controller (colour, line)",
-                title_fontsize=7)  # fmt: skip
-    for i, c in enumerate(paths):
-        ax = fig.add_subplot(2, ncol, ncol + i + 1)
-        m = spec_of[c]
-        lateral = "y" if m.kind == "curved" else "x"  # the curved axis bends in y
-        for _, r in traj[traj.case == c].groupby("robot"):
-            ax.plot(r[lateral], r.z, lw=0.4)
-        if m.kind == "path" and not np.isnan(m.R):
-            for s in (-1, 1):
-                ax.axvline(s * m.R, color="0.3", lw=0.8)
-        if m.kind == "curved":
-            v = CurvedVessel(amplitude=m.R1, length=float(traj[traj.case == c].z.max()) + 1)
-            z = np.linspace(0, v.length, 400)
-            for s in (-1, 1):
-                ax.plot(v.centreline(z)[:, 1] + s * v.radius_at(z), z, color="0.3", lw=0.8)
-        ax.set(xlabel=f"{lateral} (a)", ylabel="z (a)",
-               title=f"{'DEFGHIJKL'[i]}  {_world(m)}\nsuccess {m.success_fraction:.2f} "
-                     f"({m.n_maps} maps)")  # fmt: skip
-        ax.title.set_fontsize(8)
-    save_figure(fig, out / "fig3.png", also=("pdf",))
+    ax.plot([0, lmax / V_SP], [0, lmax], **OPTIMAL)
+    ax.set(xlim=(0, tmax), ylim=(0, 1.08 * lmax), xlabel="t (τ)",
+           ylabel="mean distance along the path ⟨L⟩ (a)",
+           title="C  progress along the path (mean over robots and maps; band: spread of the "
+                 "per-map means, learned)")  # fmt: skip
+    ax.title.set_fontsize(9)
+    handles = [plt.Line2D([], [], color=colour[w], lw=2, label=w) for w in worlds]
+    styles = [("learned", False), ("learned", True), ("direct", False), ("oracle", False)]
+    names = {("learned", True): "learned, moving RBCs"}
+    shown = {(spec_of[c].controller, bool(spec_of[c].rbc_motion)) for c in progress.case}
+    handles += [plt.Line2D([], [], color="0.2", ls=line_style(*k), lw=1.2,
+                           label=names.get(k, k[0])) for k in styles if k in shown]  # fmt: skip
+    handles.append(plt.Line2D([], [], **OPTIMAL, label="optimal: v_sp t"))
+    fig.legend(handles=handles, loc="outside right upper", fontsize=7.5, frameon=False,
+               title="colour: vessel\nline: controller", title_fontsize=8)  # fmt: skip
+
+
+def _draw_path_panel(ax, traj: pd.DataFrame, cells: pd.DataFrame, m) -> None:
+    """Fig. 3D-J: trajectories projected on the plane of the path, over the RBCs near that
+    plane and the vessel wall."""
+    lateral = _lateral(m.kind)
+    if len(cells):
+        draw_cells(ax, cells, lateral, "z")
+    for _, r in traj.groupby("robot"):
+        ax.plot(r[lateral], r.z, lw=0.5)
+    z = np.linspace(0, float(traj.z.max()) + 1, 400)
+    if m.kind == "path" and not np.isnan(m.R):
+        for s in (-1, 1):
+            ax.axvline(s * m.R, color=WALL_COLOUR, lw=0.9)
+    if m.kind == "curved":
+        v = CurvedVessel(amplitude=m.R1, length=float(z[-1]))
+        for s in (-1, 1):
+            ax.plot(v.centreline(z)[:, 1] + s * v.radius_at(z), z, color=WALL_COLOUR, lw=0.9)
+    ax.set(xlabel=f"{lateral} (a)", ylabel="z (a)", ylim=(z[0], z[-1]))
+    ax.tick_params(labelsize=7)
 
 
 CASE = Fig3Case

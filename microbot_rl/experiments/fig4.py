@@ -6,7 +6,9 @@ the oracle follows its planned route) until they are within ``end_tolerance`` of
 Metrics (:mod:`microbot_rl.evaluation.metrics`): the elevation speed as a fraction of the
 optimum (:func:`elevation_speed_ratio`: a robot moving at ``v_sp`` exactly along the path) and
 the mean DTW deviation Delta (Eq. 3, :func:`dtw_deviation` against the part of the path the
-robot reached), per map, then the mean over maps with a 95 % t-interval across maps.
+robot reached), per map, then the mean over maps with a 95 % t-interval across maps. Moving
+RBCs (``rbc_motion: true``) and variants (``main_metrics``) as in :mod:`microbot_rl.experiments.
+fig3`.
 """
 
 from __future__ import annotations
@@ -31,19 +33,35 @@ from microbot_rl.evaluation.metrics import (
 )
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.experiments.cases import (
+    beside_main,
     case_record,
     case_records,
+    configured,
     drivers,
     finished_cases,
+    moving_vs_still,
+    placed_map,
     policy_for,
+    rbc_motion_for,
     read_plot_data,
     run_case,
     trajectories_frame,
     write_metrics,
     write_plot_data,
 )
-from microbot_rl.experiments.plot_style import CONTROLLER_STYLE, plt, save_figure
-from microbot_rl.world.maps import make_scene
+from microbot_rl.experiments.plot_style import (
+    RBC_COLOUR,
+    WALL_COLOUR,
+    cells_table,
+    colours,
+    draw_cells,
+    draw_tube,
+    label_3d,
+    line_style,
+    plot_variants,
+    plt,
+    save_figure,
+)
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.spec import WorldSpec
@@ -63,6 +81,7 @@ class Fig4Case:
     map_seeds: list[int] | None = None  # None: params.map_seeds
     recovery: bool = False  # Algorithm 1 with the recovery rule (params.recovery)
     policy: str | None = None  # a policy directory for this case; None: policy_dir
+    rbc_motion: bool = False  # RBCs in Brownian motion (world.rbc_motion, switched on)
 
 
 CASE = Fig4Case
@@ -94,9 +113,10 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
         n = int(spec.n_robots or p.n_robots)
         d_s = float(spec.d_s or p.d_s)
         params = OmegaConf.to_container(p, resolve=True)
+        motion = rbc_motion_for(spec, cfg)
         record = case_record(spec, physics, sensor, policy_dir,
                              worlds=[w.to_dict() for w in worlds], n_robots=n, d_s=d_s,
-                             params=params)  # fmt: skip
+                             params=params, rbc_motion=dataclasses.asdict(motion))  # fmt: skip
 
         def compute() -> dict[str, pd.DataFrame]:
             samples = patrol_path(p).sample(0.25)
@@ -104,7 +124,7 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
             tol = float(p.end_tolerance)
             frames = []
             for k, world in enumerate(worlds):
-                scene = make_scene(world, cfg.paths.scene_dir)
+                scene = placed_map(world, cfg.paths.scene_dir)
                 starts = np.repeat(samples[:1], n, axis=0)
                 if scene.blocked(starts).any():
                     raise RuntimeError(f"map {world.name}: the path start is inside an obstacle")
@@ -114,7 +134,8 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
                 rng = np.random.default_rng(int(p.seed) + k)
                 traj = rollout(low, scene, starts, random_axes(rng, n), physics, sensor,
                                high.targets, int(p.max_steps), seed=int(p.seed) + k,
-                               done=lambda pos, h=high: h.at_end(pos, tol))  # fmt: skip
+                               done=lambda pos, h=high: h.at_end(pos, tol),
+                               rbc_motion=motion)  # fmt: skip
                 frames.append(trajectories_frame(traj, physics, map_seed=world.seed))
             return {"traj": pd.concat(frames, ignore_index=True)}
 
@@ -149,12 +170,15 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     """Metrics from the finished cases' trajectories (no simulation), and the plot data."""
     out = Path(cfg.out_dir)
     traj, failed = finished_cases(out, "traj")
+    traj = configured(traj, cfg.cases)
     records = case_records(out)
-    rows, devs, elevation, examples = [], [], [], []
+    rows, devs, elevation, examples, cells = [], [], [], [], []
+    specs, maps = {}, {}
     for case, g in traj.groupby("case"):
         rec = records[case]
-        spec = Fig4Case(**rec["spec"])
+        spec = specs[case] = Fig4Case(**rec["spec"])
         pm, dev = per_map(g, rec)
+        maps[case] = pm
         table = summarise_over_maps(pm.assign(case=case), ["case"],
                                     ["elevation_speed_ratio", "mean_deviation_a"])  # fmt: skip
         paper = PAPER.get(round(spec.rbc_fraction, 2), (np.nan, np.nan))
@@ -163,6 +187,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
                      "controller": spec.controller, "recovery": spec.recovery,
                      "policy": (rec["policy"] or {}).get("path"),
                      "main": not spec.recovery and spec.policy is None,
+                     "rbc_motion": spec.rbc_motion,
                      "n_robots": rec["n_robots"], "d_s": rec["d_s"],
                      **table.iloc[0].drop("case").to_dict(),
                      "paper_elevation_speed_ratio": paper[0] if learned else np.nan,
@@ -174,79 +199,147 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         mean_z = wide.ffill().mean(axis=1)
         mean_z = mean_z[(np.arange(len(mean_z)) % 10) == 0]
         elevation.append(pd.DataFrame({"case": case, "t": mean_z.index, "z": mean_z.values}))
-        if learned and not spec.recovery and spec.policy is None:
+        if learned and not spec.recovery and spec.policy is None and not spec.rbc_motion:
             first = g[(g.map_seed == g.map_seed.min()) & (g.robot == 0) & (g.step % 2 == 0)]
             examples.append(first[["case", "t", "x", "y", "z"]])
+            world = WorldSpec.from_dict(rec["worlds"][0])
+            if world.rbc_fraction > 0:
+                scene = placed_map(world, cfg.paths.scene_dir)
+                cells.append(cells_table(scene.centres, scene.axes, scene.scales).assign(case=case))
     metrics = pd.DataFrame(rows)
     oracle = metrics[metrics.controller == "oracle"].set_index("rbc_fraction")
     ref = metrics.rbc_fraction.map(oracle["elevation_speed_ratio"]) if len(oracle) else np.nan
     metrics["elevation_speed_ratio_vs_oracle"] = np.where(
         metrics.controller == "oracle", np.nan, metrics.elevation_speed_ratio / ref
     )
-    write_plot_data(out, "deviation", pd.concat(devs, ignore_index=True))
-    write_plot_data(out, "elevation", pd.concat(elevation, ignore_index=True))
-    if examples:
-        write_plot_data(out, "trajectories", pd.concat(examples, ignore_index=True), 2)
+    moving = moving_vs_still(specs, maps, ["elevation_speed_ratio", "mean_deviation_a"])
+    metrics = metrics.merge(moving, on="case", how="left")
+    if cfg.get("main_metrics"):  # a table of variants: each row beside the figure's own
+        metrics = beside_main(metrics, cfg.main_metrics, ["rbc_fraction"],
+                              ["elevation_speed_ratio", "mean_deviation_a"])  # fmt: skip
+    else:
+        write_plot_data(out, "deviation", pd.concat(devs, ignore_index=True))
+        write_plot_data(out, "elevation", pd.concat(elevation, ignore_index=True))
+        if examples:
+            write_plot_data(out, "trajectories", pd.concat(examples, ignore_index=True), 2)
+        if cells:
+            write_plot_data(out, "rbcs", pd.concat(cells, ignore_index=True), 2)
     return write_metrics(out, metrics.sort_values(["controller", "rbc_fraction"]), failed)
 
 
+def _fraction(m) -> str:
+    return f"{100 * m.rbc_fraction:.0f} % RBCs"
+
+
+def _label(m) -> str:
+    """A curve's legend entry: fraction and controller (learned among moving RBCs too)."""
+    ctrl = "learned, moving RBCs" if m.rbc_motion else m.controller
+    return f"{100 * m.rbc_fraction:.0f} %, {ctrl}"
+
+
 def plot(cfg: DictConfig) -> None:
-    """Draw Fig. 4 from ``plot_data/`` and ``metrics.csv`` only."""
+    """Draw Fig. 4 from ``plot_data/`` and ``metrics.csv`` only (a table of variants: beside
+    the figure's own rows)."""
     out = Path(cfg.out_dir)
     metrics = pd.read_csv(out / "metrics.csv")
+    if cfg.get("main_metrics"):
+        plot_variants(metrics, _fraction, ("elevation_speed_ratio", "mean_deviation_a"),
+                      ("elevation speed / optimal", "mean DTW deviation Δ (a)"),
+                      "Fig. 4 variants on the figure maps",
+                      out / f"{cfg.figure_name}.png")  # fmt: skip
+        return
     examples = read_plot_data(out, "trajectories")
     elevation = read_plot_data(out, "elevation")
     dev = read_plot_data(out, "deviation")
-    # The figure shows the figure policy and the baselines; variants are rows of the table.
+    rbcs = read_plot_data(out, "rbcs")
     main = metrics[metrics["main"]]
     spec = main.set_index("case")
     elevation = elevation[elevation.case.isin(spec.index)]
     dev = dev[dev.case.isin(spec.index)]
     samples = patrol_path(cfg.params).sample(1.0)
+    radius, length = float(cfg.params.radius), float(cfg.params.length)
     fracs = sorted(metrics.rbc_fraction.unique())
+    colour = colours(fracs)
     ncol = len(fracs) + 1
-    fig = plt.figure(figsize=(4.2 * ncol, 12), layout="constrained")
-    grid = fig.add_gridspec(3, 2 * ncol)
+    fig = plt.figure(figsize=(4.3 * ncol, 13), layout="constrained")
+    grid = fig.add_gridspec(3, 2 * ncol, height_ratios=[1.1, 1, 1])
     ax = fig.add_subplot(grid[0, 0:2], projection="3d")
+    draw_tube(ax, radius, (0.0, length / 2, length))
     ax.plot(*samples.T, lw=0.6, color="k")
-    ax.set(title="A  preset path (Eq. 2)", xlabel="x (a)", ylabel="y (a)", zlabel="z (a)")
+    label_3d(ax, "A  preset path (Eq. 2) in the R50 vessel")
     top = fig.add_subplot(grid[1, 0:2])
+    top.add_patch(plt.Circle((0, 0), radius, fill=False, color=WALL_COLOUR, lw=0.9))
     top.plot(samples[:, 0], samples[:, 1], lw=0.4, color="k")
-    top.set(aspect="equal", xlabel="x (a)", ylabel="y (a)", title="preset path, top view")
+    _top_view(top, radius, "A′  preset path, top view")
     for i, f in enumerate(fracs):
         case = [c for c in examples.case.unique()
                 if c in spec.index and spec.loc[c, "rbc_fraction"] == f]  # fmt: skip
         if not case:
             continue
         r = examples[examples.case == case[0]]
+        cells = rbcs[rbcs.case == case[0]] if len(rbcs) else rbcs
+        letter = "BCD"[i] if i < 3 else ""
         ax = fig.add_subplot(grid[0, 2 * i + 2 : 2 * i + 4], projection="3d")
-        ax.plot(r.x, r.y, r.z, lw=0.6, color=f"C{i}")
-        ax.set(xlabel="x (a)", ylabel="y (a)", zlabel="z (a)",
-               title=f"{'BCD'[i] if i < 3 else ''}  learned, {100 * f:.0f} % RBCs")  # fmt: skip
+        draw_tube(ax, radius, (0.0, length / 2, length))
+        if len(cells):
+            ax.scatter(cells.x, cells.y, cells.z, s=1.5 * cells.s**2, color=RBC_COLOUR,
+                       alpha=0.35, depthshade=False)  # fmt: skip
+        ax.plot(r.x, r.y, r.z, lw=0.6, color=colour[f])
+        label_3d(ax, f"{letter}  learned, {100 * f:.0f} % RBCs (one robot, first map)")
         t2 = fig.add_subplot(grid[1, 2 * i + 2 : 2 * i + 4])
-        t2.plot(samples[:, 0], samples[:, 1], lw=0.3, color="0.7")
-        t2.plot(r.x, r.y, lw=0.4, color=f"C{i}")
-        t2.set(aspect="equal", xlabel="x (a)", ylabel="y (a)", title="top view")
+        t2.add_patch(plt.Circle((0, 0), radius, fill=False, color=WALL_COLOUR, lw=0.9))
+        if len(cells):
+            draw_cells(t2, cells, "x", "y", alpha=0.12)
+        t2.plot(samples[:, 0], samples[:, 1], lw=0.3, color="0.55")
+        t2.plot(r.x, r.y, lw=0.5, color=colour[f])
+        shaded = " (RBCs shaded, all heights)" if len(cells) else ""
+        _top_view(t2, radius, f"{letter}′  top view, {100 * f:.0f} % RBCs{shaded}")
     ax_e = fig.add_subplot(grid[2, :ncol])
     ax_f = fig.add_subplot(grid[2, ncol:])
     for case, g in elevation.groupby("case"):
-        f, ctrl = spec.loc[case, "rbc_fraction"], spec.loc[case, "controller"]
-        ax_e.plot(g.t, g.z, ls=CONTROLLER_STYLE.get(ctrl, "-."), color=f"C{fracs.index(f)}",
-                  label=f"{100 * f:.0f} % {ctrl}")  # fmt: skip
+        m = next(metrics[metrics.case == case].itertuples())
+        ax_e.plot(g.t, g.z, ls=line_style(m.controller, m.rbc_motion), lw=1.1,
+                  color=colour[m.rbc_fraction], label=_label(m))  # fmt: skip
     for case, d in dev.groupby("case"):
-        f, ctrl = spec.loc[case, "rbc_fraction"], spec.loc[case, "controller"]
-        if ctrl == "learned":
-            ax_f.plot(d.z, d.deviation_a, lw=0.8, color=f"C{fracs.index(f)}",
-                      label=f"{100 * f:.0f} % RBCs")  # fmt: skip
-    ax_e.set(xlabel="t (τ)", ylabel="mean elevation z (a)",
+        m = next(metrics[metrics.case == case].itertuples())
+        if m.controller == "learned":
+            ax_f.plot(d.z, d.deviation_a, ls=line_style(m.controller, m.rbc_motion), lw=0.9,
+                      color=colour[m.rbc_fraction], label=_label(m))  # fmt: skip
+    optimal = float(samples[-1, 2] - samples[0, 2])
+    ax_e.set(xlabel="t (τ)", ylabel="mean elevation z (a)", ylim=(0, 1.05 * length),
              title="E  elevation against time (mean over robots and maps)")  # fmt: skip
-    ax_e.legend(fontsize=7, ncol=3)
-    ax_f.set(xlabel="z (a)", ylabel="Δ (a)", title="F  pointwise DTW deviation, learned")
-    ax_f.legend(fontsize=7)
-    learned = main[main.controller == "learned"].sort_values("rbc_fraction")
-    ratios = [f"{r.elevation_speed_ratio:.2f} [{r.elevation_speed_ratio_ci_low:.2f}, "
-              f"{r.elevation_speed_ratio_ci_high:.2f}] ({100 * r.rbc_fraction:.0f} %)"
-              for r in learned.itertuples()]  # fmt: skip
-    fig.suptitle("Fig. 4 patrol, learned: elevation speed / optimal (mean [95 % CI] over maps) = "
-                 + ", ".join(ratios))  # fmt: skip
+    ax_e.axhline(optimal + samples[0, 2], color="k", lw=0.5, label="end of the path")
+    _sorted_legend(ax_e, ncol=2, loc="lower right", bbox_to_anchor=(1.0, 0.16))
+    ax_f.set(
+        xlabel="z (a)",
+        ylabel="Δ (a)",
+        ylim=(0, None),
+        title="F  pointwise DTW deviation from the path, learned (mean over robots, maps)",
+    )
+    _sorted_legend(ax_f, ncol=1)
+    learned = main[(main.controller == "learned") & ~main.rbc_motion.astype(bool)]
+    ratios = [f"{_fraction(r)}: {r.elevation_speed_ratio:.2f}"
+              + ("" if np.isnan(r.elevation_speed_ratio_ci_low)
+                 else f" [{r.elevation_speed_ratio_ci_low:.2f}, "
+                      f"{r.elevation_speed_ratio_ci_high:.2f}]")
+              for r in learned.sort_values("rbc_fraction").itertuples()]  # fmt: skip
+    fig.suptitle("Fig. 4  patrol of an R50 vessel; learned elevation speed / optimal, mean "
+                 "[95 % CI] over maps: " + ", ".join(ratios), fontsize=11)  # fmt: skip
     save_figure(fig, out / "fig4.png", also=("pdf",))
+
+
+def _top_view(ax, radius: float, title: str) -> None:
+    lim = 1.08 * radius
+    ax.set(aspect="equal", xlim=(-lim, lim), ylim=(-lim, lim), xlabel="x (a)", ylabel="y (a)")
+    ax.set_title(title, fontsize=9)
+
+
+def _sorted_legend(ax, ncol: int, **where) -> None:
+    """The legend in order of RBC fraction (labels start with it), then controller."""
+    handles, labels = ax.get_legend_handles_labels()
+    order = sorted(
+        range(len(labels)),
+        key=lambda k: (float(labels[k].split(" %")[0]) if " %" in labels[k] else -1, labels[k]),
+    )
+    ax.legend([handles[k] for k in order], [labels[k] for k in order], fontsize=7.5, ncol=ncol,
+              **where)  # fmt: skip

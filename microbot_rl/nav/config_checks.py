@@ -22,7 +22,6 @@ This module reads the config only: the evaluator is checked by its keys, never i
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -35,6 +34,7 @@ from microbot_rl.errors import ConfigError
 from microbot_rl.nav.algorithms import ALGORITHMS, uses_action_noise
 from microbot_rl.nav.features import ARCHS
 from microbot_rl.nav.noise import DecayingOUNoise
+from microbot_rl.nav.policy import DEVICES, is_device
 
 
 @dataclass(frozen=True)
@@ -252,10 +252,7 @@ TRAINING: Table = {
     "n_envs": integer(1, required=True),
     "threads": integer(1, required=True),
     "seed": integer(0, 2**32 - 1, required=True),
-    "device": Value(
-        "cpu, auto, mps, cuda or cuda:<index>",
-        lambda v: isinstance(v, str) and re.fullmatch(r"cpu|auto|mps|cuda(:\d+)?", v) is not None,
-    ),
+    "device": Value(DEVICES, is_device),
     "progress_bar": boolean(),
     "ship": boolean(),
     "resume": optional_str("a checkpoint directory"),
@@ -345,8 +342,10 @@ def check_training_config(cfg: DictConfig) -> None:
     check_node("curriculum", _plain(cfg.get("curriculum")), CURRICULUM)
     env = _plain(cfg.get("env"))
     check_node("env", env, {"max_episode_steps": integer(1)}, closed=False)
-    # These validate themselves (physics.*, sensor.*, env.task.*) and cost microseconds.
-    for node in (cfg.get("physics"), cfg.get("sensor"), cfg.env.get("task")):
+    # These validate themselves (physics.*, sensor.*, env.task.*, world.rbc_motion.*) and cost
+    # microseconds.
+    motion = OmegaConf.select(cfg, "world.rbc_motion")
+    for node in (cfg.get("physics"), cfg.get("sensor"), cfg.env.get("task"), motion):
         if node is not None:
             _build(node)
 

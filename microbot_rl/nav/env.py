@@ -10,8 +10,10 @@ import numpy as np
 
 from microbot_rl.errors import ConfigError, check_int
 from microbot_rl.nav.observation import build_observation, observation_space
+from microbot_rl.nav.render import FrameCanvas, render_state
 from microbot_rl.nav.task import ReachTarget
 from microbot_rl.world.rbc import random_axes
+from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.simulator import Simulator
@@ -48,15 +50,33 @@ class MicrobotNavEnv(gym.Env):
     goals; the robot learns to hover at the target); truncated after ``max_episode_steps``
     control steps. ``info["is_success"]`` says whether the robot is within the threshold.
 
+    **Render** with ``render_mode="rgb_array"``, :meth:`render` returns one frame, an
+    ``(H, W, 3)`` ``uint8`` image (:attr:`render_size` ``= (W, H)``) of the box about the robot
+    and its target: the robot (a dot with a tick along ``p``), the target (a star), the RBCs in
+    the box (their rims), the vessel wall, and the sensor cube (the wireframe of the voxels
+    the policy reads, along ``p, q1, q2``, with the blocked voxels as points). It is drawn by
+    :mod:`microbot_rl.nav.render`, the code that draws the movies S1-S4, so
+    ``gymnasium.wrappers.RecordVideo`` records episodes (it plays them at
+    ``metadata["render_fps"]``; one frame is one control step, ``t_c = 0.02 tau``). Without a
+    render mode :meth:`render` warns and returns None, as Gymnasium's own envs do.
+
     :param scenes: maps to draw episodes from
     :param weights: relative frequency of each map (uniform if None)
     :param physics: robot parameters; noise off for training, on for evaluation
     :param sensor: the voxel sensor
     :param task: target sampling and arrival rule
-    :param max_episode_steps: control steps before truncation
+    :param max_episode_steps: control steps before the env truncates the episode; None: never
+        (a wrapper does: ``gymnasium.make`` adds a ``TimeLimit``)
+    :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``; default still);
+        each episode moves a fresh copy of its placed map
+    :param render_mode: None or ``"rgb_array"`` (see Render)
     """
 
-    metadata: ClassVar[dict] = {"render_modes": []}
+    # 16 fps, a power of two: RecordVideo's moviepy places frames at k / fps, exact only then;
+    # at 20, 24, 25 or 30 fps it writes one frame more or fewer than captured for many lengths.
+    metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 16}
+    #: ``(width, height)`` of a rendered frame in pixels.
+    render_size: tuple[int, int] = (480, 480)
 
     def __init__(
         self,
@@ -65,9 +85,16 @@ class MicrobotNavEnv(gym.Env):
         physics: RobotParams | None = None,
         sensor: VoxelSensor | None = None,
         task: ReachTarget | None = None,
-        max_episode_steps: int = 150,
+        max_episode_steps: int | None = 150,
+        rbc_motion: RBCMotionParams = STILL,
+        render_mode: str | None = None,
     ) -> None:
         super().__init__()
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ConfigError("env.render_mode", render_mode,
+                              f"null or one of {self.metadata['render_modes']}")  # fmt: skip
+        self.render_mode = render_mode
+        self._canvas: FrameCanvas | None = None
         if len(scenes) == 0:
             raise ValueError("MicrobotNavEnv needs at least one scene")
         self.scenes = list(scenes)
@@ -80,7 +107,10 @@ class MicrobotNavEnv(gym.Env):
         self.physics = physics or RobotParams(noise=False)
         self.sensor = sensor or VoxelSensor()
         self.task = task or ReachTarget()
-        self.max_episode_steps = check_int("env.max_episode_steps", max_episode_steps, 1)
+        self.rbc_motion = rbc_motion
+        self.max_episode_steps = max_episode_steps
+        if max_episode_steps is not None:
+            self.max_episode_steps = check_int("env.max_episode_steps", max_episode_steps, 1)
         self.observation_space = observation_space(self.sensor)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self._sims = [Simulator(s, self.physics, n_robots=1) for s in self.scenes]
@@ -117,6 +147,8 @@ class MicrobotNavEnv(gym.Env):
         self._scene_index = int(rng.choice(len(self.scenes), p=self.weights))
         self._sim = self._sims[self._scene_index]
         self._sim.rng = rng
+        placed = self.scenes[self._scene_index]
+        self._sim.scene, self._sim.motion = self.rbc_motion.start(placed, self.physics.t_c)
         scene = self._sim.scene
         start = None
         while start is None:
@@ -133,5 +165,19 @@ class MicrobotNavEnv(gym.Env):
         self._steps += 1
         obs = self._obs()
         reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], {}))
-        truncated = self._steps >= self.max_episode_steps
+        truncated = self.max_episode_steps is not None and self._steps >= self.max_episode_steps
         return obs, reward, False, truncated, self._info(collided)
+
+    def render(self) -> np.ndarray | None:
+        """The current state as an ``(H, W, 3)`` ``uint8`` frame (see Render)."""
+        if self.render_mode is None:
+            gym.logger.warn("MicrobotNavEnv.render() was called without a render mode: make the "
+                            'env with render_mode="rgb_array"')  # fmt: skip
+            return None
+        if self._canvas is None:
+            self._canvas = FrameCanvas(*self.render_size)
+        sim = self._sim
+        d = float(self.task.distance(sim.pos[0], self._target[0]))
+        title = f"step {self._steps}, target {d:.1f} a away"
+        return render_state(self._canvas, sim.scene, sim.pos[0], sim.ori[0], self._target[0],
+                            self.sensor, title)  # fmt: skip

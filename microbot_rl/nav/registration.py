@@ -8,6 +8,7 @@ from microbot_rl.errors import ConfigError
 from microbot_rl.nav.env import MicrobotNavEnv
 from microbot_rl.nav.task import ReachTarget
 from microbot_rl.world.maps import make_scene
+from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import FreeSpace, StraightVessel
@@ -33,14 +34,22 @@ def freespace_env(
     physics: RobotParams | None = None,
     sensor: VoxelSensor | None = None,
     task: ReachTarget | None = None,
-    max_episode_steps: int = 100,
+    max_episode_steps: int | None = 100,
+    render_mode: str | None = None,
 ) -> MicrobotNavEnv:
     """Free space, targets up to 45 a (inf-norm) once the curriculum is complete.
 
+    Behind ``gymnasium.make("microbot_rl/FreeSpaceNav-v0", **kwargs)``, which takes these
+    keyword arguments, and ``max_episode_steps=N`` for the episode length (default 100: the
+    registered ``TimeLimit``; the env itself is made with ``max_episode_steps=None``).
+
     :param physics: robot parameters (default: noise off, as the authors trained)
     :param sensor: the voxel sensor (default 11^3 voxels of 2.5 a)
-    :param task: target sampling and arrival rule
-    :param max_episode_steps: control steps before truncation
+    :param task: target sampling and arrival rule (default: arrival within 3 a, inf-norm;
+        targets 2-45 a away)
+    :param max_episode_steps: control steps before the env truncates the episode; None: never
+        (left to gymnasium's ``TimeLimit``)
+    :param render_mode: None or ``"rgb_array"`` (:class:`MicrobotNavEnv`, Render)
     """
     return MicrobotNavEnv(
         [make_scene(WorldSpec(FreeSpace(100.0)))],
@@ -48,6 +57,7 @@ def freespace_env(
         sensor=sensor,
         task=task or ReachTarget(3.0, 2.0, 45.0),
         max_episode_steps=max_episode_steps,
+        render_mode=render_mode,
     )
 
 
@@ -57,17 +67,29 @@ def vessel_env(
     physics: RobotParams | None = None,
     sensor: VoxelSensor | None = None,
     task: ReachTarget | None = None,
-    max_episode_steps: int = 100,
+    max_episode_steps: int | None = 100,
     scene_dir: str | None = None,
+    rbc_motion: RBCMotionParams = STILL,
+    render_mode: str | None = None,
 ) -> MicrobotNavEnv:
     """Vessels with RBCs, one map per episode drawn from ``maps`` (world specs; default
     :data:`AUTHORS_MIXTURE`) with relative frequencies ``weights``.
 
-    :param scene_dir: cache of placed maps
+    Behind ``gymnasium.make("microbot_rl/VesselNav-v0", **kwargs)``, which takes these
+    keyword arguments, and ``max_episode_steps=N`` for the episode length (default 100: the
+    registered ``TimeLimit``; the env itself is made with ``max_episode_steps=None``).
+
+    :param maps: world specs of the maps (training seeds < 1000); None: the authors' mixture
+    :param weights: relative frequency of each map (None: uniform)
     :param physics: robot parameters (default: noise off, as the authors trained)
     :param sensor: the voxel sensor (default 11^3 voxels of 2.5 a)
-    :param task: target sampling and arrival rule (default: targets up to 40 a)
-    :param max_episode_steps: control steps before truncation
+    :param task: target sampling and arrival rule (default: arrival within 3 a, inf-norm;
+        targets 2-40 a away)
+    :param max_episode_steps: control steps before the env truncates the episode; None: never
+        (left to gymnasium's ``TimeLimit``)
+    :param scene_dir: cache of placed maps (None: place them afresh)
+    :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``; default still)
+    :param render_mode: None or ``"rgb_array"`` (:class:`MicrobotNavEnv`, Render)
     """
     specs = AUTHORS_MIXTURE if maps is None else tuple(maps)
     if not specs:
@@ -82,4 +104,6 @@ def vessel_env(
         sensor=sensor,
         task=task or ReachTarget(3.0, 2.0, 40.0),
         max_episode_steps=max_episode_steps,
+        rbc_motion=rbc_motion,
+        render_mode=render_mode,
     )

@@ -5,9 +5,10 @@ relative), ``command.txt``, ``provenance.json`` (exact command, git commit, libr
 parent), SB3 logs (``progress.csv``, TensorBoard under ``tb/``), ``learning_curve.csv`` (batched
 evaluations, noise on, validation maps), ``checkpoint/step_*`` (model, replay buffer, schedule
 state; see :mod:`microbot_rl.nav.checkpoint`) every ``callbacks.checkpoint.save_freq`` steps and
-on Ctrl-C/SIGTERM, and at the end ``policy.pt`` and ``summary.json``. ``resume=<run>/checkpoint``
-continues a run; ``init_from=<policy.pt>`` warm-starts a new one from a trained policy; with
-``ship=true`` the final policy is copied to ``ship_dir``.
+on Ctrl-C/SIGTERM, and at the end ``policy.pt``, ``summary.json`` and ``model.zip`` (the same
+weights as an SB3 model file: :func:`~microbot_rl.nav.policy.export_model_zip`).
+``resume=<run>/checkpoint`` continues a run; ``init_from=<policy.pt>`` warm-starts a new one
+from a trained policy; with ``ship=true`` the final policy is copied to ``ship_dir``.
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ from microbot_rl.nav.checkpoint import FILES, latest_checkpoint, read_state
 from microbot_rl.nav.config_checks import check_training_config
 from microbot_rl.nav.features import VoxelTargetExtractor
 from microbot_rl.nav.learning_curve import plot_learning_curve
+from microbot_rl.nav.policy import export_model_zip
 from microbot_rl.provenance import (
     file_hash,
     provenance,
@@ -60,8 +62,8 @@ from microbot_rl.provenance import (
 )
 
 #: What a shipped policy directory holds.
-SHIPPED_FILES = ("policy.pt", "config.yaml", "command.txt", "provenance.json", "summary.json",
-                 "learning_curve.csv", "learning_curve.png")  # fmt: skip
+SHIPPED_FILES = ("policy.pt", "model.zip", "config.yaml", "command.txt", "provenance.json",
+                 "summary.json", "learning_curve.csv", "learning_curve.png")  # fmt: skip
 
 
 def policy_kwargs(cfg: DictConfig) -> dict:
@@ -94,7 +96,7 @@ def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
         replay_buffer_kwargs=dict(a["her"]),
         policy_kwargs=policy_kwargs(cfg),
         seed=cfg.seed,
-        device=cfg.get("device", "cpu"),
+        device=cfg.get("device", "auto"),
         **algorithm_kwargs(a),
     )
 
@@ -105,7 +107,7 @@ def load_checkpoint(path: Path, env, cfg: DictConfig) -> tuple[OffPolicyAlgorith
     state = read_state(directory)
     try:
         model = algorithm_class(cfg.algo.get("name", "ddpg")).load(
-            directory / "model.zip", env=env, device=cfg.get("device", "cpu")
+            directory / "model.zip", env=env, device=cfg.get("device", "auto")
         )
         model.load_replay_buffer(directory / "replay_buffer.pkl")
     except Exception as e:
@@ -125,7 +127,7 @@ def init_weights(model: OffPolicyAlgorithm, policy_path: Path, algo_name: str) -
     if not policy_path.is_file():
         raise CheckpointError(f"init_from = {policy_path} does not exist")
     try:
-        state = policy_class(algo_name).load(policy_path, device="cpu").state_dict()
+        state = policy_class(algo_name).load(policy_path, device=model.device).state_dict()
         model.policy.load_state_dict(state)
     except Exception as e:
         raise CheckpointError(f"init_from = {policy_path}: not a compatible policy ({e})") from e
@@ -281,6 +283,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         "torch": torch.__version__,
     }  # fmt: skip
     atomic_write(run_dir / "summary.json", lambda t: t.write_text(json.dumps(summary, indent=2)))
+    export_model_zip(run_dir)  # the same weights as an SB3 model file (DDPG.load, the RL Zoo)
     plot_learning_curve(run_dir / "learning_curve.csv", run_dir / "learning_curve.png")
     where = run_dir
     if cfg.ship:

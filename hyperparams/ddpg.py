@@ -1,0 +1,15 @@
+"""RL Baselines3 Zoo hyperparameters: DDPG + HER on the microbot_rl env ids, as ``microbot-train
+algo=ddpg_her`` trains (made from conf/ by :func:`microbot_rl.nav.zoo.zoo_hyperparams`)::
+
+    python -m rl_zoo3.train --algo ddpg --env microbot_rl/VesselNav-v0 \\
+        --gym-packages microbot_rl -conf hyperparams/ddpg.py
+
+The features extractor, by its import path: microbot_rl.nav.features.VoxelTargetExtractor.
+"""
+
+from microbot_rl.nav.features import VoxelTargetExtractor
+from microbot_rl.nav.zoo import zoo_hyperparams
+
+hyperparams = zoo_hyperparams("ddpg")
+for _params in hyperparams.values():
+    assert _params["policy_kwargs"]["features_extractor_class"] is VoxelTargetExtractor

@@ -1,0 +1,15 @@
+"""RL Baselines3 Zoo hyperparameters: SAC + HER on the microbot_rl env ids, as ``microbot-train
+algo=sac_her`` trains (made from conf/ by :func:`microbot_rl.nav.zoo.zoo_hyperparams`)::
+
+    python -m rl_zoo3.train --algo sac --env microbot_rl/VesselNav-v0 \\
+        --gym-packages microbot_rl -conf hyperparams/sac.py
+
+The features extractor, by its import path: microbot_rl.nav.features.VoxelTargetExtractor.
+"""
+
+from microbot_rl.nav.features import VoxelTargetExtractor
+from microbot_rl.nav.zoo import zoo_hyperparams
+
+hyperparams = zoo_hyperparams("sac")
+for _params in hyperparams.values():
+    assert _params["policy_kwargs"]["features_extractor_class"] is VoxelTargetExtractor

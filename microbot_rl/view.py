@@ -1,0 +1,7 @@
+"""``python -m microbot_rl.view figure=fig3 case=R50_f10``: runs :mod:`microbot_rl.cli.view`."""
+
+import runpy
+
+if __name__ == "__main__":
+    # As __main__ with its own file, so Hydra finds conf/ relative to the cli module.
+    runpy.run_module("microbot_rl.cli.view", run_name="__main__", alter_sys=True)
