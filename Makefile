@@ -166,6 +166,11 @@ fig3-variants: $(STAMP) ## Fig. 3 variants (recovery rule, vessels_finetune) -> 
 fig4-variants: $(STAMP) ## Fig. 4 variants (recovery rule, vessels_finetune) -> results/fig4_variants/
 	$(call figure,fig4_variants)
 
+.PHONY: paper
+# Everything in the README's paper-vs-ours table, in this order (make builds prerequisites left to
+# right): the variant tables read the figures' tables, the movies replay the trajectories of fig2-4.
+paper: figures figure-variants fig5 figS4 figS5 figS6 movies ## Figs. 2-5, S4-S6, the variant rows and Movies S1-S4 from the shipped policies
+
 clean: ## remove caches (keeps .venv and results/)
 	rm -rf .pytest_cache .ruff_cache .hypothesis
 	find . -name __pycache__ -not -path './$(VENV)/*' -exec rm -rf {} +
