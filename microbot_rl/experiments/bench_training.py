@@ -2,7 +2,9 @@
 
 Writes ``results/bench/training.csv``: DDPG+HER gradient steps per second on the free-space
 task (the default CPU network, 11^3 sensor) against batch size, torch threads and the glibc
-allocator setting, each configuration in a fresh process; and env steps per second.
+allocator setting, each configuration in a fresh process; and env steps per second. Rows
+with ``side_by_side`` run two such processes at once: with numba's default thread pool (one
+worker per core), with one numba thread, and pinned to a core each.
 
 Writes ``results/bench/time_to_quality.csv`` from the shipped policies' learning curves
 (validation maps): for each policy, the wall clock (its warm-start ancestors' included) at
@@ -25,11 +27,12 @@ import pandas as pd
 
 from microbot_rl.evaluation.training_speed import step_ratio, time_to_quality
 from microbot_rl.io import atomic_write_csv
+from microbot_rl.provenance import REPO_ROOT
 
 GLIBC = "glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
 
 
-def measure(batch_size: int, threads: int, steps: int) -> dict:
+def measure(batch_size: int, threads: int, steps: int, core: int | None = None) -> dict:
     import gymnasium as gym
     import torch
     from hydra import compose, initialize_config_dir
@@ -38,8 +41,11 @@ def measure(batch_size: int, threads: int, steps: int) -> dict:
     import microbot_rl  # noqa: F401  (registers the envs)
     from microbot_rl.nav.training import build_model
 
+    if core is not None:  # every thread of this process on one core
+        for task in os.listdir("/proc/self/task"):
+            os.sched_setaffinity(int(task), {core})
     torch.set_num_threads(threads)
-    conf = str(Path(__file__).resolve().parents[1] / "conf")
+    conf = str(REPO_ROOT / "conf")
     with initialize_config_dir(config_dir=conf, version_base="1.3"):
         cfg = compose("train", overrides=[f"algo.batch_size={batch_size}",
                                           "algo.learning_starts=1000"])  # fmt: skip
@@ -103,6 +109,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("results/bench/training.csv"))
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--one", nargs=2, type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--core", type=int, default=None, help=argparse.SUPPRESS)
     ap.add_argument("--policies", type=Path, default=Path("results/policies"))
     ap.add_argument(
         "--quality-only",
@@ -111,7 +118,7 @@ def main() -> None:
     )
     args = ap.parse_args()
     if args.one:
-        print(json.dumps(measure(args.one[0], args.one[1], args.steps)))
+        print(json.dumps(measure(args.one[0], args.one[1], args.steps, args.core)))
         return
     quality = quality_table(args.policies)
     atomic_write_csv(quality, args.out.with_name("time_to_quality.csv"))
@@ -134,4 +141,21 @@ def main() -> None:
         rows.append({"batch_size": batch, "torch_threads": threads, "glibc_tunables": glibc,
                      **json.loads(out)})  # fmt: skip
         print(rows[-1])
-    atomic_write_csv(pd.DataFrame(rows), args.out)
+    # Two runs side by side (the README's advice on 2 cores): with numba's default of one
+    # worker thread per core in each, with one, and each run pinned to a core of its own.
+    for numba_threads, pinned in ((2, False), (1, False), (2, True)):
+        jobs = [subprocess.Popen(
+            [sys.executable, "-m", "microbot_rl.cli.bench_training", "--steps", str(args.steps),
+             "--one", "128", "1", *(["--core", str(k)] if pinned else [])],
+            env={**os.environ, "NUMBA_NUM_THREADS": str(numba_threads)},
+            stdout=subprocess.PIPE, text=True,
+        ) for k in range(2)]  # fmt: skip
+        for k, job in enumerate(jobs):
+            out = job.communicate()[0].strip().splitlines()[-1]
+            rows.append({"batch_size": 128, "torch_threads": 1, "glibc_tunables": False,
+                         "side_by_side": True, "numba_threads": numba_threads,
+                         "pinned_core": k if pinned else None, **json.loads(out)})  # fmt: skip
+            print(rows[-1])
+    table = pd.DataFrame(rows)
+    table["side_by_side"] = table["side_by_side"].astype("boolean").fillna(False)
+    atomic_write_csv(table, args.out)
