@@ -11,7 +11,7 @@ export OMP_NUM_THREADS ?= 1
 # glibc keeps freed buffers mapped instead of returning them to the OS on every torch op.
 TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296 NUMBA_NUM_THREADS=1
 
-.PHONY: help install test test-slow lint bench bench-training clean train-freespace train-vessel eval-lowlevel \
+.PHONY: help install test test-slow lint bench bench-training bench-figures clean train-freespace train-vessel eval-lowlevel \
 	figures fig2 fig3 fig4 lookahead train-robust
 # A figure: its cases as parallel Hydra jobs (joblib, 2 workers), then aggregate, then plot.
 cases = $(shell $(PY) -c "from omegaconf import OmegaConf as O; print(','.join(O.load('conf/figure/$(1).yaml').cases))" 2>/dev/null)
@@ -54,6 +54,9 @@ bench: $(STAMP) ## simulator throughput -> results/bench/simulator.csv
 bench-training: $(STAMP) ## DDPG+HER gradient steps/s vs batch, threads, allocator -> results/bench/training.csv
 	$(PY) -m microbot_rl.cli.bench_training --out results/bench/training.csv
 
+bench-figures: $(STAMP) ## run and time make fig2 ... movies (what make paper runs) -> results/bench/figures.csv
+	$(PY) -m microbot_rl.cli.bench_figures --out results/bench/figures.csv $(TARGETS)
+
 train-freespace: $(STAMP) ## train the free-space policy (~60 min on one core) under outputs/ (ARGS=ship=true to ship)
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=freespace $(ARGS)
 
@@ -66,7 +69,7 @@ train-robust: $(STAMP) ## the robust vessel policies, DDPG (warm start) and TD3 
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_robust_td3 $(ARGS); wait
 
 eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv
-	$(PY) -m microbot_rl.cli.eval_lowlevel
+	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.eval_lowlevel
 
 fig2: $(STAMP) ## Fig. 2 (free space) -> results/fig2/
 	$(call figure,fig2)

@@ -8,6 +8,7 @@ defaults:
   - world: null       # your own world (conf/world/: straight, curved, free); with policy_dir=
   - _self_
 
+n_jobs: 2             # processes the shipped table's (case, map) pairs run on (the table is the same)
 device: auto          # torch device: auto = the GPU when present, else CPU
 policy_dir: null      # your own map: one policy directory (with world=... or map=...)
 map: null             # your own map: a saved map (.npz from microbot-make-scene)
@@ -20,6 +21,12 @@ policies:
   vessels_finetune: ${paths.root}/results/policies/vessels_finetune
   vessels_robust: ${paths.root}/results/policies/vessels_robust
   vessels_robust_td3: ${paths.root}/results/policies/vessels_robust_td3
+  vessels_robust_chain: ${paths.root}/results/policies/vessels_robust_chain
+  vessels_robust_sac: ${paths.root}/results/policies/vessels_robust_sac
+# The reference row: the route oracle (knows the map; control/baselines.PointRouteOracle) on
+# the same episodes (same starts, targets, orientations and noise seed as every policy).
+route_oracle:
+  _target_: microbot_rl.control.baselines.PointRouteOracle
 out: null            # null: results/lowlevel/metrics.csv, or lowlevel.csv in the run dir (own map)
 seed: 4000            # robot starts, targets and noise
 max_steps: 200        # control steps
@@ -46,9 +53,17 @@ cases:
   - {policy: vessels_robust, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: route_oracle, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: route_oracle, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_td3, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_td3, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_td3, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_chain, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_chain, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_chain, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_sac, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_sac, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_sac, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
 
 hydra:
   run:

@@ -146,7 +146,9 @@ def test_eval_lowlevel_composes(tmp_path: Path):
     for name, path in cfg.policies.items():
         assert (Path(path) / "policy.pt").is_file(), name
     cases = instantiate(cfg.cases)
-    assert {c["policy"] for c in cases} == set(cfg.policies)
+    # every shipped policy, and the route oracle as the reference on the same episodes
+    assert {c["policy"] for c in cases} == {*cfg.policies, "route_oracle"}
+    assert instantiate(cfg.route_oracle).needs_voxels is False
     assert all(isinstance(c["world"], WorldSpec) for c in cases)
 
 

@@ -122,13 +122,25 @@ def test_a_tiny_movie_is_a_valid_mp4_in_which_the_robot_moves(tmp_path: Path):
     assert (Path(cfg.out_dir) / "movies.png").stat().st_size > 10_000
 
 
-def test_a_movie_refuses_trajectories_made_on_another_map(tmp_path: Path):
+@pytest.mark.parametrize("recorded", [True, False], ids=["rows_name_the_map", "older_rows"])
+def test_a_movie_refuses_trajectories_made_on_another_map(tmp_path: Path, recorded: bool):
+    """The rows name their map (``map_seed``); rows written before they did are replayed on
+    the figure config's lowest map seed. Either way, rows from another map are refused."""
+    rows = pd.read_csv(ROOT / "results" / "fig4" / "plot_data" / "trajectories.csv")
+    data = tmp_path / "data" / "fig4" / "plot_data"
+    data.mkdir(parents=True)
     figure_dir = tmp_path / "conf"
     figure_dir.mkdir()
     fig4 = OmegaConf.load(ROOT / "conf" / "figure" / "fig4.yaml")
-    fig4.params.map_seeds = [3002, 3003]  # not the map Fig. 4's trajectories were made on
+    if recorded:
+        rows = rows.assign(map_seed=3002)  # not the map Fig. 4's trajectories were made on
+    else:
+        rows = rows.drop(columns="map_seed", errors="ignore")
+        fig4.params.map_seeds = [3002, 3003]
+    rows.to_csv(data / "trajectories.csv", index=False)
     OmegaConf.save(fig4, figure_dir / "fig4.yaml")
-    cfg = movie_cfg(tmp_path, f"params.figure_dir={figure_dir}")
+    cfg = movie_cfg(tmp_path, f"params.figure_dir={figure_dir}",
+                    f"params.data_dir={tmp_path / 'data'}")  # fmt: skip
     assert not movies.compute_case("S4", movie_case(cfg), cfg)
     reason = (Path(cfg.out_dir) / "cases" / "S4.failed").read_text()
     assert "inside obstacles of the rebuilt map R50_H100_f0.05_seed3002" in reason

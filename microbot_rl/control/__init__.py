@@ -18,6 +18,7 @@ _WHERE = {
     "LearnedController": "learned",
     "DirectSteering": "baselines",
     "OracleRoute": "baselines",
+    "PointRouteOracle": "baselines",
     "steer_towards": "baselines",
     "FlowRemapped": "flow",
     "flow_heading": "flow",

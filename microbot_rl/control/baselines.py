@@ -169,3 +169,39 @@ class OracleRoute:
 
     def at_end(self, pos: np.ndarray, tolerance: float = 3.0) -> np.ndarray:
         return self.route.at_end(pos, tolerance)
+
+
+class PointRouteOracle:
+    """The route oracle for point targets: each robot follows its own :class:`OracleRoute`
+    from its start to its target (planned on the known scene, replanned as it goes), steered
+    by :func:`steer_towards`. The low-level table's reference: what knowing the map buys on
+    the episodes a policy is scored on.
+
+    Use :meth:`route_targets` as the rollout's ``targets`` and the oracle as its controller.
+
+    :param physics: robot parameters of the episodes (its ``w_max``, ``t_c`` steer)
+    :param sensor: unused (it reads the map, not the sensor); kept so the oracle is scored with
+        the same sensor and physics as a loaded policy
+    :param oracle: keyword arguments of :class:`OracleRoute` (``lookahead``, ``corridor`` ...)
+    """
+
+    needs_voxels = False
+
+    def __init__(self, physics: RobotParams | None = None, sensor: VoxelSensor | None = None,
+                 **oracle) -> None:  # fmt: skip
+        self.physics = physics or RobotParams()
+        self.sensor = sensor or VoxelSensor()
+        self.oracle = oracle
+
+    def route_targets(self, scene: Scene, starts: np.ndarray, goals: np.ndarray):
+        """Plan every robot's route; returns ``targets(pos) -> (N, 3)`` for :func:`rollout`."""
+        routes = [OracleRoute(scene, np.array([s, g]), 1, **self.oracle)
+                  for s, g in zip(starts, goals, strict=True)]  # fmt: skip
+
+        def targets(pos: np.ndarray) -> np.ndarray:
+            return np.concatenate([r.targets(pos[b : b + 1]) for b, r in enumerate(routes)])
+
+        return targets
+
+    def act(self, pos, ori, voxels, targets):
+        return steer_towards(ori, targets - pos, self.physics)

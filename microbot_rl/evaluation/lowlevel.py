@@ -9,8 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from joblib import Parallel, delayed
 from stable_baselines3.common.policies import BasePolicy
 
+from microbot_rl.control.baselines import PointRouteOracle
 from microbot_rl.control.controller import Controller
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.rollout import rollout
@@ -32,6 +34,14 @@ class LowLevelResult:
     success_fraction: float
     mean_steps: float  # control steps to first arrival, over successful episodes
     mean_optimal_steps: float  # straight-line distance / (v_sp t_c), over the same episodes
+    # per successful episode: steps / its optimal steps; the mean ratio is dominated by the few
+    # episodes a robot spends trapped behind cells, which these two separate from the rest
+    median_steps_over_optimal: float
+    slow_fraction: float  # successful episodes that took more than SLOW x their optimal steps
+
+
+#: An episode slower than this many times its straight-line optimum counts as slow.
+SLOW = 2.0
 
 
 def sample_starts_targets(
@@ -67,22 +77,39 @@ def evaluate_lowlevel(
 ) -> LowLevelResult:
     """Success fraction and steps to arrival against the straight-line optimum, for a trained
     policy (anything with SB3's ``predict``) or any
-    :class:`~microbot_rl.control.controller.Controller`."""
+    :class:`~microbot_rl.control.controller.Controller`; a controller with a
+    ``route_targets(scene, starts, goals)`` method (:class:`~microbot_rl.control.baselines.
+    PointRouteOracle`) is fed the targets along its own routes."""
     rng = np.random.default_rng(seed)
     starts, targets = sample_starts_targets(scene, n_episodes, distance, rng)
     controller = policy if hasattr(policy, "act") else LearnedController(policy)
+    route = getattr(controller, "route_targets", None)
+    feed = route(scene, starts, targets) if route is not None else (lambda pos: targets)
     traj = rollout(
         controller, scene, starts, random_axes(rng, n_episodes), physics, sensor,
-        lambda pos: targets, max_steps, seed=seed,
+        feed, max_steps, seed=seed,
     )  # fmt: skip
     arrival = first_arrival(traj, targets, arrival_threshold)
-    ok = arrival > 0
     optimal = np.linalg.norm(targets - starts, axis=1) / physics.step_length
+    return episode_statistics(arrival, optimal)
+
+
+def episode_statistics(arrival: np.ndarray, optimal: np.ndarray) -> LowLevelResult:
+    """The result of episodes with first-arrival steps ``arrival`` (``-1``: never) and
+    straight-line optimal steps ``optimal``: means over the successful episodes, and per
+    successful episode ``arrival / optimal``, its median and the share above :data:`SLOW`."""
+    ok = arrival > 0
+    if not ok.any():
+        nan = float("nan")
+        return LowLevelResult(len(arrival), 0.0, nan, nan, nan, nan)
+    ratio = arrival[ok] / optimal[ok]
     return LowLevelResult(
-        n_episodes=n_episodes,
+        n_episodes=len(arrival),
         success_fraction=float(ok.mean()),
-        mean_steps=float(arrival[ok].mean()) if ok.any() else float("nan"),
-        mean_optimal_steps=float(optimal[ok].mean()) if ok.any() else float("nan"),
+        mean_steps=float(arrival[ok].mean()),
+        mean_optimal_steps=float(optimal[ok].mean()),
+        median_steps_over_optimal=float(np.median(ratio)),
+        slow_fraction=float(np.mean(ratio > SLOW)),
     )
 
 
@@ -139,7 +166,7 @@ class LowLevelEvaluator:
 
 def per_map_rows(
     policy_name: str,
-    policy: LoadedPolicy,
+    policy: LoadedPolicy | PointRouteOracle,
     world_name: str,
     scenes: Iterable[Scene],
     distance: Sequence[float],
@@ -168,13 +195,14 @@ def summarise_rows(rows: Sequence[dict], n_episodes: int) -> pd.DataFrame:
     NaN for a single map)."""
     table = summarise_over_maps(pd.DataFrame(rows), ["policy", "world"],
                                 ["success_fraction", "mean_steps", "mean_optimal_steps",
-                                 "steps_over_optimal"])  # fmt: skip
+                                 "steps_over_optimal", "median_steps_over_optimal",
+                                 "slow_fraction"])  # fmt: skip
     table.insert(2, "n_episodes_per_map", n_episodes)
     return table
 
 
 def lowlevel_table(
-    policies: Mapping[str, LoadedPolicy],
+    policies: Mapping[str, LoadedPolicy | PointRouteOracle],
     cases: Sequence[Mapping],
     map_seeds: Sequence[int],
     n_episodes: int,
@@ -182,19 +210,36 @@ def lowlevel_table(
     arrival_threshold: float,
     seed: int,
     scene_dir: str | None = None,
+    n_jobs: int = 1,
 ) -> pd.DataFrame:
     """``make eval-lowlevel``'s table: each case (``policy``, ``world_name``, ``world`` spec,
     ``distance``) on every map of ``map_seeds`` (noise on); per row the mean over maps of
-    success and steps, with 95 % intervals across maps (:mod:`microbot_rl.evaluation.stats`)."""
-    rows = []
+    success and steps, with 95 % intervals across maps (:mod:`microbot_rl.evaluation.stats`).
+
+    :param n_jobs: processes the (case, map) pairs are spread over (joblib); every pair is
+        seeded on its own, so the table does not depend on it
+    """
+    n_jobs = check_int("n_jobs", n_jobs, 1)
+    jobs = []
     for case in cases:
         world = case["world"]
         seeds = map_seeds if world.rbc_fraction > 0 else map_seeds[:1]  # free space: one map
-        scenes = (make_scene(world.replace(seed=int(s)), scene_dir) for s in seeds)
-        rows += per_map_rows(case["policy"], policies[case["policy"]], case["world_name"],
-                             scenes, case["distance"], n_episodes, max_steps,
-                             arrival_threshold, seed)  # fmt: skip
-    return summarise_rows(rows, n_episodes)
+        jobs += [(case, world.replace(seed=int(s)), k) for k, s in enumerate(seeds)]
+    run = delayed(_case_on_map)
+    rows = Parallel(n_jobs=n_jobs)(
+        run(c["policy"], policies[c["policy"]], c["world_name"], w, k, c["distance"],
+            n_episodes, max_steps, arrival_threshold, seed, scene_dir)
+        for c, w, k in jobs
+    )  # fmt: skip
+    return summarise_rows([r for rs in rows for r in rs], n_episodes)
+
+
+def _case_on_map(policy_name, policy, world_name, world, k, distance, n_episodes, max_steps,
+                 arrival_threshold, seed, scene_dir) -> list[dict]:  # fmt: skip
+    # map k of a case uses seed + k, as per_map_rows numbers its maps
+    return per_map_rows(policy_name, policy, world_name, [make_scene(world, scene_dir)],
+                        distance, n_episodes, max_steps, arrival_threshold,
+                        seed + k)  # fmt: skip
 
 
 #: The shipped policies' table (``make eval-lowlevel``), relative to the repository root; an

@@ -103,6 +103,14 @@ def placed_map(spec: WorldSpec, scene_dir: str | None) -> Scene:
     return make_scene(spec, scene_dir)
 
 
+def map_of(record: dict, seed: int) -> WorldSpec:
+    """The world spec of a case's map with ``seed`` (from its record's ``worlds``)."""
+    for w in record["worlds"]:
+        if int(w["seed"]) == seed:
+            return WorldSpec.from_dict(w)
+    raise KeyError(f"no map with seed {seed} among the case's worlds")
+
+
 def rbc_motion_for(spec: Any, cfg: Any) -> RBCMotionParams:
     """The RBC motion of a case: ``world.rbc_motion`` (still unless configured), switched on
     where the case sets ``rbc_motion: true``."""

@@ -46,6 +46,7 @@ from microbot_rl.experiments.cases import (
     configured,
     drivers,
     finished_cases,
+    map_of,
     moving_vs_still,
     placed_map,
     policy_for,
@@ -296,24 +297,25 @@ SLAB = 8.0
 
 def _plot_data(out: Path, traj: pd.DataFrame, records: dict, scene_dir: str | None) -> None:
     """Decimated trajectories (first map, a few robots), the RBCs under them (that map's cells
-    near the drawn plane) and mean progress curves."""
+    near the drawn plane), both with their ``map_seed``, and mean progress curves."""
     keep, progress, cells = [], [], []
     for case, g in traj.groupby("case"):
         spec = Fig3Case(**records[case]["spec"])
         if spec.recovery or spec.policy is not None:
             continue
-        first = g[g.map_seed == g.map_seed.min()]
+        seed = int(g.map_seed.min())
+        first = g[g.map_seed == seed]
         if spec.controller == "learned" and not spec.rbc_motion:
             robots = first.robot.unique()[: 26 if spec.kind == "lattice" else 6]
             sub = first[first.robot.isin(robots) & (first.step % 2 == 0)]
-            keep.append(sub[["case", "robot", "t", "x", "y", "z"]])
-            world = WorldSpec.from_dict(records[case]["worlds"][0])
+            keep.append(sub[["case", "map_seed", "robot", "t", "x", "y", "z"]])
+            world = map_of(records[case], seed)
             if world.rbc_fraction > 0:
                 scene = placed_map(world, scene_dir)
                 table = cells_table(scene.centres, scene.axes, scene.scales)
                 if spec.kind != "lattice":  # near the plane the panel shows
                     table = table[table[_depth(spec.kind)].abs() < SLAB]
-                cells.append(table.assign(case=case))
+                cells.append(table.assign(case=case, map_seed=seed))
         if spec.kind != "lattice":
             samples = spec.waypoints(spec.vessel())
             L = path_progress(g[["x", "y", "z"]].to_numpy(), samples)

@@ -39,6 +39,7 @@ from microbot_rl.experiments.cases import (
     configured,
     drivers,
     finished_cases,
+    map_of,
     moving_vs_still,
     placed_map,
     policy_for,
@@ -200,12 +201,14 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         mean_z = mean_z[(np.arange(len(mean_z)) % 10) == 0]
         elevation.append(pd.DataFrame({"case": case, "t": mean_z.index, "z": mean_z.values}))
         if learned and not spec.recovery and spec.policy is None and not spec.rbc_motion:
-            first = g[(g.map_seed == g.map_seed.min()) & (g.robot == 0) & (g.step % 2 == 0)]
-            examples.append(first[["case", "t", "x", "y", "z"]])
-            world = WorldSpec.from_dict(rec["worlds"][0])
+            seed = int(g.map_seed.min())
+            first = g[(g.map_seed == seed) & (g.robot == 0) & (g.step % 2 == 0)]
+            examples.append(first[["case", "map_seed", "t", "x", "y", "z"]])
+            world = map_of(rec, seed)
             if world.rbc_fraction > 0:
                 scene = placed_map(world, cfg.paths.scene_dir)
-                cells.append(cells_table(scene.centres, scene.axes, scene.scales).assign(case=case))
+                cells.append(cells_table(scene.centres, scene.axes, scene.scales)
+                             .assign(case=case, map_seed=seed))  # fmt: skip
     metrics = pd.DataFrame(rows)
     oracle = metrics[metrics.controller == "oracle"].set_index("rbc_fraction")
     ref = metrics.rbc_fraction.map(oracle["elevation_speed_ratio"]) if len(oracle) else np.nan

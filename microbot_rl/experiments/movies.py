@@ -150,12 +150,19 @@ def _figure_case(source: str, case: str, params: DictConfig, cases: DictConfig):
     return spec
 
 
-def _world(source: str, spec, params: DictConfig) -> WorldSpec | None:
-    """The world spec of a figure case's plot data: its vessel and its lowest map seed."""
+def _world(source: str, spec, params: DictConfig, rows: pd.DataFrame) -> WorldSpec | None:
+    """The world spec of a figure case's plot data ``rows``: its vessel and the map seed the
+    rows record (plot data written before they had one: the case's lowest map seed)."""
     if source == "fig2":
         return None
     vessel = spec.vessel() if source == "fig3" else StraightVessel(params.radius, params.length)
-    seed = min(int(s) for s in (spec.map_seeds or params.map_seeds))
+    if "map_seed" in rows and rows.map_seed.notna().any():
+        seeds = rows.map_seed.dropna().unique()
+        if len(seeds) != 1:
+            raise ValueError(f"{source}: a panel's rows come from maps {sorted(seeds)}, not one")
+        seed = int(seeds[0])
+    else:
+        seed = min(int(s) for s in (spec.map_seeds or params.map_seeds))
     return WorldSpec(vessel, spec.rbc_fraction, seed)
 
 
@@ -200,9 +207,10 @@ def build_panels(case: str, spec: MovieCase, cfg: DictConfig) -> list[Panel]:
         if getattr(source_case, "rbc_motion", False):
             # the plot data keep no cell positions over time to replay moving cells with
             raise ConfigError(f"cases.{case}.panels", name, "cases with still RBCs")
-        world = _world(spec.source, source_case, fig_params)
+        rows = data[data.case == name]
+        world = _world(spec.source, source_case, fig_params, rows)
         scene = Scene(FreeSpace()) if world is None else make_scene(world, cfg.paths.scene_dir)
-        times, tracks = _tracks(data[data.case == name], spec.step_stride,
+        times, tracks = _tracks(rows, spec.step_stride,
                                 float(cfg.physics.t_c), spec.robots)  # fmt: skip
         points = np.concatenate(tracks)
         blocked = inside_obstacles(scene, points, float(p.position_tolerance))

@@ -33,7 +33,7 @@ from microbot_rl.world.rbc import (
     pack_cells,
     rbc_contains,
 )
-from microbot_rl.world.rbc_placement import OccupancyGrid
+from microbot_rl.world.rbc_placement import OccupancyGrid, footprint_box
 from microbot_rl.world.scene import CELL_MIXED, ROBOT_RADIUS, Scene, SceneArrays
 from microbot_rl.world.vessel import FREE, lumen_outside
 
@@ -77,23 +77,10 @@ def _raster(shape, origin, vox, kind, vp, wall_pad, cell, delta, out):
     the same arithmetic as :func:`~microbot_rl.world.rbc_placement._footprint`) as flat indices
     into ``out``; returns ``(count, inside)``, ``inside`` False if a voxel lies outside the
     padded lumen or the grid. One pass where clear, fit and mark take three."""
-    centre = cell[0, :3]
-    axis = cell[0, 3:6]
-    s = cell[0, 6]
-    r_lim = 4.0 * s + delta
-    h_lim = 1.3 * s + 1.2 * delta + 1e-9
     pad_h = H_PAD_FACTOR * delta
     lo = np.empty(3, np.int64)
     hi = np.empty(3, np.int64)
-    inside = True
-    for d in range(3):
-        ext = r_lim * math.sqrt(max(0.0, 1.0 - axis[d] ** 2)) + h_lim * abs(axis[d])
-        lo[d] = int(math.floor((centre[d] - ext - origin[d]) / vox - 0.5))
-        hi[d] = int(math.ceil((centre[d] + ext - origin[d]) / vox - 0.5))
-        if lo[d] < 0 or hi[d] >= shape[d]:
-            inside = False
-        lo[d] = max(lo[d], 0)
-        hi[d] = min(hi[d], shape[d] - 1)
+    inside = footprint_box(cell, origin, vox, shape, delta, lo, hi)
     n = 0
     for ix in range(lo[0], hi[0] + 1):
         x = origin[0] + (ix + 0.5) * vox

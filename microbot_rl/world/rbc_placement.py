@@ -29,27 +29,39 @@ from microbot_rl.world.vessel import Vessel, lumen_outside
 
 
 @njit(cache=True)
-def _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, mode):
-    """Visit the voxels of one conservatively dilated cell (``cell``: one packed row, ``(1, 7)``).
-
-    mode 0: return True if all are free and inside the lumen; 1: mark them; 2: clear them.
-    """
+def footprint_box(cell, origin, vox, shape, delta, lo, hi):
+    """The voxel index box ``[lo, hi]`` (filled in, clipped to the grid ``shape``) that holds one
+    conservatively dilated cell (``cell``: one packed row, ``(1, 7)``); returns whether the
+    unclipped box lay inside the grid. Shared by every kernel that rasterises a cell."""
     centre = cell[0, :3]
     axis = cell[0, 3:6]
     s = cell[0, 6]
     r_lim = 4.0 * s + delta
     h_lim = 1.3 * s + 1.2 * delta + 1e-9
-    pad_h = H_PAD_FACTOR * delta
-    lo = np.empty(3, np.int64)
-    hi = np.empty(3, np.int64)
+    inside = True
     for d in range(3):
         ext = r_lim * math.sqrt(max(0.0, 1.0 - axis[d] ** 2)) + h_lim * abs(axis[d])
         lo[d] = int(math.floor((centre[d] - ext - origin[d]) / vox - 0.5))
         hi[d] = int(math.ceil((centre[d] + ext - origin[d]) / vox - 0.5))
-        if mode == 0 and (lo[d] < 0 or hi[d] >= occ.shape[d]):
-            return False
+        if lo[d] < 0 or hi[d] >= shape[d]:
+            inside = False
         lo[d] = max(lo[d], 0)
-        hi[d] = min(hi[d], occ.shape[d] - 1)
+        hi[d] = min(hi[d], shape[d] - 1)
+    return inside
+
+
+@njit(cache=True)
+def _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, mode):
+    """Visit the voxels of one conservatively dilated cell (``cell``: one packed row, ``(1, 7)``).
+
+    mode 0: return True if all are free and inside the lumen; 1: mark them; 2: clear them.
+    """
+    pad_h = H_PAD_FACTOR * delta
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
+    inside = footprint_box(cell, origin, vox, occ.shape, delta, lo, hi)
+    if mode == 0 and not inside:
+        return False
     for ix in range(lo[0], hi[0] + 1):
         x = origin[0] + (ix + 0.5) * vox
         for iy in range(lo[1], hi[1] + 1):
