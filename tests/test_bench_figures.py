@@ -50,3 +50,29 @@ def test_the_default_targets_are_make_papers():
     for d in deps:  # `figures` is fig2 fig3 fig4
         expanded += ["fig2", "fig3", "fig4"] if d == "figures" else [d]
     assert tuple(expanded) == bench_figures.PAPER_TARGETS
+
+
+def test_the_time_to_quality_figure_draws_each_policy_with_that_world(tmp_path: Path):
+    import json
+
+    from microbot_rl.experiments.bench_training import plot_time_to_quality
+
+    for name, world in (("a", "R50_f10"), ("b", "R50_f10"), ("c", "free")):
+        run = tmp_path / name
+        run.mkdir()
+        (run / "config.yaml").write_text("algo:\n  name: sac\n")
+        (run / "summary.json").write_text(
+            json.dumps({"wall_clock_s": 120.0, "training_wall_clock_s": 180.0})
+        )
+        pd.DataFrame(
+            {
+                "timesteps": [1, 2],
+                "wall_s": [60.0, 120.0],
+                f"{world}/success": [0.9, 0.97],
+                f"{world}/mean_steps": [12.0, 11.0],
+                f"{world}/mean_optimal_steps": [8.0, 8.0],
+            }
+        ).to_csv(run / "learning_curve.csv")
+    out = tmp_path / "ttq.png"
+    assert plot_time_to_quality(tmp_path, out) == ["a", "b"]  # c has no R50 curve
+    assert out.stat().st_size > 10_000

@@ -6,7 +6,8 @@ allocator setting, each configuration in a fresh process; and env steps per seco
 with ``side_by_side`` run two such processes at once: with numba's default thread pool (one
 worker per core), with one numba thread, and pinned to a core each.
 
-Writes ``results/bench/time_to_quality.csv`` from the shipped policies' learning curves
+Writes ``results/bench/time_to_quality.csv`` (and the figure ``time_to_quality.png``) from the
+shipped policies' learning curves
 (validation maps): for each policy, the wall clock (its warm-start ancestors' included) at
 which R50 10 % success first reaches 0.95 at <= 1.3x the optimal steps, the same without the
 step bound, and the env steps and gradient updates per second the run achieved.
@@ -104,6 +105,45 @@ def quality_table(policies: Path, world: str = "R50_f10", max_ratio: float = 1.3
     return pd.DataFrame(rows)
 
 
+def plot_time_to_quality(policies: Path, out: Path, world: str = "R50_f10",
+                         max_ratio: float = 1.3) -> list[str]:  # fmt: skip
+    """The time-to-quality figure: each shipped policy's validation success and step ratio on
+    ``world`` against its training wall clock (warm-start ancestors included, so a chain link
+    starts where its parent's clock stopped), with the bars (success 0.95, ``max_ratio``).
+    Returns the policies drawn."""
+    from omegaconf import OmegaConf
+
+    from microbot_rl.plotting import plt, save_figure
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    drawn = []
+    for summary_file in sorted(policies.glob("*/summary.json")):
+        run = summary_file.parent
+        curve = pd.read_csv(run / "learning_curve.csv")
+        if f"{world}/success" not in curve:
+            continue
+        summary = json.loads(summary_file.read_text())
+        ancestors = float(summary.get("training_wall_clock_s") or summary["wall_clock_s"])
+        ancestors -= float(summary["wall_clock_s"])
+        minutes = (curve.wall_s + ancestors) / 60
+        algo = OmegaConf.load(run / "config.yaml").algo.get("name", "ddpg").upper()
+        label = f"{run.name} ({algo})"
+        a.plot(minutes, curve[f"{world}/success"], marker=".", label=label)
+        b.plot(minutes, step_ratio(curve, world), marker=".", label=label)
+        drawn.append(run.name)
+    a.axhline(0.95, color="k", ls="--", lw=0.8, label="bar: 0.95")
+    b.axhline(max_ratio, color="k", ls="--", lw=0.8, label=f"bar: {max_ratio}x")
+    a.set(title=f"A  {world} success (validation maps, noise on)", xlabel="training wall clock, "
+          "ancestors included (min)", ylabel="success fraction", ylim=(0.5, 1.01))  # fmt: skip
+    b.set(title="B  steps to arrival / straight-line optimum", ylabel="steps / optimal",
+          xlabel="training wall clock, ancestors included (min)", ylim=(1.0, None))  # fmt: skip
+    a.legend(fontsize=7, loc="lower right")
+    b.legend(fontsize=7, loc="upper right")
+    save_figure(fig, out)
+    plt.close(fig)
+    return drawn
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("results/bench/training.csv"))
@@ -122,6 +162,7 @@ def main() -> None:
         return
     quality = quality_table(args.policies)
     atomic_write_csv(quality, args.out.with_name("time_to_quality.csv"))
+    plot_time_to_quality(args.policies, args.out.with_name("time_to_quality.png"))
     print(quality.to_string(index=False))
     if args.quality_only:
         return
