@@ -22,6 +22,7 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pandas as pd
@@ -68,20 +69,26 @@ def measure(batch_size: int, threads: int, steps: int, core: int | None = None) 
             "env_steps_per_s": round(2000 / (time.perf_counter() - t0), 1)}  # fmt: skip
 
 
-def quality_table(policies: Path, world: str = "R50_f10", max_ratio: float = 1.3) -> pd.DataFrame:
-    """One row per shipped policy under ``policies`` whose learning curve scores ``world``."""
+def shipped_curves(policies: Path, world: str) -> Iterator[tuple]:
+    """``(run dir, summary, learning curve, algo config, ancestors' training s)`` of each
+    shipped policy under ``policies`` whose learning curve scores ``world``."""
     from omegaconf import OmegaConf
 
-    rows = []
     for summary_file in sorted(policies.glob("*/summary.json")):
         run = summary_file.parent
-        summary = json.loads(summary_file.read_text())
         curve = pd.read_csv(run / "learning_curve.csv")
         if f"{world}/success" not in curve:
             continue
-        algo = OmegaConf.load(run / "config.yaml").algo
+        summary = json.loads(summary_file.read_text())
         ancestors = float(summary.get("training_wall_clock_s") or summary["wall_clock_s"])
         ancestors -= float(summary["wall_clock_s"])
+        yield run, summary, curve, OmegaConf.load(run / "config.yaml").algo, ancestors
+
+
+def quality_table(policies: Path, world: str = "R50_f10", max_ratio: float = 1.3) -> pd.DataFrame:
+    """One row per shipped policy under ``policies`` whose learning curve scores ``world``."""
+    rows = []
+    for run, summary, curve, algo, ancestors in shipped_curves(policies, world):
         strict = time_to_quality(curve, world, 0.95, max_ratio, wall_offset=ancestors)
         loose = time_to_quality(curve, world, 0.95, wall_offset=ancestors)
         parent = summary.get("parent") or {}
@@ -111,23 +118,13 @@ def plot_time_to_quality(policies: Path, out: Path, world: str = "R50_f10",
     ``world`` against its training wall clock (warm-start ancestors included, so a chain link
     starts where its parent's clock stopped), with the bars (success 0.95, ``max_ratio``).
     Returns the policies drawn."""
-    from omegaconf import OmegaConf
-
     from microbot_rl.plotting import plt, save_figure
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     drawn = []
-    for summary_file in sorted(policies.glob("*/summary.json")):
-        run = summary_file.parent
-        curve = pd.read_csv(run / "learning_curve.csv")
-        if f"{world}/success" not in curve:
-            continue
-        summary = json.loads(summary_file.read_text())
-        ancestors = float(summary.get("training_wall_clock_s") or summary["wall_clock_s"])
-        ancestors -= float(summary["wall_clock_s"])
+    for run, _, curve, algo, ancestors in shipped_curves(policies, world):
         minutes = (curve.wall_s + ancestors) / 60
-        algo = OmegaConf.load(run / "config.yaml").algo.get("name", "ddpg").upper()
-        label = f"{run.name} ({algo})"
+        label = f"{run.name} ({algo.get('name', 'ddpg').upper()})"
         a.plot(minutes, curve[f"{world}/success"], marker=".", label=label)
         b.plot(minutes, step_ratio(curve, world), marker=".", label=label)
         drawn.append(run.name)
