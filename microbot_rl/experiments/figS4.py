@@ -165,7 +165,7 @@ def plot(cfg: DictConfig) -> None:
             ax.plot(r.t, r.distance, lw=0.7, color=f"C{k}", ls="-" if m.rescale else "--",
                     label=_label(m) if j == 0 else None)  # fmt: skip
     ax.set(yscale="log", xlabel="t (τ)", ylabel="distance to the target (a)",
-           title="F  localisation at (-30, -30, -30) a, every repeat")  # fmt: skip
+           title="F  localisation at (-30, -30, -30) a\n(every repeat)")  # fmt: skip
     ax.legend(fontsize=7)
     panels = [(7, "G", "steps_over_straight_line", "first arrival (2 a) / straight-line steps"),
               (8, "H", "hover_over_R", "mean distance after arrival / R")]  # fmt: skip
