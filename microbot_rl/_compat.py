@@ -27,6 +27,7 @@ MOVED: dict[str, str] = {
     "microbot_rl.controllers": "microbot_rl.control",
     "microbot_rl.hierarchy": "microbot_rl.control",
     "microbot_rl.rollout": "microbot_rl.control.rollout",
+    "microbot_rl.control.paths": "microbot_rl.world.paths",
     "microbot_rl.metrics": "microbot_rl.evaluation.metrics",
     "microbot_rl.nav.evaluate": "microbot_rl.evaluation.lowlevel",
     "microbot_rl.plots": "microbot_rl.plotting",

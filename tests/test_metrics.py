@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from microbot_rl.control.paths import PatrolPath, StraightPath
+from microbot_rl.world.paths import PatrolPath, StraightPath
 from microbot_rl.evaluation.metrics import (
     dtw_deviation,
     elevation_speed_ratio,

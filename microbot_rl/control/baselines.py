@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 
 from microbot_rl.control.follower import PathFollower
-from microbot_rl.control.paths import PolylinePath
+from microbot_rl.world.paths import PolylinePath
 from microbot_rl.control.planning import plan_route
 from microbot_rl.control.rollout import rollout
 from microbot_rl.errors import check_int, check_range

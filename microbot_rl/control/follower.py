@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from microbot_rl.control.paths import Path
+from microbot_rl.world.paths import Path
 from microbot_rl.errors import check_range
 
 

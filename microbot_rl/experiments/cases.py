@@ -29,7 +29,7 @@ from omegaconf import OmegaConf
 from microbot_rl.control.baselines import DirectSteering, OracleRoute, algorithm1_trace
 from microbot_rl.control.follower import PathFollower, Recovery
 from microbot_rl.control.learned import LearnedController
-from microbot_rl.control.paths import PolylinePath
+from microbot_rl.world.paths import PolylinePath
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.stats import mean_ci
 from microbot_rl.io import atomic_write, atomic_write_csv

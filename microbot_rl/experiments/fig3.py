@@ -33,7 +33,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from microbot_rl.control.flow import FlowRemapped
 from microbot_rl.control.learned import LearnedController
-from microbot_rl.control.paths import CenterlinePath, StraightPath
+from microbot_rl.world.paths import CenterlinePath, StraightPath
 from microbot_rl.control.rollout import rollout
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.metrics import first_arrival, path_progress, reached_end, speed_ratio

@@ -22,7 +22,7 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from microbot_rl.control.paths import PatrolPath
+from microbot_rl.world.paths import PatrolPath
 from microbot_rl.control.rollout import rollout
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.metrics import (

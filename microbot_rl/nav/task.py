@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from microbot_rl.errors import check_range
+from microbot_rl.errors import ConfigError, check_range
+from microbot_rl.world.paths import point_ahead, random_path_through
 from microbot_rl.world.scene import Scene
 
 
@@ -27,6 +28,12 @@ class ReachTarget:
         curriculum is complete
     :param curriculum_fraction: the current cap as a fraction of ``max_distance`` (the
         curriculum's ``T_e + (T_s - T_e) exp(-k / T_d)``), 1 without a curriculum
+    :param path_fraction: share of episodes whose target is set as Algorithm 1 sets it: on a
+        random path through the start (:func:`~microbot_rl.world.paths.random_path_through`:
+        along the vessel's axis, straight, centreline or helical), the first point at least
+        ``d_s`` ahead, ``d_s`` uniform in ``lookahead`` (capped by the curriculum). The target
+        stays fixed for the episode, so HER's relabelled goals stay consistent.
+    :param lookahead: ``(low, high)`` range of ``d_s`` (a) for the path targets
     """
 
     def __init__(
@@ -35,6 +42,8 @@ class ReachTarget:
         min_distance: float = 0.0,
         max_distance: float = 30.0,
         curriculum_fraction: float = 1.0,
+        path_fraction: float = 0.0,
+        lookahead: tuple[float, float] = (13.0, 30.0),
     ) -> None:
         self.arrival_threshold = check_range(
             "env.task.arrival_threshold", arrival_threshold, 0.0, low_inclusive=False
@@ -43,6 +52,11 @@ class ReachTarget:
         self.max_distance = check_range(
             "env.task.max_distance", max_distance, self.min_distance, low_inclusive=False
         )
+        self.path_fraction = check_range("env.task.path_fraction", path_fraction, 0.0, 1.0)
+        lo, hi = (float(x) for x in lookahead)
+        if not 0.0 < lo <= hi:
+            raise ConfigError("env.task.lookahead", list(lookahead), "[low, high], 0 < low <= high")
+        self.lookahead = (lo, hi)
         self.curriculum_fraction = 1.0
         self.set_curriculum(curriculum_fraction)
 
@@ -71,7 +85,13 @@ class ReachTarget:
         self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 1000
     ) -> np.ndarray:
         """A free point whose inf-norm distance from ``start`` is uniform in
-        ``[min_distance, distance_cap]`` (direction uniform over the cube's surface)."""
+        ``[min_distance, distance_cap]`` (direction uniform over the cube's surface), or, in a
+        share ``path_fraction`` of the calls, a path target (see the class docstring; drawn
+        uniformly as above if 20 random paths give no free one)."""
+        if self.path_fraction > 0.0 and rng.random() < self.path_fraction:
+            target = self._path_target(rng, scene, start)
+            if target is not None:
+                return target
         for _ in range(tries):
             d = rng.uniform(self.min_distance, self.distance_cap)
             offset = rng.uniform(-d, d, 3)
@@ -82,3 +102,17 @@ class ReachTarget:
         raise RuntimeError(
             f"no free target within {self.distance_cap} a of {start.tolist()} after {tries} tries"
         )
+
+    def _path_target(
+        self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 20
+    ) -> np.ndarray | None:
+        lo, hi = self.lookahead
+        hi = max(min(hi, self.distance_cap), self.min_distance)
+        for _ in range(tries):
+            path = random_path_through(scene.vessel, start, rng, length=2.0 * self.lookahead[1])
+            target = point_ahead(path.points, start, rng.uniform(min(lo, hi), hi))
+            if self.distance(start, target) >= self.min_distance and not scene.blocked(
+                target[None]
+            )[0]:
+                return target
+        return None

@@ -7,7 +7,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from microbot_rl.errors import check_range
-from microbot_rl.world.vessel import CurvedVessel
+from microbot_rl.world.vessel import CurvedVessel, FreeSpace, Vessel
 
 
 class Path(ABC):
@@ -95,3 +95,65 @@ class PolylinePath(Path):
         if len(self.points) == 1:
             return np.broadcast_to(self.points[0], (*q.shape, 3)).copy()
         return np.stack([np.interp(q, self.s, self.points[:, d]) for d in range(3)], axis=-1)
+
+
+def _axis_point(vessel: Vessel, z: np.ndarray) -> np.ndarray:
+    if isinstance(vessel, CurvedVessel):
+        return vessel.centreline(z)
+    z = np.asarray(z, dtype=np.float64)
+    return np.stack([np.zeros_like(z), np.zeros_like(z), z], axis=-1)
+
+
+def _lumen_radius(vessel: Vessel, z: np.ndarray) -> np.ndarray:
+    if isinstance(vessel, CurvedVessel):
+        return vessel.radius_at(z)
+    return np.full(np.shape(z), float(vessel.radius))
+
+
+def random_path_through(
+    vessel: Vessel,
+    point: np.ndarray,
+    rng: np.random.Generator,
+    length: float = 60.0,
+    helix_fraction: float = 0.5,
+    max_turn_rate: float = 1.4,
+    spacing: float = 0.25,
+) -> PolylinePath:
+    """A random path of the kinds the high-level controller follows, from ``point`` on.
+
+    In a vessel it runs along the axis, up or down at random: with probability
+    ``1 - helix_fraction`` parallel to the axis (a straight or centreline path, shifted to pass
+    through ``point``), otherwise a helix about the axis through ``point``, turning at a rate
+    uniform in ``[-max_turn_rate, max_turn_rate]`` rad per a of axial travel (the patrol of
+    Fig. 4 turns at ``k3 / k1 = 1.4``), its radius scaled with the lumen's. In free space it is
+    a straight line in a uniformly random direction. The path stops at the vessel's ends.
+
+    :param length: axial extent (a) of the path before it is cut at the vessel's ends (in
+        free space its length)
+    :param spacing: arc-length resolution of the returned polyline (a)
+    """
+    point = np.asarray(point, dtype=np.float64)
+    if isinstance(vessel, FreeSpace):
+        d = rng.normal(size=3)
+        return PolylinePath(point + np.outer(np.arange(0.0, length, spacing), d / np.linalg.norm(d)))
+    sign = rng.choice((-1.0, 1.0))
+    z0 = point[2]
+    c0 = _axis_point(vessel, z0)
+    rel = point - c0
+    r0 = float(np.hypot(rel[0], rel[1]))
+    rate = rng.uniform(-max_turn_rate, max_turn_rate) if rng.random() < helix_fraction else 0.0
+    # axial step that keeps the helix's arc-length step near ``spacing``
+    dz = spacing / np.sqrt(1.0 + (rate * r0) ** 2)
+    z = z0 + sign * np.arange(0.0, length + dz, dz)
+    z = z[(z >= 0.0) & (z <= vessel.length)]
+    phase = np.arctan2(rel[1], rel[0]) + rate * (z - z0)
+    r = r0 * _lumen_radius(vessel, z) / _lumen_radius(vessel, z0)
+    lateral = np.stack([r * np.cos(phase), r * np.sin(phase), np.zeros_like(z)], axis=-1)
+    return PolylinePath(_axis_point(vessel, z) + lateral)
+
+
+def point_ahead(samples: np.ndarray, start: np.ndarray, d_s: float) -> np.ndarray:
+    """Algorithm 1's target for a robot at ``start``: the first of a path's ``samples``
+    (``(N, 3)``, in order) at least ``d_s`` (a) from it, or the path's end."""
+    far = np.linalg.norm(samples - np.asarray(start), axis=1) >= d_s
+    return samples[int(np.argmax(far))] if far.any() else samples[-1]
