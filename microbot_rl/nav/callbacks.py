@@ -23,28 +23,62 @@ def curriculum_fraction(episodes: float, t_s: float, t_e: float, t_d: float) -> 
 
 
 class CurriculumCallback(BaseCallback):
-    """Grow the start-target distance cap with the number of finished episodes.
+    """Grow the start-target distance cap with the number of finished episodes and, with
+    ``density_start`` set, the RBC fraction of the maps episodes are drawn from: a density
+    curriculum, ``cap(k) = f_end + (f_start - f_end) exp(-k / density_t_d)``, applied through
+    the env's ``set_density_cap`` (maps above the cap are not drawn).
 
     :param t_s: starting fraction of ``S_m`` (authors: 0.3)
     :param t_e: final fraction (authors: 1)
     :param t_d: decay constant in episodes (authors: 10 000)
+    :param density_start: RBC fraction cap at the start; None: no density curriculum
+    :param density_end: the cap it tends to (the placement ceiling is ~0.14 in R50)
+    :param density_t_d: its decay constant in episodes
     """
 
-    def __init__(self, t_s: float = 0.3, t_e: float = 1.0, t_d: float = 10_000.0, verbose=0):
+    def __init__(
+        self,
+        t_s: float = 0.3,
+        t_e: float = 1.0,
+        t_d: float = 10_000.0,
+        density_start: float | None = None,
+        density_end: float = 0.14,
+        density_t_d: float = 400.0,
+        verbose=0,
+    ):
         super().__init__(verbose)
         self.t_s = check_range("curriculum.t_s", t_s, 0.0, 1.0)
         self.t_e = check_range("curriculum.t_e", t_e, 0.0, 1.0)
         self.t_d = check_range("curriculum.t_d", t_d, 0.0, low_inclusive=False)
+        self.density_start = density_start
+        if density_start is not None:
+            check_range("curriculum.density_start", density_start, 0.0, 0.25)
+        self.density_end = check_range("curriculum.density_end", density_end, 0.0, 0.25)
+        self.density_t_d = check_range(
+            "curriculum.density_t_d", density_t_d, 0.0, low_inclusive=False
+        )
         self.episodes = 0
 
     @property
     def fraction(self) -> float:
         return curriculum_fraction(self.episodes, self.t_s, self.t_e, self.t_d)
 
+    @property
+    def density_cap(self) -> float | None:
+        if self.density_start is None:
+            return None
+        return curriculum_fraction(
+            self.episodes, self.density_start, self.density_end, self.density_t_d
+        )
+
     def _apply(self) -> None:
         self.training_env.env_method("set_curriculum", self.fraction)
         self.logger.record("curriculum/fraction", self.fraction)
         self.logger.record("curriculum/episodes", self.episodes)
+        cap = self.density_cap
+        if cap is not None:
+            self.training_env.env_method("set_density_cap", cap)
+            self.logger.record("curriculum/density_cap", cap)
 
     def _on_training_start(self) -> None:
         self._apply()

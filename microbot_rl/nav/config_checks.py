@@ -244,6 +244,12 @@ CURRICULUM: Table = {
     "t_s": real(0.0, 1.0),
     "t_e": real(0.0, 1.0),
     "t_d": real(0.0, low_inclusive=False),
+    "density_start": Value(
+        "null (no density curriculum) or a number in [0, 0.25]",
+        lambda v: v is None or (_is_number(v) and 0.0 <= v <= 0.25),
+    ),
+    "density_end": real(0.0, 0.25),
+    "density_t_d": real(0.0, low_inclusive=False),
 }
 
 #: Top-level keys of ``conf/train.yaml`` (the top level is open: Hydra and the groups add more).

@@ -104,6 +104,10 @@ class MicrobotNavEnv(gym.Env):
                 "env.weights", list(w), f"{len(scenes)} non-negative numbers, not all 0"
             )
         self.weights = w / w.sum()
+        self._fractions = np.array([
+            s.spec.rbc_fraction if s.spec is not None else s.rbc_fraction() for s in self.scenes
+        ])  # fmt: skip
+        self._draw = self.weights
         self.physics = physics or RobotParams(noise=False)
         self.sensor = sensor or VoxelSensor()
         self.task = task or ReachTarget()
@@ -121,6 +125,16 @@ class MicrobotNavEnv(gym.Env):
     def set_curriculum(self, fraction: float) -> None:
         """Called by :class:`~microbot_rl.nav.callbacks.CurriculumCallback`."""
         self.task.set_curriculum(fraction)
+
+    def set_density_cap(self, cap: float) -> None:
+        """Density curriculum hook (:class:`~microbot_rl.nav.callbacks.CurriculumCallback`):
+        from now on draw only maps whose RBC fraction (as requested by their spec) is at most
+        ``cap``, with their configured relative weights; the sparsest maps if none is."""
+        eligible = self._fractions <= cap + 1e-9
+        if not np.any(eligible & (self.weights > 0)):
+            eligible = self._fractions == self._fractions[self.weights > 0].min()
+        w = np.where(eligible, self.weights, 0.0)
+        self._draw = w / w.sum()
 
     def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
         return self.task.compute_reward(achieved_goal, desired_goal)
@@ -144,7 +158,7 @@ class MicrobotNavEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         rng = self.np_random
-        self._scene_index = int(rng.choice(len(self.scenes), p=self.weights))
+        self._scene_index = int(rng.choice(len(self.scenes), p=self._draw))
         self._sim = self._sims[self._scene_index]
         self._sim.rng = rng
         placed = self.scenes[self._scene_index]
