@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
+import torch
 from stable_baselines3.common.policies import BasePolicy
 
+from microbot_rl.errors import check_int
 from microbot_rl.nav.observation import build_observation
 from microbot_rl.nav.policy import LoadedPolicy
 
@@ -21,3 +24,47 @@ class LearnedController:
             build_observation(pos, ori, voxels, targets), deterministic=True
         )
         return actions
+
+
+class CriticSearchController(LearnedController):
+    """The trained policy, its action picked by its own critic: among the actor's action and
+    a ``grid x grid`` lattice over the action square, the one of highest ``Q(s, a)`` (the
+    smallest over the critics for TD3 and SAC). The actor of DDPG follows the gradient of
+    ``Q`` and can settle where a robot pushes against a cell that a turn would clear; the
+    search reads the same critic globally. Deterministic: the lattice is fixed.
+
+    :param policy: a :class:`LoadedPolicy` (or an SB3 actor-critic policy) with a ``critic``
+    :param grid: lattice points per action axis (``grid**2 + 1`` candidates a robot a step)
+    """
+
+    def __init__(self, policy: LoadedPolicy | BasePolicy, grid: int = 9, margin: float = 0.0) -> None:
+        super().__init__(policy)
+        self.model = getattr(policy, "model", policy)
+        if getattr(self.model, "critic", None) is None:
+            raise ValueError("CriticSearchController needs a policy with a critic")
+        self.grid = check_int("control.grid", grid, 2)
+        self.margin = margin
+        axis = torch.linspace(-1.0, 1.0, self.grid)
+        self.lattice = torch.cartesian_prod(axis, axis)
+        # a loaded policy's sensor and training physics, so it is scored like the policy
+        self.sensor = getattr(policy, "sensor", None)
+        self.physics = getattr(policy, "physics", None)
+
+    def act(self, pos, ori, voxels, targets):
+        obs = build_observation(pos, ori, voxels, targets)
+        model = self.model
+        model.set_training_mode(False)
+        with torch.no_grad():
+            obs_t, _ = model.obs_to_tensor(obs)
+            own = model._predict(obs_t, deterministic=True).reshape(-1, 2).to(torch.float32)
+            n = own.shape[0]
+            critic = model.critic
+            features = critic.extract_features(obs_t, critic.features_extractor)
+            cand = torch.cat([own[:, None], self.lattice.to(own)[None].expand(n, -1, -1)], 1)
+            k = cand.shape[1]
+            qin = torch.cat([features.repeat_interleave(k, 0), cand.reshape(n * k, 2)], 1)
+            q = torch.stack([qf(qin) for qf in critic.q_networks], 0).amin(0).reshape(n, k)
+            i = q.argmax(1)
+            i = torch.where(q[torch.arange(n), i] > q[:, 0] + self.margin, i, torch.zeros_like(i))
+            best = cand[torch.arange(n), i]
+        return best.cpu().numpy().astype(np.float32)

@@ -31,7 +31,7 @@ def rollout(
     """Step ``len(starts)`` robots together for up to ``max_steps`` control steps.
 
     :param targets: maps positions ``(N, 3)`` to the current targets ``(N, 3)`` each step (a
-        constant for point targets, a :class:`~microbot_rl.world.paths.PathFollower` for paths)
+        constant for point targets, a :class:`~microbot_rl.control.follower.PathFollower` for paths)
     :param done: maps positions to a per-robot bool; the loop ends once all are done
     :param record_targets: if a list, each step's targets are appended to it
     :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``); moving ones move a

@@ -34,6 +34,9 @@ class ReachTarget:
         ``d_s`` ahead, ``d_s`` uniform in ``lookahead`` (capped by the curriculum). The target
         stays fixed for the episode, so HER's relabelled goals stay consistent.
     :param lookahead: ``(low, high)`` range of ``d_s`` (a) for the path targets
+    :param blocked_fraction: share of episodes whose (uniformly drawn) target lies behind an
+        RBC: the straight segment from the start to it passes through a cell, so the robot
+        must go round. These are the episodes in which a policy is held behind cells.
     """
 
     def __init__(
@@ -44,6 +47,7 @@ class ReachTarget:
         curriculum_fraction: float = 1.0,
         path_fraction: float = 0.0,
         lookahead: tuple[float, float] = (13.0, 30.0),
+        blocked_fraction: float = 0.0,
     ) -> None:
         self.arrival_threshold = check_range(
             "env.task.arrival_threshold", arrival_threshold, 0.0, low_inclusive=False
@@ -57,6 +61,14 @@ class ReachTarget:
         if not 0.0 < lo <= hi:
             raise ConfigError("env.task.lookahead", list(lookahead), "[low, high], 0 < low <= high")
         self.lookahead = (lo, hi)
+        self.blocked_fraction = check_range(
+            "env.task.blocked_fraction", blocked_fraction, 0.0, 1.0
+        )
+        if self.path_fraction + self.blocked_fraction > 1.0:
+            raise ConfigError(
+                "env.task.blocked_fraction", blocked_fraction,
+                f"[0, 1 - env.task.path_fraction] = [0, {1.0 - self.path_fraction:g}]",
+            )  # fmt: skip
         self.curriculum_fraction = 1.0
         self.set_curriculum(curriculum_fraction)
 
@@ -86,12 +98,25 @@ class ReachTarget:
     ) -> np.ndarray:
         """A free point whose inf-norm distance from ``start`` is uniform in
         ``[min_distance, distance_cap]`` (direction uniform over the cube's surface), or, in a
-        share ``path_fraction`` of the calls, a path target (see the class docstring; drawn
-        uniformly as above if 20 random paths give no free one)."""
-        if self.path_fraction > 0.0 and rng.random() < self.path_fraction:
-            target = self._path_target(rng, scene, start)
+        share ``path_fraction`` of the calls, a path target, and in a share
+        ``blocked_fraction`` a target behind a cell (see the class docstring; drawn uniformly
+        as above if 20 tries give none)."""
+        special = self.path_fraction + self.blocked_fraction
+        if special > 0.0:
+            u = rng.random()
+            if u < self.path_fraction:
+                target = self._path_target(rng, scene, start)
+            elif u < special:
+                target = self._blocked_target(rng, scene, start)
+            else:
+                target = None
             if target is not None:
                 return target
+        return self._uniform_target(rng, scene, start, tries)
+
+    def _uniform_target(
+        self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 1000
+    ) -> np.ndarray:
         for _ in range(tries):
             d = rng.uniform(self.min_distance, self.distance_cap)
             offset = rng.uniform(-d, d, 3)
@@ -116,3 +141,19 @@ class ReachTarget:
             )[0]:
                 return target
         return None
+
+    def _blocked_target(
+        self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 20
+    ) -> np.ndarray | None:
+        for _ in range(tries):
+            target = self._uniform_target(rng, scene, start)
+            if segment_blocked(scene, start, target):
+                return target
+        return None
+
+
+def segment_blocked(scene: Scene, a: np.ndarray, b: np.ndarray, step: float = 0.5) -> bool:
+    """Whether the straight segment from ``a`` to ``b`` passes through a cell (or the wall),
+    tested every ``step`` (a) for the robot's centre."""
+    n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1)
+    return bool(scene.blocked(a + np.linspace(0.0, 1.0, n + 1)[:, None] * (b - a)).any())
