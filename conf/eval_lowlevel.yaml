@@ -27,6 +27,13 @@ policies:
 # the same episodes (same starts, targets, orientations and noise seed as every policy).
 route_oracle:
   _target_: microbot_rl.control.baselines.PointRouteOracle
+# Controllers built on a shipped policy (control/): name -> its _target_ and the name (in
+# policies above) of the policy it wraps.
+wrapped:
+  vessels_robust_critic_search:   # the critic picks the action (issue 8: it does not help)
+    _target_: microbot_rl.control.learned.CriticSearchController
+    policy: vessels_robust
+    grid: 9
 out: null            # null: results/lowlevel/metrics.csv, or lowlevel.csv in the run dir (own map)
 seed: 4000            # robot starts, targets and noise
 max_steps: 200        # control steps
@@ -55,6 +62,7 @@ cases:
   - {policy: vessels_robust, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: route_oracle, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: route_oracle, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_critic_search, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_td3, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_td3, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_td3, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}

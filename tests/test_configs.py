@@ -146,9 +146,11 @@ def test_eval_lowlevel_composes(tmp_path: Path):
     for name, path in cfg.policies.items():
         assert (Path(path) / "policy.pt").is_file(), name
     cases = instantiate(cfg.cases)
-    # every shipped policy, and the route oracle as the reference on the same episodes
-    assert {c["policy"] for c in cases} == {*cfg.policies, "route_oracle"}
+    # every shipped policy, the route oracle as the reference on the same episodes, and the
+    # controllers built on a shipped policy
+    assert {c["policy"] for c in cases} == {*cfg.policies, "route_oracle", *cfg.wrapped}
     assert instantiate(cfg.route_oracle).needs_voxels is False
+    assert all(node.policy in cfg.policies for node in cfg.wrapped.values())
     assert all(isinstance(c["world"], WorldSpec) for c in cases)
 
 

@@ -9,10 +9,10 @@ from microbot_rl import FreeSpace, RobotParams, Scene, StraightVessel, VoxelSens
 from microbot_rl.control.baselines import DirectSteering, OracleRoute
 from microbot_rl.control.flow import FlowRemapped, flow_heading
 from microbot_rl.control.follower import PathFollower
-from microbot_rl.world.paths import PatrolPath, StraightPath
 from microbot_rl.control.planning import plan_route
 from microbot_rl.control.rollout import rollout
 from microbot_rl.evaluation.metrics import dtw_deviation, first_arrival, progress_slope
+from microbot_rl.world.paths import PatrolPath, StraightPath
 
 
 def follow(path, controller, scene, physics, n=1, steps=3000, d_s=15.0, seed=0):

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from microbot_rl.world.paths import PatrolPath, StraightPath
 from microbot_rl.evaluation.metrics import (
     dtw_deviation,
     elevation_speed_ratio,
@@ -15,6 +14,7 @@ from microbot_rl.evaluation.metrics import (
     speed_ratio,
 )
 from microbot_rl.evaluation.stats import mean_ci, summarise_over_maps
+from microbot_rl.world.paths import PatrolPath, StraightPath
 
 V_SP, T_C = 100.0, 0.02  # a/tau, tau: 2 a per control step
 

@@ -1,8 +1,8 @@
 # @package _global_
 # A vessels_robust_chain link with a density curriculum (issue 8): episodes draw only maps
 # whose RBC fraction is at most 0.15 - 0.07 exp(-k / 400) after k episodes, so the 10 % maps
-# join after ~135 episodes, the 12 % ones after ~290 and the 14 % ones (the placement ceiling
-# in R50; R25 jams near 12.8 %, R12 and the curved vessels near 10 %) after ~640. Two denser
+# join after ~135 episodes, the 12 % ones after ~340 and the 14 % ones (the placement ceiling
+# in R50; R25 jams near 12.8 %, R12 and the curved vessels near 10 %) after ~780. Two denser
 # maps join the chain's mixture; everything else is the chain link's (warm start from
 # vessels_robust, lr 1e-4, sigma 0.2 -> 0.05, 81 min), so the chain link is its control.
 #   microbot-train experiment=vessels_robust_density

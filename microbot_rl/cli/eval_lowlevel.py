@@ -5,7 +5,8 @@ Noise on, all episodes of a map stepped in lockstep through one batched policy c
 - With no ``policy_dir``: every shipped policy on the test maps (seeds never used in training or
   validation) -> ``results/lowlevel/metrics.csv``
   (:func:`microbot_rl.evaluation.lowlevel.lowlevel_table`), with the route oracle's rows
-  (``route_oracle``: it knows the map) on the same episodes as the reference.
+  (``route_oracle``: it knows the map) on the same episodes as the reference, and the rows of
+  controllers built on a shipped policy (``wrapped``: e.g. the critic-guided action choice).
 - Your own map: ``microbot-eval policy_dir=<policy dir> world=straight world.vessel.radius=25
   world.rbc_fraction=0.1 world.seed=4100`` (any ``conf/world/`` group and its keys; several
   maps with ``world_seeds=[...]``) or ``map=<file.npz>`` (a map saved by
@@ -40,6 +41,11 @@ def main(cfg: DictConfig) -> None:
     if cfg.policy_dir is None and world is None and cfg.map is None:
         policies = {name: load_policy(path, device) for name, path in cfg.policies.items()}
         policies["route_oracle"] = instantiate(cfg.route_oracle)
+        for name, node in cfg.get("wrapped", {}).items():
+            if node.policy not in policies:
+                raise ConfigError(f"wrapped.{name}.policy", node.policy,
+                                  f"one of {sorted(cfg.policies)}")  # fmt: skip
+            policies[name] = instantiate(node, policy=policies[node.policy])
         table = lowlevel_table(policies, instantiate(cfg.cases), list(cfg.map_seeds), *runs,
                                cfg.paths.scene_dir, n_jobs=cfg.n_jobs)  # fmt: skip
         out = Path(cfg.out or Path(cfg.paths.root) / SHIPPED_TABLE)

@@ -13,10 +13,10 @@ import dataclasses
 import numpy as np
 
 from microbot_rl.control.follower import PathFollower
-from microbot_rl.world.paths import PolylinePath
 from microbot_rl.control.planning import plan_route
 from microbot_rl.control.rollout import rollout
 from microbot_rl.errors import check_int, check_range
+from microbot_rl.world.paths import PolylinePath
 from microbot_rl.world.robot import RobotParams, frames
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.vessel import FreeSpace

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from microbot_rl.world.paths import Path
 from microbot_rl.errors import check_range
+from microbot_rl.world.paths import Path
 
 
 @njit(cache=True)

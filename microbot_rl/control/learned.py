@@ -37,7 +37,9 @@ class CriticSearchController(LearnedController):
     :param grid: lattice points per action axis (``grid**2 + 1`` candidates a robot a step)
     """
 
-    def __init__(self, policy: LoadedPolicy | BasePolicy, grid: int = 9, margin: float = 0.0) -> None:
+    def __init__(
+        self, policy: LoadedPolicy | BasePolicy, grid: int = 9, margin: float = 0.0
+    ) -> None:
         super().__init__(policy)
         self.model = getattr(policy, "model", policy)
         if getattr(self.model, "critic", None) is None:

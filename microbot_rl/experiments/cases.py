@@ -29,13 +29,13 @@ from omegaconf import OmegaConf
 from microbot_rl.control.baselines import DirectSteering, OracleRoute, algorithm1_trace
 from microbot_rl.control.follower import PathFollower, Recovery
 from microbot_rl.control.learned import LearnedController
-from microbot_rl.world.paths import PolylinePath
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.stats import mean_ci
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.policy import LoadedPolicy, load_policy
 from microbot_rl.provenance import file_hash, provenance, relative_to_repo
 from microbot_rl.world.maps import make_scene
+from microbot_rl.world.paths import PolylinePath
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene

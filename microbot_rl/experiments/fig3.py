@@ -33,7 +33,6 @@ from omegaconf import DictConfig, OmegaConf
 
 from microbot_rl.control.flow import FlowRemapped
 from microbot_rl.control.learned import LearnedController
-from microbot_rl.world.paths import CenterlinePath, StraightPath
 from microbot_rl.control.rollout import rollout
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.metrics import first_arrival, path_progress, reached_end, speed_ratio
@@ -69,6 +68,7 @@ from microbot_rl.experiments.plot_style import (
     plt,
     save_figure,
 )
+from microbot_rl.world.paths import CenterlinePath, StraightPath
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene

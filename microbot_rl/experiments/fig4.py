@@ -22,7 +22,6 @@ import pandas as pd
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from microbot_rl.world.paths import PatrolPath
 from microbot_rl.control.rollout import rollout
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.metrics import (
@@ -63,6 +62,7 @@ from microbot_rl.experiments.plot_style import (
     plt,
     save_figure,
 )
+from microbot_rl.world.paths import PatrolPath
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.spec import WorldSpec

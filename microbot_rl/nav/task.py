@@ -61,9 +61,7 @@ class ReachTarget:
         if not 0.0 < lo <= hi:
             raise ConfigError("env.task.lookahead", list(lookahead), "[low, high], 0 < low <= high")
         self.lookahead = (lo, hi)
-        self.blocked_fraction = check_range(
-            "env.task.blocked_fraction", blocked_fraction, 0.0, 1.0
-        )
+        self.blocked_fraction = check_range("env.task.blocked_fraction", blocked_fraction, 0.0, 1.0)
         if self.path_fraction + self.blocked_fraction > 1.0:
             raise ConfigError(
                 "env.task.blocked_fraction", blocked_fraction,
@@ -136,9 +134,10 @@ class ReachTarget:
         for _ in range(tries):
             path = random_path_through(scene.vessel, start, rng, length=2.0 * self.lookahead[1])
             target = point_ahead(path.points, start, rng.uniform(min(lo, hi), hi))
-            if self.distance(start, target) >= self.min_distance and not scene.blocked(
-                target[None]
-            )[0]:
+            if (
+                self.distance(start, target) >= self.min_distance
+                and not scene.blocked(target[None])[0]
+            ):
                 return target
         return None
 

@@ -135,7 +135,9 @@ def random_path_through(
     point = np.asarray(point, dtype=np.float64)
     if isinstance(vessel, FreeSpace):
         d = rng.normal(size=3)
-        return PolylinePath(point + np.outer(np.arange(0.0, length, spacing), d / np.linalg.norm(d)))
+        return PolylinePath(
+            point + np.outer(np.arange(0.0, length, spacing), d / np.linalg.norm(d))
+        )
     sign = rng.choice((-1.0, 1.0))
     z0 = point[2]
     c0 = _axis_point(vessel, z0)
