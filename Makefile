@@ -135,9 +135,12 @@ figS5: $(STAMP) ## Fig. S5 (free-space lattice in a uniform flow, remapped and p
 figS6: $(STAMP) ## Fig. S6 (R50 vessel with RBCs in a uniform flow, remapped and plain, 5 maps) -> results/figS6/
 	$(call figure,figS6)
 
-.PHONY: fig5
+.PHONY: fig5 held
 fig5: $(STAMP) ## Fig. 5 (t-SNE of the critic, V against the shortest-path V_est; toy and R50 10 %) -> results/fig5/
 	$(call figure,fig5)
+
+held: $(STAMP) ## the critic where robots are held behind cells (V against the return that followed) -> results/held/
+	$(call figure,held)
 
 .PHONY: export-policies view zoo-enjoy
 export-policies: $(STAMP) ## write model.zip (SB3's model file: DDPG.load, the RL Zoo) beside each shipped policy.pt

@@ -26,6 +26,7 @@ def rollout(
     seed: int = 0,
     done: Callable[[np.ndarray], np.ndarray] | None = None,
     record_targets: list | None = None,
+    record_orientations: list | None = None,
     rbc_motion: RBCMotionParams = STILL,
 ) -> np.ndarray:
     """Step ``len(starts)`` robots together for up to ``max_steps`` control steps.
@@ -34,6 +35,8 @@ def rollout(
         constant for point targets, a :class:`~microbot_rl.control.follower.PathFollower` for paths)
     :param done: maps positions to a per-robot bool; the loop ends once all are done
     :param record_targets: if a list, each step's targets are appended to it
+    :param record_orientations: if a list, each step's orientations ``(N, 3)`` (before the
+        step, as the policy saw them) are appended to it
     :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``); moving ones move a
         fresh copy of ``scene``, which stays the placed map
     :return: positions ``(T + 1, N, 3)``, ``T <= max_steps``
@@ -46,6 +49,8 @@ def rollout(
         tgt = targets(sim.pos)
         if record_targets is not None:
             record_targets.append(tgt.copy())
+        if record_orientations is not None:
+            record_orientations.append(sim.ori.copy())
         voxels = (
             sensor.sense(sim.scene.arrays, sim.pos, sim.ori) if controller.needs_voxels else None
         )

@@ -1,0 +1,20 @@
+# @package _global_
+# The critic where robots are held behind cells (issue 8): on the low-level table's own
+# episodes (make eval-lowlevel: test maps 4001-4005, seed 4000, 10-25 a, noise on), the
+# learned value V = Q(s, mu(s)) of states before arrival against the return G the policy then
+# collected; held = less than min_progress a closer to the target in the last window steps.
+#   make held -> results/held/{metrics.csv,held.png}
+figure_name: held
+figure_module: microbot_rl.experiments.held
+params:
+  n_episodes: 200      # per map, as make eval-lowlevel
+  distance: [10.0, 25.0]
+  max_steps: 200       # control steps
+  seed: 4000           # map k: seed + k (make eval-lowlevel's episodes)
+  window: 20           # control steps looked back for progress
+  min_progress: 2.0    # a: one step's length; less progress than this in the window = held
+  stride: 5            # control steps between sampled states
+_robust: &robust ${paths.root}/results/policies/vessels_robust
+cases:
+  R50_f10: {policy: *robust, radius: 50.0}
+  R12_f10: {policy: *robust, radius: 12.0}
