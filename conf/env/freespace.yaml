@@ -7,5 +7,8 @@ task:
   arrival_threshold: 3.0   # a, inf-norm (authors' finishThresh in training)
   min_distance: 2.0
   max_distance: 45.0       # S_m (a): the curriculum's final cap
+  path_fraction: 0.0       # share of targets set as Algorithm 1 sets them, d_s ahead on a random path
+  lookahead: [13.0, 30.0]  # a: the range of that d_s
+  blocked_fraction: 0.0    # share of targets behind a cell (the straight line passes through one)
 max_episode_steps: 100
 render_mode: null        # rgb_array: env.render() returns a frame (RecordVideo)

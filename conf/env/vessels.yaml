@@ -13,6 +13,9 @@ task:
   arrival_threshold: 3.0
   min_distance: 2.0
   max_distance: 40.0
+  path_fraction: 0.0       # share of targets set as Algorithm 1 sets them, d_s ahead on a random path
+  lookahead: [13.0, 30.0]  # a: the range of that d_s
+  blocked_fraction: 0.0    # share of targets behind a cell (the straight line passes through one)
 max_episode_steps: 100
 render_mode: null        # rgb_array: env.render() returns a frame (RecordVideo)
 scene_dir: ${paths.scene_dir}

@@ -21,7 +21,7 @@ class Path(ABC):
 
     def sample(self, spacing: float = 0.25, oversample: int = 64) -> np.ndarray:
         """Points along the path at (nearly) equal arc-length ``spacing`` (a)."""
-        check_range("path.spacing", spacing, 0.0, low_inclusive=False)
+        check_range("Path.sample: spacing", spacing, 0.0, low_inclusive=False, argument=True)
         q = np.linspace(0.0, self.q_end, 4096 * oversample)
         pts = self.point(q)
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
@@ -70,7 +70,10 @@ class PatrolPath(Path):
                  k3: float = 7.0, z_start: float = 0.0) -> None:  # fmt: skip
         self.r0, self.k1, self.k2, self.k3 = r0, k1, k2, k3
         self.z_start = z_start
-        self.q_end = check_range("path.z_end", z_end, z_start, low_inclusive=False) / k1
+        self.q_end = (
+            check_range("PatrolPath: z_end", z_end, z_start, low_inclusive=False, argument=True)
+            / k1
+        )
 
     def point(self, q):
         q = np.asarray(q, dtype=np.float64)
