@@ -181,7 +181,8 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     states, failed = finished_cases(out, "states")
     records = case_records(out)
     rows, scatter = [], []
-    for case, g in states.groupby("case", sort=False):
+    for case in [c for c in cfg.cases if c in set(states.case)]:  # the config's order
+        g = states[states.case == case]
         pm = per_map(g)
         spec = records[case]["spec"]
         row = {"case": case, "policy": Path(spec["policy"]).name, "radius": spec["radius"],
