@@ -11,7 +11,7 @@ export OMP_NUM_THREADS ?= 1
 # glibc keeps freed buffers mapped instead of returning them to the OS on every torch op.
 TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296 NUMBA_NUM_THREADS=1
 
-.PHONY: help install test test-slow lint bench bench-training bench-figures clean train-freespace train-vessel eval-lowlevel \
+.PHONY: help install test test-slow lint bench bench-training bench-figures clean train-freespace train-vessel eval-lowlevel validate \
 	figures fig2 fig3 fig4 lookahead train-robust
 # A figure: its cases as parallel Hydra jobs (joblib, 2 workers), then aggregate, then plot.
 cases = $(shell $(PY) -c "from omegaconf import OmegaConf as O; print(','.join(O.load('conf/figure/$(1).yaml').cases))" 2>/dev/null)
@@ -70,6 +70,9 @@ train-robust: $(STAMP) ## the robust vessel policies, DDPG (warm start) and TD3 
 
 eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv
 	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.eval_lowlevel
+
+validate: $(STAMP) ## model selection: the candidate vessel policies on validation maps -> results/lowlevel/validation.csv
+	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.eval_lowlevel --config-name eval_validation
 
 fig2: $(STAMP) ## Fig. 2 (free space) -> results/fig2/
 	$(call figure,fig2)

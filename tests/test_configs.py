@@ -210,6 +210,16 @@ def test_eval_lowlevel_maps_are_test_maps(tmp_path: Path):
     assert not bad, "; ".join(bad)
 
 
+def test_eval_validation_selects_on_validation_maps_only(tmp_path: Path):
+    cfg = compose_cfg("eval_validation", tmp_path)
+    assert cfg.out.endswith("results/lowlevel/validation.csv") and not cfg.wrapped
+    seeds = [(f"map_seeds[{i}]", int(s)) for i, s in enumerate(cfg.map_seeds)]
+    assert not out_of_band(seeds, VALIDATION) and len(seeds) >= 4
+    cases = instantiate(cfg.cases)
+    assert {c["policy"] for c in cases} <= set(cfg.policies)
+    assert {c["world_name"] for c in cases} == {"R50_f10", "R25_f10", "R12_f10", "curved15_f10"}
+
+
 def figure_seeds(node: Any, where: str = "") -> Iterator[tuple[str, int]]:
     """Map seeds of a figure config: ``scene_seed`` and ``map_seeds`` anywhere, and ``seed``
     inside world specs (other ``seed`` keys seed robots and noise, not maps)."""

@@ -41,7 +41,7 @@ def main(cfg: DictConfig) -> None:
     if cfg.policy_dir is None and world is None and cfg.map is None:
         policies = {name: load_policy(path, device) for name, path in cfg.policies.items()}
         policies["route_oracle"] = instantiate(cfg.route_oracle)
-        for name, node in cfg.get("wrapped", {}).items():
+        for name, node in (cfg.get("wrapped") or {}).items():
             if node.policy not in policies:
                 raise ConfigError(f"wrapped.{name}.policy", node.policy,
                                   f"one of {sorted(cfg.policies)}")  # fmt: skip

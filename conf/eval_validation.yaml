@@ -1,0 +1,23 @@
+# microbot-eval --config-name eval_validation   (make validate): model selection. The candidate
+# vessel policies on VALIDATION maps (seeds 2001-2004; never training, never figure or test
+# maps), the low-level table's protocol otherwise -> results/lowlevel/validation.csv.
+defaults:
+  - eval_lowlevel
+  - _self_
+
+out: ${paths.root}/results/lowlevel/validation.csv
+map_seeds: [2001, 2002, 2003, 2004]
+wrapped: null          # no wrapped controllers here
+cases:
+  - {policy: vessels_robust, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_chain, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_sac, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_chain, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_sac, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_chain, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_sac, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_chain, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_sac, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
