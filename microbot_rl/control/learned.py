@@ -35,6 +35,8 @@ class CriticSearchController(LearnedController):
 
     :param policy: a :class:`LoadedPolicy` (or an SB3 actor-critic policy) with a ``critic``
     :param grid: lattice points per action axis (``grid**2 + 1`` candidates a robot a step)
+    :param margin: a lattice action replaces the actor's only if its ``Q`` is higher by more
+        than this (return units, about control steps); 0: the plain maximum
     """
 
     def __init__(
@@ -44,7 +46,7 @@ class CriticSearchController(LearnedController):
         self.model = getattr(policy, "model", policy)
         if getattr(self.model, "critic", None) is None:
             raise ValueError("CriticSearchController needs a policy with a critic")
-        self.grid = check_int("control.grid", grid, 2)
+        self.grid = check_int("CriticSearchController: grid", grid, 2, argument=True)
         self.margin = margin
         axis = torch.linspace(-1.0, 1.0, self.grid)
         self.lattice = torch.cartesian_prod(axis, axis)

@@ -1,4 +1,6 @@
-"""Paths for the high-level controller: parametric curves ``T(q)`` sampled at equal arc length."""
+"""Paths: parametric curves ``T(q)`` sampled at equal arc length. The high-level controller
+follows them; training draws random ones through a robot's start (:func:`random_path_through`)
+to set targets as the controller would (:func:`point_ahead`)."""
 
 from __future__ import annotations
 
