@@ -361,3 +361,27 @@ def test_view_html_renders_in_headless_chromium(tmp_path):
     drawn = (np.abs(pixels - 255.0).sum(axis=2) > 30).mean()  # not white
     assert pixels.std() > 10 and drawn > 0.05
     assert os.path.getsize(out) < 20e6
+
+
+def test_shipped_table_runs_wrapped_controllers_on_the_policy_they_wrap(tmp_path):
+    """``wrapped`` rows: a controller built on a loaded policy (its sensor and physics kept)."""
+    from microbot_rl.cli.eval_lowlevel import main as eval_main
+
+    out = tmp_path / "table.csv"
+    cfg = compose_cfg("eval_lowlevel", tmp_path, [f"out={out}", "n_episodes=6", "max_steps=40",
+                                                  "map_seeds=[4001]", "n_jobs=1", "device=cpu"])  # fmt: skip
+    with open_dict(cfg):
+        cfg.policies = {"vessels_robust": cfg.policies.vessels_robust}
+        cfg.wrapped.vessels_robust_critic_search.grid = 3
+        r50 = next(c for c in cfg.cases
+                   if c.policy == "vessels_robust" and c.world_name == "R50_f10")  # fmt: skip
+        cfg.cases = [OmegaConf.merge(r50, {"policy": name})
+                     for name in ("vessels_robust", "vessels_robust_critic_search")]  # fmt: skip
+    eval_main(cfg)
+    table = pd.read_csv(out)
+    assert table.policy.tolist() == ["vessels_robust", "vessels_robust_critic_search"]
+    assert (table.world == "R50_f10").all() and (table.success_fraction > 0).all()
+    with open_dict(cfg):
+        cfg.wrapped.vessels_robust_critic_search.policy = "route_oracle"
+    with pytest.raises(ConfigError, match=r"^wrapped\.vessels_robust_critic_search\.policy = "):
+        eval_main(cfg)

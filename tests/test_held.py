@@ -27,11 +27,30 @@ def test_held_states_hand_trajectories():
     s = held_states(walk, targets, arrival, window=5, min_progress=2.0, stride=1)
     r0, r1 = s[s.robot == 0], s[s.robot == 1]
     assert r0.step.tolist() == list(range(10)) and not r0.held.any()
-    assert (r0.steps_to_arrival == 10 - r0.step).all() and not r0.censored.any()
+    assert (r0.penalised_steps == 10 - r0.step - 1).all() and not r0.censored.any()
     # robot 1 is held once the last 5 steps brought it less than 2 a closer: from step 10 on
     assert r1.loc[r1.held, "step"].tolist() == list(range(10, n))
-    assert r1.censored.all() and (r1.steps_to_arrival == n - r1.step).all()
+    assert r1.censored.all() and (r1.penalised_steps == n - r1.step).all()
     assert np.allclose(r1.distance[r1.step >= 5], 20.0)
+
+
+def test_return_is_the_discounted_sum_of_the_envs_rewards():
+    from microbot_rl.evaluation.metrics import first_arrival
+    from microbot_rl.nav.task import ReachTarget
+
+    # a robot that reaches its target at step 7 (2 a a step) and hovers there
+    n, gamma, task = 20, 0.9, ReachTarget(arrival_threshold=3.0)
+    traj = np.zeros((n + 1, 1, 3))
+    traj[:, 0, 2] = np.minimum(np.arange(n + 1) * 2.0, 14.0)
+    target = np.array([[0.0, 0.0, 16.0]])
+    arrival = first_arrival(traj, target, task.arrival_threshold)
+    assert arrival[0] == 7
+    # reward of the transition t -> t + 1, as the env computes it after the step
+    rewards = task.compute_reward(traj[1:, 0], target[0])
+    s = held_states(traj, target, arrival, window=3, min_progress=2.0, stride=1)
+    for t, k in zip(s.step, s.penalised_steps, strict=True):
+        actual = sum(gamma**j * r for j, r in enumerate(rewards[t:]))
+        assert discounted_return(np.array([k]), gamma)[0] == pytest.approx(actual)
 
 
 def test_per_map_splits_held_from_moving():

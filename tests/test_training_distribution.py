@@ -56,17 +56,21 @@ def test_random_paths_start_at_the_point_stay_in_the_lumen_and_run_along_the_axi
 
 
 def test_free_space_paths_are_straight_lines(rng):
-    path = random_path_through(FreeSpace(100.0), np.zeros(3), rng, length=30.0)
-    d = path.points / np.linalg.norm(path.points[1:], axis=1).max()
-    u = path.points[-1] / np.linalg.norm(path.points[-1])
-    assert np.allclose(np.cross(path.points[1:], u), 0.0, atol=1e-9)
-    assert path.q_end == pytest.approx(30.0, abs=0.3) and np.isfinite(d).all()
+    directions = []
+    for _ in range(20):
+        path = random_path_through(FreeSpace(100.0), np.zeros(3), rng, length=30.0)
+        u = path.points[-1] / np.linalg.norm(path.points[-1])
+        assert np.allclose(np.cross(path.points[1:], u), 0.0, atol=1e-9)
+        assert path.q_end == pytest.approx(30.0, abs=0.3)
+        directions.append(u)
+    assert np.linalg.norm(np.mean(directions, axis=0)) < 0.6  # random directions
 
 
 def test_point_ahead_is_algorithm_1s_target():
     samples = np.stack([np.zeros(11), np.zeros(11), np.arange(11.0)], 1)
     assert np.allclose(point_ahead(samples, np.array([0.0, 0.0, 2.0]), 3.5), [0, 0, 6])
-    # the first sample at least d_s away, even behind the robot; the end if none is
+    # the first sample at least d_s away, even one behind the robot; the end if none is
+    assert np.allclose(point_ahead(samples, np.array([0.0, 0.0, 9.0]), 5.0), [0, 0, 0])
     assert np.allclose(point_ahead(samples, np.array([0.0, 0.0, 0.0]), 50.0), [0, 0, 10])
 
 
@@ -100,6 +104,18 @@ def test_segment_blocked_hand_case():
     assert segment_blocked(scene, np.array([0.0, 0.0, 10.0]), np.array([0.0, 30.0, 10.0]))
 
 
+def test_without_the_new_shares_targets_and_maps_are_drawn_as_before(r25_scene):
+    start = np.array([0.0, 0.0, 50.0])
+    task = ReachTarget(3.0, 2.0, 30.0)
+    a = task.sample_target(np.random.default_rng(5), r25_scene, start)
+    b = task._uniform_target(np.random.default_rng(5), r25_scene, start)  # the old draw
+    assert np.array_equal(a, b)
+    env = _density_env()
+    draws = [env.reset(seed=i)[1]["scene"] for i in range(50)]
+    env.set_density_cap(1.0)  # every map eligible: the configured weights, the same draws
+    assert [env.reset(seed=i)[1]["scene"] for i in range(50)] == draws
+
+
 def test_task_refuses_bad_target_shares():
     with pytest.raises(ConfigError, match=r"env\.task\.path_fraction"):
         ReachTarget(path_fraction=1.5)
@@ -107,6 +123,8 @@ def test_task_refuses_bad_target_shares():
         ReachTarget(path_fraction=0.6, blocked_fraction=0.5)
     with pytest.raises(ConfigError, match=r"env\.task\.lookahead"):
         ReachTarget(lookahead=(20.0, 10.0))
+    with pytest.raises(ConfigError, match=r"env\.task\.lookahead"):
+        ReachTarget(lookahead=(20.0,))
 
 
 def _density_env() -> MicrobotNavEnv:
@@ -141,6 +159,25 @@ def test_density_curriculum_grows_the_cap_and_checks_its_keys():
     assert CurriculumCallback().density_cap is None
     with pytest.raises(ConfigError, match=r"curriculum\.density_start"):
         CurriculumCallback(density_start=0.5)
+
+
+def test_curriculum_callback_sets_the_density_cap_on_the_envs():
+    from types import SimpleNamespace
+
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    venv = DummyVecEnv([_density_env])
+    cb = CurriculumCallback(density_start=0.06, density_end=0.15, density_t_d=100.0)
+    model = SimpleNamespace(get_env=lambda: venv, logger=configure(None, []), num_timesteps=0)
+    cb.init_callback(model)
+    cb.on_training_start({}, {})
+    env = venv.envs[0]
+    assert {env.reset(seed=i)[1]["scene"] for i in range(40)} == {0, 1}
+    cb.update_locals({"dones": np.array([True])})
+    cb.episodes = 10_000 - 1  # one more finished episode: the cap is ~0.15
+    cb.on_step()
+    assert {env.reset(seed=i)[1]["scene"] for i in range(80)} == {0, 1, 2, 3}
 
 
 def test_critic_search_maximises_the_critic_and_keeps_the_actor_within_margin(

@@ -42,10 +42,11 @@ def main(cfg: DictConfig) -> None:
         policies = {name: load_policy(path, device) for name, path in cfg.policies.items()}
         policies["route_oracle"] = instantiate(cfg.route_oracle)
         for name, node in (cfg.get("wrapped") or {}).items():
-            if node.policy not in policies:
+            if node.policy not in cfg.policies:
                 raise ConfigError(f"wrapped.{name}.policy", node.policy,
                                   f"one of {sorted(cfg.policies)}")  # fmt: skip
-            policies[name] = instantiate(node, policy=policies[node.policy])
+            # _partial_: a LoadedPolicy passed to instantiate itself would become a config node
+            policies[name] = instantiate(node, _partial_=True)(policy=policies[node.policy])
         table = lowlevel_table(policies, instantiate(cfg.cases), list(cfg.map_seeds), *runs,
                                cfg.paths.scene_dir, n_jobs=cfg.n_jobs)  # fmt: skip
         out = Path(cfg.out or Path(cfg.paths.root) / SHIPPED_TABLE)

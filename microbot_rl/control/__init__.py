@@ -1,5 +1,6 @@
 """Control: the controller protocol, the learned and baseline low-level controllers, the flow
-remapping, paths, the high-level path follower (Algorithm 1) and the lockstep rollout.
+remapping, the high-level path follower (Algorithm 1) and the lockstep rollout (the paths it
+follows are geometry: :mod:`microbot_rl.world.paths`).
 
 Names are importable from here lazily (``from microbot_rl.control import PathFollower``), so
 importing one submodule never pulls in torch through another.
@@ -22,11 +23,11 @@ _WHERE = {
     "steer_towards": "baselines",
     "FlowRemapped": "flow",
     "flow_heading": "flow",
-    "Path": "paths",
-    "StraightPath": "paths",
-    "CenterlinePath": "paths",
-    "PatrolPath": "paths",
-    "PolylinePath": "paths",
+    "Path": "microbot_rl.world.paths",  # geometry; importable from here as before
+    "StraightPath": "microbot_rl.world.paths",  # geometry; importable from here as before
+    "CenterlinePath": "microbot_rl.world.paths",  # geometry; importable from here as before
+    "PatrolPath": "microbot_rl.world.paths",  # geometry; importable from here as before
+    "PolylinePath": "microbot_rl.world.paths",  # geometry; importable from here as before
     "plan_route": "planning",
     "cost_to_go": "planning",
     "PathFollower": "follower",
@@ -37,5 +38,7 @@ __all__ = sorted([*_WHERE, "rollout"])
 
 def __getattr__(name: str):
     if name in _WHERE:
-        return getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+        where = _WHERE[name]
+        module = where if where.startswith("microbot_rl.") else f"{__name__}.{where}"
+        return getattr(importlib.import_module(module), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -7,7 +7,7 @@ with the same seeds as ``make eval-lowlevel``: map ``k`` with seed ``seed + k``,
 records, every ``stride`` control steps from the start until arrival, the state's learned value
 ``V = Q(s, mu(s))`` (:func:`~microbot_rl.evaluation.value.state_values`) and the discounted
 return the same policy then collected, ``G = -(1 - gamma^k) / (1 - gamma)`` with ``k`` the
-steps to its first arrival within the training reward's threshold (``env.task.
+penalised steps before its first arrival within the training reward's threshold (``env.task.
 arrival_threshold`` of the policy's config). A state is **held** if the robot came less than
 ``min_progress`` a closer to its target in the last ``window`` steps; every other state
 (including all in the first ``window`` steps) is **moving**. A robot that never
@@ -78,16 +78,20 @@ def held_states(traj: np.ndarray, targets: np.ndarray, arrival: np.ndarray, wind
                 min_progress: float, stride: int) -> pd.DataFrame:  # fmt: skip
     """The sampled states of ``traj`` (``(T + 1, N, 3)``) before each robot's ``arrival``
     (first step within the reward's threshold, ``-1``: never): ``robot``, ``step``,
-    ``steps_to_arrival`` (steps left if censored), ``censored``, ``held`` and ``distance``."""
+    ``penalised_steps`` (the -1 rewards still to come: ``arrival - step - 1``, the transition
+    that arrives is rewarded 0; the steps left if censored), ``censored``, ``held`` and
+    ``distance``."""
     n_steps = traj.shape[0] - 1
     dist = np.linalg.norm(traj - targets[None], axis=2)
     rows = []
     for t in range(0, n_steps, stride):
         before = (arrival < 0) | (t < arrival)
         robots = np.flatnonzero(before)
-        left = np.where(arrival[robots] > 0, arrival[robots] - t, n_steps - t)
+        # The step that arrives is rewarded 0: k - 1 penalties remain before it. A robot that
+        # never arrives is penalised on every remaining step (censored).
+        left = np.where(arrival[robots] > 0, arrival[robots] - t - 1, n_steps - t)
         rows.append(pd.DataFrame({
-            "robot": robots, "step": t, "steps_to_arrival": left,
+            "robot": robots, "step": t, "penalised_steps": left,
             "censored": arrival[robots] < 0,
             "held": (t >= window)
             & (dist[max(t - window, 0), robots] - dist[t, robots] < min_progress),
@@ -146,7 +150,7 @@ def compute_case(case: str, spec: HeldCase, cfg: DictConfig) -> bool:
                 v, _ = state_values(policy, scene, traj[t, r], np.array(oris)[t, r], targets[r])
                 tables.append(
                     states.assign(
-                        map_seed=w.seed, V=v, G=discounted_return(states.steps_to_arrival, gamma)
+                        map_seed=w.seed, V=v, G=discounted_return(states.penalised_steps, gamma)
                     )
                 )
             return {"states": pd.concat(tables, ignore_index=True)}
@@ -199,14 +203,15 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
 
 
 def plot(cfg: DictConfig) -> None:
-    """A: V against G on each case's first map; B: the optimism V - G over maps."""
+    """One panel per case, V against G on its first map; the last, the optimism V - G over
+    maps."""
     out = Path(cfg.out_dir)
     metrics = pd.read_csv(out / "metrics.csv")
     states = read_plot_data(out, "first_map_states")
     cases = list(metrics.case)
     fig, axes = plt.subplots(1, len(cases) + 1, figsize=(4.2 * (len(cases) + 1), 4.2),
                              layout="constrained")  # fmt: skip
-    for ax, case in zip(axes, cases, strict=False):
+    for k, (ax, case) in enumerate(zip(axes, cases, strict=False)):
         g = states[states.case == case]
         lo = min(g.V.min(), g.G.min()) - 2
         for held, colour, label in ((False, "0.6", "moving"), (True, "C3", "held")):
@@ -214,7 +219,7 @@ def plot(cfg: DictConfig) -> None:
             ax.scatter(s.G, s.V, s=4, color=colour, alpha=0.5, label=f"{label} ({len(s)})")
         ax.plot([lo, 2], [lo, 2], "k--", lw=0.8, label="V = G")
         ax.set(xlabel="return that followed, G", ylabel="critic's value V = Q(s, μ(s))",
-               title=f"{case}, map {int(g.map_seed.iloc[0])}")  # fmt: skip
+               title=f"{'ABCDEFG'[k]}  {case}, map {int(g.map_seed.iloc[0])}")  # fmt: skip
         ax.legend(fontsize=7, loc="lower right")
     ax = axes[-1]
     x = np.arange(len(cases))
@@ -227,6 +232,6 @@ def plot(cfg: DictConfig) -> None:
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xticks(x, cases, rotation=20, fontsize=8)
     ax.set(ylabel="optimism V − G (return units ≈ steps)",
-           title="optimism over maps (mean, 95 % CI)")  # fmt: skip
+           title=f"{'ABCDEFG'[len(cases)]}  optimism over maps (mean, 95 % CI)")  # fmt: skip
     ax.legend(fontsize=7)
     save_figure(fig, out / "held.png")

@@ -26,13 +26,16 @@ class CurriculumCallback(BaseCallback):
     """Grow the start-target distance cap with the number of finished episodes and, with
     ``density_start`` set, the RBC fraction of the maps episodes are drawn from: a density
     curriculum, ``cap(k) = f_end + (f_start - f_end) exp(-k / density_t_d)``, applied through
-    the env's ``set_density_cap`` (maps above the cap are not drawn).
+    the env's ``set_density_cap`` (maps above the cap are not drawn). A cap applies from the
+    next reset on (SB3 resets a finished episode before the callback sees it, so the episode
+    after a change still draws under the previous cap).
 
     :param t_s: starting fraction of ``S_m`` (authors: 0.3)
     :param t_e: final fraction (authors: 1)
     :param t_d: decay constant in episodes (authors: 10 000)
     :param density_start: RBC fraction cap at the start; None: no density curriculum
-    :param density_end: the cap it tends to (the placement ceiling is ~0.14 in R50)
+    :param density_end: the cap it tends to and never reaches: above the densest map's
+        fraction (the placement ceiling is ~0.14 in R50)
     :param density_t_d: its decay constant in episodes
     """
 
@@ -42,7 +45,7 @@ class CurriculumCallback(BaseCallback):
         t_e: float = 1.0,
         t_d: float = 10_000.0,
         density_start: float | None = None,
-        density_end: float = 0.14,
+        density_end: float = 0.15,
         density_t_d: float = 400.0,
         verbose=0,
     ):

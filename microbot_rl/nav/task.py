@@ -35,8 +35,9 @@ class ReachTarget:
         stays fixed for the episode, so HER's relabelled goals stay consistent.
     :param lookahead: ``(low, high)`` range of ``d_s`` (a) for the path targets
     :param blocked_fraction: share of episodes whose (uniformly drawn) target lies behind an
-        RBC: the straight segment from the start to it passes through a cell, so the robot
-        must go round. These are the episodes in which a policy is held behind cells.
+        obstacle: the straight segment from the start to it passes through a cell (in a
+        straight vessel; in a curved one also the bend of the wall), so the robot must go
+        round. These are the episodes in which a policy is held behind cells.
     """
 
     def __init__(
@@ -57,6 +58,8 @@ class ReachTarget:
             "env.task.max_distance", max_distance, self.min_distance, low_inclusive=False
         )
         self.path_fraction = check_range("env.task.path_fraction", path_fraction, 0.0, 1.0)
+        if len(lookahead) != 2:
+            raise ConfigError("env.task.lookahead", list(lookahead), "[low, high], 0 < low <= high")
         lo, hi = (float(x) for x in lookahead)
         if not 0.0 < lo <= hi:
             raise ConfigError("env.task.lookahead", list(lookahead), "[low, high], 0 < low <= high")

@@ -9,7 +9,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from microbot_rl.errors import check_range
-from microbot_rl.world.vessel import CurvedVessel, FreeSpace, Vessel
+from microbot_rl.world.vessel import CurvedVessel, FreeSpace, StraightVessel, Vessel
 
 
 class Path(ABC):
@@ -138,6 +138,8 @@ def random_path_through(
     :param spacing: arc-length resolution of the returned polyline (a)
     """
     point = np.asarray(point, dtype=np.float64)
+    if not isinstance(vessel, (FreeSpace, StraightVessel, CurvedVessel)):
+        raise TypeError(f"random_path_through: no axis known for {type(vessel).__name__}")
     if isinstance(vessel, FreeSpace):
         d = rng.normal(size=3)
         return PolylinePath(
