@@ -368,8 +368,8 @@ def test_shipped_table_runs_wrapped_controllers_on_the_policy_they_wrap(tmp_path
     from microbot_rl.cli.eval_lowlevel import main as eval_main
 
     out = tmp_path / "table.csv"
-    cfg = compose_cfg("eval_lowlevel", tmp_path, [f"out={out}", "n_episodes=6", "max_steps=40",
-                                                  "map_seeds=[4001]", "n_jobs=1", "device=cpu"])  # fmt: skip
+    run = [f"out={out}", "n_episodes=6", "max_steps=40", "map_seeds=[4001]", "n_jobs=1"]
+    cfg = compose_cfg("eval_lowlevel", tmp_path, [*run, "device=cpu"])
     with open_dict(cfg):
         cfg.policies = {"vessels_robust": cfg.policies.vessels_robust}
         cfg.wrapped.vessels_robust_critic_search.grid = 3
