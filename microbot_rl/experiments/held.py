@@ -209,19 +209,25 @@ def plot(cfg: DictConfig) -> None:
     metrics = pd.read_csv(out / "metrics.csv")
     states = read_plot_data(out, "first_map_states")
     cases = list(metrics.case)
-    fig, axes = plt.subplots(1, len(cases) + 1, figsize=(4.2 * (len(cases) + 1), 4.2),
-                             layout="constrained")  # fmt: skip
-    for k, (ax, case) in enumerate(zip(axes, cases, strict=False)):
-        g = states[states.case == case]
+    ncols = min(len(cases) + 1, 3)
+    nrows = -(-(len(cases) + 1) // ncols)
+    fig, grid = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 4.2 * nrows),
+                             layout="constrained", squeeze=False)  # fmt: skip
+    axes = grid.ravel()
+    for ax in axes[len(cases) + 1 :]:
+        ax.set_visible(False)
+    for k, (ax, m) in enumerate(zip(axes, metrics.itertuples(), strict=False)):
+        g = states[states.case == m.case]
         lo = min(g.V.min(), g.G.min()) - 2
         for held, colour, label in ((False, "0.6", "moving"), (True, "C3", "held")):
             s = g[g.held == held]
             ax.scatter(s.G, s.V, s=4, color=colour, alpha=0.5, label=f"{label} ({len(s)})")
         ax.plot([lo, 2], [lo, 2], "k--", lw=0.8, label="V = G")
+        world = f"R{m.radius:g} {100 * m.rbc_fraction:g} %"
         ax.set(xlabel="return that followed, G", ylabel="critic's value V = Q(s, μ(s))",
-               title=f"{'ABCDEFG'[k]}  {case}, map {int(g.map_seed.iloc[0])}")  # fmt: skip
+               title=f"{'ABCDEFGHI'[k]}  {m.policy}, {world}, map {int(g.map_seed.iloc[0])}")  # fmt: skip
         ax.legend(fontsize=7, loc="lower right")
-    ax = axes[-1]
+    ax = axes[len(cases)]
     x = np.arange(len(cases))
     for j, (name, colour) in enumerate((("moving", "0.6"), ("held", "C3"))):
         m = metrics[f"optimism_{name}"]
@@ -230,8 +236,9 @@ def plot(cfg: DictConfig) -> None:
         ax.bar(x + (j - 0.5) * 0.38, m, 0.38, yerr=np.nan_to_num(err), capsize=3,
                color=colour, label=name)  # fmt: skip
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xticks(x, cases, rotation=20, fontsize=8)
+    labels = [f"{m.policy}\nR{m.radius:g}" for m in metrics.itertuples()]
+    ax.set_xticks(x, labels, rotation=25, fontsize=7)
     ax.set(ylabel="optimism V − G (return units ≈ steps)",
-           title=f"{'ABCDEFG'[len(cases)]}  optimism over maps (mean, 95 % CI)")  # fmt: skip
+           title=f"{'ABCDEFGHI'[len(cases)]}  optimism over maps (mean, 95 % CI)")  # fmt: skip
     ax.legend(fontsize=7)
     save_figure(fig, out / "held.png")
