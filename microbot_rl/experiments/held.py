@@ -223,9 +223,9 @@ def plot(cfg: DictConfig) -> None:
             s = g[g.held == held]
             ax.scatter(s.G, s.V, s=4, color=colour, alpha=0.5, label=f"{label} ({len(s)})")
         ax.plot([lo, 2], [lo, 2], "k--", lw=0.8, label="V = G")
-        world = f"R{m.radius:g} {100 * m.rbc_fraction:g} %"
+        where = f"R{m.radius:g} {100 * m.rbc_fraction:g} %, map {int(g.map_seed.iloc[0])}"
         ax.set(xlabel="return that followed, G", ylabel="critic's value V = Q(s, μ(s))",
-               title=f"{'ABCDEFGHI'[k]}  {m.policy}, {world}, map {int(g.map_seed.iloc[0])}")  # fmt: skip
+               title=f"{'ABCDEFGHI'[k]}  {m.policy}, {where}")  # fmt: skip
         ax.legend(fontsize=7, loc="lower right")
     ax = axes[len(cases)]
     x = np.arange(len(cases))
