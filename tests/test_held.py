@@ -66,10 +66,10 @@ def test_per_map_splits_held_from_moving():
 
 def test_held_study_runs_and_plots_from_saved_data(tmp_path, smoke_policy_dir):
     out = tmp_path / "held"
+    case = f"+cases.R50_f10={{policy:{smoke_policy_dir},radius:50.0,map_seeds:[3001]}}"
     run_cli("microbot_rl.cli.reproduce", "figure=held", "stage=all", f"out_dir={out}",
-            f"cases.R50_f10.policy={smoke_policy_dir}", "~cases.R12_f10",
-            "+cases.R50_f10.map_seeds=[3001]", "params.n_episodes=6", "params.max_steps=30",
-            "params.window=10", f"paths.scene_dir={tmp_path / 'scenes'}")  # fmt: skip
+            "~cases", case, "params.n_episodes=6", "params.max_steps=30", "params.window=10",
+            f"paths.scene_dir={tmp_path / 'scenes'}")  # fmt: skip
     table = pd.read_csv(out / "metrics.csv")
     assert table.case.tolist() == ["R50_f10"] and table.n_maps.tolist() == [1]
     assert table.n_states.iloc[0] > 6

@@ -189,7 +189,9 @@ def _control_names() -> list[str]:
 def test_control_lazy_name_is_the_object_of_its_submodule(name: str):
     import microbot_rl.control as control
 
-    sub = importlib.import_module(f"microbot_rl.control.{control._WHERE[name]}")
+    where = control._WHERE[name]  # a submodule, or a module of an earlier room (the paths)
+    module = where if where.startswith("microbot_rl.") else f"microbot_rl.control.{where}"
+    sub = importlib.import_module(module)
     assert getattr(control, name) is getattr(sub, name)
 
 

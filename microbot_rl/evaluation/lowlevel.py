@@ -20,7 +20,7 @@ from microbot_rl.errors import ConfigError, check_int, check_range
 from microbot_rl.evaluation.metrics import first_arrival
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.nav.policy import LoadedPolicy
-from microbot_rl.world.maps import make_scene
+from microbot_rl.world.maps import make_scene, placed_map
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
@@ -140,7 +140,8 @@ class LowLevelEvaluator:
         seed: int = 10_000,
     ) -> None:
         # A world set to null in a config (an experiment dropping a default map) is skipped.
-        self.scenes = {n: make_scene(s, scene_dir) for n, s in worlds.items() if s is not None}
+        key = None if scene_dir is None else str(scene_dir)
+        self.scenes = {n: placed_map(s, key) for n, s in worlds.items() if s is not None}
         self.sensor = sensor
         self.physics = physics
         self.n_episodes = check_int("callbacks.eval.evaluator.n_episodes", n_episodes, 1)

@@ -13,7 +13,6 @@ figure on a fresh clone.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import itertools
 import json
 import traceback
@@ -34,7 +33,6 @@ from microbot_rl.evaluation.stats import mean_ci
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.policy import LoadedPolicy, load_policy
 from microbot_rl.provenance import file_hash, provenance, relative_to_repo
-from microbot_rl.world.maps import make_scene
 from microbot_rl.world.paths import PolylinePath
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
@@ -92,15 +90,6 @@ def drivers(controller: str, scene: Scene, physics: RobotParams, policy: LoadedP
     low = LearnedController(policy) if controller == "learned" else DirectSteering(physics)
     rule = Recovery(**recovery) if recovery is not None else None
     return low, PathFollower(PolylinePath(waypoints), d_s, n, recovery=rule, scene=scene)
-
-
-@functools.lru_cache(maxsize=12)
-def placed_map(spec: WorldSpec, scene_dir: str | None) -> Scene:
-    """:func:`~microbot_rl.world.maps.make_scene`, kept in memory for the next case of the same
-    worker: a sweep's cases share their maps (learned, direct, oracle, moving RBCs), and
-    reading one of 500 a and building its grids takes 0.5-3 s. Nothing mutates a placed map
-    (moving RBCs move a copy), so sharing it is safe; 12 maps hold ~0.5 GB at most."""
-    return make_scene(spec, scene_dir)
 
 
 def map_of(record: dict, seed: int) -> WorldSpec:

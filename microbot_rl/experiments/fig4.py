@@ -40,7 +40,6 @@ from microbot_rl.experiments.cases import (
     finished_cases,
     map_of,
     moving_vs_still,
-    placed_map,
     policy_for,
     rbc_motion_for,
     read_plot_data,
@@ -62,6 +61,7 @@ from microbot_rl.experiments.plot_style import (
     plt,
     save_figure,
 )
+from microbot_rl.world.maps import placed_map
 from microbot_rl.world.paths import PatrolPath
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.robot import RobotParams

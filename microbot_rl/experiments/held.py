@@ -38,7 +38,6 @@ from microbot_rl.experiments.cases import (
     case_record,
     case_records,
     finished_cases,
-    placed_map,
     read_plot_data,
     run_case,
     write_metrics,
@@ -46,6 +45,7 @@ from microbot_rl.experiments.cases import (
 )
 from microbot_rl.experiments.plot_style import plt, save_figure
 from microbot_rl.nav.policy import load_policy
+from microbot_rl.world.maps import placed_map
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import StraightVessel

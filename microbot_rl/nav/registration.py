@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from microbot_rl.errors import ConfigError
 from microbot_rl.nav.env import MicrobotNavEnv
 from microbot_rl.nav.task import ReachTarget
-from microbot_rl.world.maps import make_scene
+from microbot_rl.world.maps import placed_map
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.spec import WorldSpec
@@ -52,7 +52,7 @@ def freespace_env(
     :param render_mode: None or ``"rgb_array"`` (:class:`MicrobotNavEnv`, Render)
     """
     return MicrobotNavEnv(
-        [make_scene(WorldSpec(FreeSpace(100.0)))],
+        [placed_map(WorldSpec(FreeSpace(100.0)))],
         physics=physics or RobotParams(noise=False),
         sensor=sensor,
         task=task or ReachTarget(3.0, 2.0, 45.0),
@@ -98,7 +98,7 @@ def vessel_env(
         if not isinstance(spec, WorldSpec):
             raise TypeError(f"env.maps[{i}] must be a world spec, not {type(spec).__name__}")
     return MicrobotNavEnv(
-        [make_scene(spec, scene_dir) for spec in specs],
+        [placed_map(spec, None if scene_dir is None else str(scene_dir)) for spec in specs],
         weights,
         physics=physics or RobotParams(noise=False),
         sensor=sensor,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 from microbot_rl.errors import CheckpointError
@@ -34,3 +35,13 @@ def make_scene(spec: WorldSpec, scene_dir: str | Path | None = None) -> Scene:
     if scene_dir is not None:
         scene.save(scene_dir)
     return scene
+
+
+@functools.lru_cache(maxsize=24)
+def placed_map(spec: WorldSpec, scene_dir: str | None = None) -> Scene:
+    """:func:`make_scene`, kept in memory for the next user in the same process: a sweep's
+    figure cases share their maps (learned, direct, oracle, moving RBCs), the jobs of a
+    training multirun share their mixture, and reading a map of 500 a and building its grids
+    takes 0.5-3 s. Nothing mutates a placed map (moving RBCs move a copy), so sharing it is
+    safe; 24 maps hold ~1 GB at most (the training mixture and its validation maps are ~18)."""
+    return make_scene(spec, scene_dir)
