@@ -64,6 +64,17 @@ def sample_starts_targets(
     return np.array(starts[:n]), np.array(targets[:n])
 
 
+def lowlevel_episodes(
+    scene: Scene, n_episodes: int, distance: tuple[float, float], seed: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The episodes :func:`evaluate_lowlevel` runs with ``seed``: starts, targets
+    (:func:`sample_starts_targets`) and start orientations; the rollout's noise seed is
+    ``seed`` too."""
+    rng = np.random.default_rng(seed)
+    starts, targets = sample_starts_targets(scene, n_episodes, distance, rng)
+    return starts, targets, random_axes(rng, n_episodes)
+
+
 def evaluate_lowlevel(
     policy: Controller | LoadedPolicy | BasePolicy,
     scene: Scene,
@@ -80,14 +91,12 @@ def evaluate_lowlevel(
     :class:`~microbot_rl.control.controller.Controller`; a controller with a
     ``route_targets(scene, starts, goals)`` method (:class:`~microbot_rl.control.baselines.
     PointRouteOracle`) is fed the targets along its own routes."""
-    rng = np.random.default_rng(seed)
-    starts, targets = sample_starts_targets(scene, n_episodes, distance, rng)
+    starts, targets, orientations = lowlevel_episodes(scene, n_episodes, distance, seed)
     controller = policy if hasattr(policy, "act") else LearnedController(policy)
     route = getattr(controller, "route_targets", None)
     feed = route(scene, starts, targets) if route is not None else (lambda pos: targets)
     traj = rollout(
-        controller, scene, starts, random_axes(rng, n_episodes), physics, sensor,
-        feed, max_steps, seed=seed,
+        controller, scene, starts, orientations, physics, sensor, feed, max_steps, seed=seed,
     )  # fmt: skip
     arrival = first_arrival(traj, targets, arrival_threshold)
     optimal = np.linalg.norm(targets - starts, axis=1) / physics.step_length

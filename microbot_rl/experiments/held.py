@@ -2,7 +2,7 @@
 
 The low-level table's slow tail is episodes in which a robot presses against a cell for tens
 of steps. This study asks whether the policy's own critic knows. Each case runs a policy on
-the low-level table's episodes (:func:`~microbot_rl.evaluation.lowlevel.sample_starts_targets`
+the low-level table's episodes (:func:`~microbot_rl.evaluation.lowlevel.lowlevel_episodes`
 with the same seeds as ``make eval-lowlevel``: map ``k`` with seed ``seed + k``, noise on) and
 records, every ``stride`` control steps from the start until arrival, the state's learned value
 ``V = Q(s, mu(s))`` (:func:`~microbot_rl.evaluation.value.state_values`) and the discounted
@@ -30,7 +30,7 @@ from omegaconf import DictConfig, OmegaConf
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.rollout import rollout
 from microbot_rl.errors import CheckpointError, ConfigError, check_int, check_range
-from microbot_rl.evaluation.lowlevel import sample_starts_targets
+from microbot_rl.evaluation.lowlevel import lowlevel_episodes
 from microbot_rl.evaluation.metrics import first_arrival
 from microbot_rl.evaluation.stats import mean_ci
 from microbot_rl.evaluation.value import discount_factor, state_values
@@ -46,7 +46,6 @@ from microbot_rl.experiments.cases import (
 from microbot_rl.experiments.plot_style import plt, save_figure
 from microbot_rl.nav.policy import load_policy
 from microbot_rl.world.maps import placed_map
-from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import StraightVessel
 
@@ -135,14 +134,12 @@ def compute_case(case: str, spec: HeldCase, cfg: DictConfig) -> bool:
             for k, w in enumerate(worlds):
                 scene = placed_map(w, cfg.paths.scene_dir)
                 seed = int(p.seed) + k  # the low-level table's seed of map k
-                rng = np.random.default_rng(seed)
-                starts, targets = sample_starts_targets(scene, int(p.n_episodes),
-                                                        tuple(p.distance), rng)  # fmt: skip
+                starts, targets, start_ori = lowlevel_episodes(scene, int(p.n_episodes),
+                                                               tuple(p.distance), seed)  # fmt: skip
                 oris = []
-                traj = rollout(LearnedController(policy), scene, starts,
-                               random_axes(rng, len(starts)), physics, policy.sensor,
-                               lambda pos, t=targets: t, int(p.max_steps), seed=seed,
-                               record_orientations=oris)  # fmt: skip
+                traj = rollout(LearnedController(policy), scene, starts, start_ori, physics,
+                               policy.sensor, lambda pos, t=targets: t, int(p.max_steps),
+                               seed=seed, record_orientations=oris)  # fmt: skip
                 arrival = first_arrival(traj, targets, threshold)
                 states = held_states(traj, targets, arrival, int(p.window),
                                      float(p.min_progress), int(p.stride))  # fmt: skip
