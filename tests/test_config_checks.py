@@ -32,6 +32,7 @@ BAD = [
     ("+algo.optimize_memory_usage=true", "algo.optimize_memory_usage"),  # HER cannot
     ("algo.her.n_sampled_goal=-1", "algo.her.n_sampled_goal"),
     ("algo.her.goal_selection_strategy=best", "algo.her.goal_selection_strategy"),
+    ("algo.her.n_steps=0", "algo.her.n_steps"),
     ("+algo.her.n_goals=2", "algo.her.n_goals"),
     ("algo.noise.theta=-1", "algo.noise.theta"),
     ("algo.noise.decay_steps=0", "algo.noise.decay_steps"),

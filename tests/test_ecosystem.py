@@ -20,7 +20,7 @@ import pandas as pd
 import pytest
 import torch
 from omegaconf import OmegaConf, open_dict
-from stable_baselines3 import DDPG, SAC, TD3, HerReplayBuffer
+from stable_baselines3 import DDPG, SAC, TD3
 
 import microbot_rl
 from microbot_rl.errors import ConfigError
@@ -28,6 +28,7 @@ from microbot_rl.evaluation.lowlevel import SHIPPED_TABLE, own_map_out, own_map_
 from microbot_rl.nav import registration
 from microbot_rl.nav.observation import build_observation
 from microbot_rl.nav.policy import load_policy
+from microbot_rl.nav.replay import NStepHerReplayBuffer
 from microbot_rl.nav.training import SHIPPED_FILES
 from microbot_rl.world.maps import make_scene
 from microbot_rl.world.rbc import random_axes, rbc_volume
@@ -77,7 +78,7 @@ def test_learn_ship_load_model_zip_acts_as_the_policy(smoke_training: SmokeTrain
     # Training continues from it with HER, given an env.
     cfg = smoke_cfg(tmp_path)
     env = registration.freespace_env(sensor=policy.sensor, max_episode_steps=10)
-    her = {"replay_buffer_class": HerReplayBuffer, "replay_buffer_kwargs": dict(cfg.algo.her)}
+    her = {"replay_buffer_class": NStepHerReplayBuffer, "replay_buffer_kwargs": dict(cfg.algo.her)}
     # learning_starts: HER samples only finished episodes
     more = DDPG.load(ship / "model.zip", env=env, device="cpu", **her,
                      learning_starts=model.num_timesteps + 15)  # fmt: skip
@@ -119,6 +120,8 @@ def test_zoo_hyperparams_are_the_training_configs(algo: str, tmp_path):
         algo_cfg = OmegaConf.to_container(cfg.algo, resolve=True)
         assert {k: h[k] for k in algorithm_kwargs(algo_cfg)} == algorithm_kwargs(algo_cfg)
         assert h["replay_buffer_class"] == "HerReplayBuffer"
+        # the zoo's HerReplayBuffer has one-step targets, the default n_steps = 1
+        assert algo_cfg["her"].pop("n_steps") == 1
         assert h["replay_buffer_kwargs"] == algo_cfg["her"]
         assert ("action_noise" in h) == (algo != "sac")
         [callback] = h["callback"]

@@ -12,6 +12,7 @@ train_freq: 2
 gradient_steps: 1
 her:
   n_sampled_goal: 4
+  n_steps: 1           # rewards summed before bootstrapping (microbot_rl.nav.replay)
   goal_selection_strategy: future
 noise:
   _target_: microbot_rl.nav.noise.DecayingOUNoise

@@ -12,5 +12,6 @@ gradient_steps: 1
 ent_coef: auto
 her:
   n_sampled_goal: 4
+  n_steps: 1           # rewards summed before bootstrapping (microbot_rl.nav.replay)
   goal_selection_strategy: future
 noise: null

@@ -138,9 +138,11 @@ def _worlds(v: Any) -> bool:
     return all(w is None or (isinstance(w, Mapping) and "_target_" in w) for w in v.values())
 
 
-#: HER relabelling (``HerReplayBuffer`` arguments); ``n_sampled_goal = 0`` switches it off.
+#: HER relabelling (:class:`~microbot_rl.nav.replay.NStepHerReplayBuffer` arguments);
+#: ``n_sampled_goal = 0`` switches it off, ``n_steps = 1`` gives one-step targets.
 HER: Table = {
     "n_sampled_goal": integer(0),
+    "n_steps": integer(1),
     "goal_selection_strategy": one_of("future", "final", "episode"),
     "copy_info_dict": boolean(),
     "handle_timeout_termination": boolean(),
@@ -148,7 +150,8 @@ HER: Table = {
 
 #: Constructor arguments every algorithm shares; the rest (env, policy, seed, device, noise
 #: object, buffer class, logging) training sets itself. ``optimize_memory_usage`` and
-#: ``n_steps`` are left out: SB3's HER buffer supports neither.
+#: ``n_steps`` are left out: SB3's HER buffer supports neither (n-step targets are
+#: ``algo.her.n_steps``).
 _OFF_POLICY: Table = {
     "name": one_of(*ALGORITHMS),
     "learning_rate": real(0.0, low_inclusive=False),

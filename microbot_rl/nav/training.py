@@ -26,7 +26,6 @@ import pandas as pd
 import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
-from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.noise import VectorizedActionNoise
@@ -53,6 +52,7 @@ from microbot_rl.nav.config_checks import check_training_config
 from microbot_rl.nav.features import VoxelTargetExtractor
 from microbot_rl.nav.learning_curve import plot_learning_curve
 from microbot_rl.nav.policy import export_model_zip
+from microbot_rl.nav.replay import NStepHerReplayBuffer
 from microbot_rl.provenance import (
     file_hash,
     provenance,
@@ -92,8 +92,8 @@ def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
         "MultiInputPolicy",
         env,
         action_noise=noise,
-        replay_buffer_class=HerReplayBuffer,
-        replay_buffer_kwargs=dict(a["her"]),
+        replay_buffer_class=NStepHerReplayBuffer,
+        replay_buffer_kwargs={**a["her"], "gamma": a.get("gamma", 0.99)},
         policy_kwargs=policy_kwargs(cfg),
         seed=cfg.seed,
         device=cfg.get("device", "auto"),
