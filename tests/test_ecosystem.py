@@ -78,7 +78,8 @@ def test_learn_ship_load_model_zip_acts_as_the_policy(smoke_training: SmokeTrain
     # Training continues from it with HER, given an env.
     cfg = smoke_cfg(tmp_path)
     env = registration.freespace_env(sensor=policy.sensor, max_episode_steps=10)
-    her = {"replay_buffer_class": NStepHerReplayBuffer, "replay_buffer_kwargs": dict(cfg.algo.her)}
+    her = {"replay_buffer_class": NStepHerReplayBuffer,
+           "replay_buffer_kwargs": {**cfg.algo.her, "gamma": cfg.algo.gamma}}  # fmt: skip
     # learning_starts: HER samples only finished episodes
     more = DDPG.load(ship / "model.zip", env=env, device="cpu", **her,
                      learning_starts=model.num_timesteps + 15)  # fmt: skip
@@ -120,8 +121,9 @@ def test_zoo_hyperparams_are_the_training_configs(algo: str, tmp_path):
         algo_cfg = OmegaConf.to_container(cfg.algo, resolve=True)
         assert {k: h[k] for k in algorithm_kwargs(algo_cfg)} == algorithm_kwargs(algo_cfg)
         assert h["replay_buffer_class"] == "HerReplayBuffer"
-        # the zoo's HerReplayBuffer has one-step targets, the default n_steps = 1
-        assert algo_cfg["her"].pop("n_steps") == 1
+        # the zoo's HerReplayBuffer: one-step targets, uniform replay (the defaults)
+        assert algo_cfg["her"].pop("n_steps") == 1 and algo_cfg["her"].pop("held_share") == 0
+        algo_cfg["her"].pop("held_step")
         assert h["replay_buffer_kwargs"] == algo_cfg["her"]
         assert ("action_noise" in h) == (algo != "sac")
         [callback] = h["callback"]

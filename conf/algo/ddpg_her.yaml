@@ -13,6 +13,8 @@ gradient_steps: 1
 her:
   n_sampled_goal: 4
   n_steps: 1           # rewards summed before bootstrapping (microbot_rl.nav.replay)
+  held_share: 0.0      # share of each batch from held transitions (moved < held_step)
+  held_step: 1.0       # a (a free step: 2 a)
   goal_selection_strategy: future
 noise:
   _target_: microbot_rl.nav.noise.DecayingOUNoise

@@ -143,6 +143,8 @@ def _worlds(v: Any) -> bool:
 HER: Table = {
     "n_sampled_goal": integer(0),
     "n_steps": integer(1),
+    "held_share": real(0.0, 1.0),
+    "held_step": real(0.0, low_inclusive=False),
     "goal_selection_strategy": one_of("future", "final", "episode"),
     "copy_info_dict": boolean(),
     "handle_timeout_termination": boolean(),

@@ -91,7 +91,8 @@ def export_model_zip(path: str | Path, out: str | Path | None = None) -> Path:
     state, so the file is about the size of ``policy.pt``. Its replay buffer class is recorded
     as ``DictReplayBuffer``, because SB3 refuses to load a ``HerReplayBuffer`` model without an
     env; to continue training with HER, pass ``env=..., replay_buffer_class=
-    NStepHerReplayBuffer, replay_buffer_kwargs=...`` (:mod:`microbot_rl.nav.replay`) to ``load``.
+    NStepHerReplayBuffer, replay_buffer_kwargs={**algo.her, "gamma": algo.gamma}``
+    (:mod:`microbot_rl.nav.replay`) to ``load``.
 
     :raises CheckpointError: if ``policy.pt`` or ``config.yaml`` is missing or unreadable
     """

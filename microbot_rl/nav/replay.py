@@ -12,6 +12,12 @@ goals (the task's reward is a function of the goals alone), so HER's relabelled 
 correct n-step returns too. As in SB3's ``NStepReplayBuffer`` the returns are not corrected
 for the behaviour's exploration noise (as in D4PG); keep ``n_steps`` small against the
 noise. ``n_steps = 1`` is SB3's ``HerReplayBuffer`` unchanged.
+
+``held_share`` draws that share of each batch from the **held** transitions, in which the robot
+moved less than ``held_step`` (a; a free step is ``v_sp t_c`` = 2 a, Brownian noise alone
+about 0.4 a): a robot pressed against a cell. They are about a tenth of the states a policy
+visits and the ones its critic rates worst, so they get more of the updates (an unweighted
+prioritisation, as the HER goals are). ``held_share = 0`` draws uniformly, as SB3 does.
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.type_aliases import DictReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
-from microbot_rl.errors import check_range
+from microbot_rl.errors import ConfigError, check_range
 
 
 class NStepHerReplayBuffer(HerReplayBuffer):
@@ -31,24 +37,51 @@ class NStepHerReplayBuffer(HerReplayBuffer):
     and their bootstrap ``discounts`` (read by SB3's DDPG, TD3 and SAC).
 
     :param n_steps: rewards summed before bootstrapping (``algo.her.n_steps``), 1 = one-step HER
-    :param gamma: the algorithm's discount factor (``algo.gamma``)
+    :param gamma: the algorithm's discount factor (``algo.gamma``); required with
+        ``n_steps > 1``, where a silent default would give wrong targets for another ``gamma``
+    :param held_share: share of each batch drawn from held transitions (``algo.her.held_share``)
+    :param held_step: a transition is held if the robot moved less than this (a)
     """
 
-    def __init__(self, *args: Any, n_steps: int = 1, gamma: float = 0.99, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, n_steps: int = 1, gamma: float | None = None,
+                 held_share: float = 0.0, held_step: float = 1.0,
+                 **kwargs: Any) -> None:  # fmt: skip
         super().__init__(*args, **kwargs)
+        self.held_share = check_range("algo.her.held_share", held_share, 0.0, 1.0)
+        self.held_step = check_range("algo.her.held_step", held_step, 0.0, low_inclusive=False)
+        self.held = np.zeros((self.buffer_size, self.n_envs), dtype=bool)
         self.n_steps = int(check_range("algo.her.n_steps", n_steps, 1))
-        self.gamma = float(check_range("algo.gamma", gamma, 0.0, 1.0, high_inclusive=False))
+        if self.n_steps > 1 and gamma is None:
+            raise ConfigError(
+                "algo.gamma", None, "the algorithm's gamma, with algo.her.n_steps > 1"
+            )
+        if self.n_steps > 1 and self.copy_info_dict:
+            allowed = "false with algo.her.n_steps > 1 (the rewards come from the goals)"
+            raise ConfigError("algo.her.copy_info_dict", True, allowed)
+        self.gamma = float(check_range("algo.gamma", 0.99 if gamma is None else gamma, 0.0, 1.0,
+                                       high_inclusive=False))  # fmt: skip
+
+    def add(self, obs: dict[str, np.ndarray], next_obs: dict[str, np.ndarray], *args: Any,
+            **kwargs: Any) -> None:  # fmt: skip
+        step = next_obs["achieved_goal"] - obs["achieved_goal"]
+        self.held[self.pos] = np.linalg.norm(step, axis=-1) < self.held_step
+        super().add(obs, next_obs, *args, **kwargs)
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> DictReplayBufferSamples:  # type: ignore[override]
-        if self.n_steps == 1:
+        if self.n_steps == 1 and self.held_share == 0:
             return super().sample(batch_size, env)
         is_valid = self.ep_length > 0
         if not np.any(is_valid):
             raise RuntimeError("Unable to sample before the end of the first episode")
+        held = np.flatnonzero(is_valid & self.held)
+        n_held = round(self.held_share * batch_size) if len(held) else 0
         # The global generator, as HerReplayBuffer draws: SB3's set_random_seed seeds it.
-        sampled = np.random.choice(np.flatnonzero(is_valid), size=batch_size)  # noqa: NPY002
+        rand = np.random
+        sampled = rand.choice(np.flatnonzero(is_valid), size=batch_size - n_held)
+        if n_held:
+            sampled = rand.permutation(np.concatenate([sampled, rand.choice(held, size=n_held)]))
         batch_indices, env_indices = np.unravel_index(sampled, is_valid.shape)
-        # The first her_ratio of the batch is relabelled, as HerReplayBuffer.sample orders it.
+        # The first her_ratio of the batch is relabelled (HerReplayBuffer's own split).
         n_virtual = int(self.her_ratio * batch_size)
         goals = self.observations["desired_goal"][batch_indices, env_indices].copy()
         goals[:n_virtual] = self._sample_goals(batch_indices[:n_virtual], env_indices[:n_virtual])

@@ -117,7 +117,15 @@ def load_checkpoint(path: Path, env, cfg: DictConfig) -> tuple[OffPolicyAlgorith
             f"resume = {directory}: model.zip is at step {model.num_timesteps} but state.json "
             f"records {state.get('timesteps')}; the checkpoint is inconsistent"
         )
-    model.replay_buffer.truncate_last_trajectory()
+    buffer = model.replay_buffer
+    n_steps = int(cfg.algo.her.get("n_steps", 1))
+    if getattr(buffer, "n_steps", 1) != n_steps or (n_steps > 1 and buffer.gamma != cfg.algo.gamma):
+        raise CheckpointError(
+            f"resume = {directory}: its replay buffer has n_steps = {getattr(buffer, 'n_steps', 1)}"
+            f", gamma = {getattr(buffer, 'gamma', None)}; the config asks algo.her.n_steps = "
+            f"{n_steps}, algo.gamma = {cfg.algo.gamma}"
+        )
+    buffer.truncate_last_trajectory()
     return model, state, directory
 
 

@@ -51,8 +51,10 @@ def zoo_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
     for env_id, env in ZOO_ENVS.items():
         cfg = training_config(algo, env)
         a = OmegaConf.to_container(cfg.algo, resolve=True)
-        if a["her"].pop("n_steps", 1) != 1:
-            raise ValueError(f"{env_id}: the zoo's HerReplayBuffer has one-step targets only")
+        her = a["her"]
+        if her.pop("n_steps", 1) != 1 or her.pop("held_share", 0.0) != 0:
+            raise ValueError(f"{env_id}: the zoo's HerReplayBuffer has one-step, uniform replay")
+        her.pop("held_step", None)
         params: dict[str, Any] = {
             "n_timesteps": int(cfg.total_timesteps),
             "policy": "MultiInputPolicy",
