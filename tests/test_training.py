@@ -155,6 +155,33 @@ def test_a_crash_while_writing_a_checkpoint_leaves_the_previous_one_whole(
     assert sorted(p.name for p in root.iterdir()) == ["step_0000000300"]
 
 
+def test_a_repeated_signal_does_not_cut_the_interrupt_checkpoint_short(
+    tmp_path, monkeypatch, smoke_training: SmokeTraining
+):
+    import os
+    import signal
+
+    from microbot_rl.nav import callbacks
+    from microbot_rl.nav.checkpoint import read_state
+
+    real, calls = callbacks.write_checkpoint, []
+
+    def signalled(directory, model, state):
+        # The first periodic save is where the SIGTERM comes; the interrupt's save gets another.
+        calls.append(model.num_timesteps)
+        os.kill(os.getpid(), signal.SIGTERM)
+        return real(directory, model, state)
+
+    monkeypatch.setattr(callbacks, "write_checkpoint", signalled)
+    before = signal.getsignal(signal.SIGTERM)
+    scenes = smoke_training.run.parent / "scenes"  # the smoke run's maps, not built again
+    with pytest.raises(SystemExit) as e:
+        train(smoke_cfg(tmp_path, f"paths.scene_dir={scenes}"), tmp_path / "run")
+    assert e.value.code == 130 and calls == [200, 200]
+    assert read_state(latest_checkpoint(tmp_path / "run" / "checkpoint"))["timesteps"] == 200
+    assert signal.getsignal(signal.SIGTERM) is before  # the caller's handlers are back
+
+
 def test_a_checkpoint_whose_files_disagree_on_the_step_is_refused(
     tmp_path, smoke_training: SmokeTraining
 ):

@@ -253,6 +253,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         callbacks.append(WallClockLimit(cfg.max_wall_clock_s, wall_before))
     # Ctrl-C, and the SIGTERM a scheduler sends before killing a job, both save a checkpoint
     # (a background shell job starts with SIGINT ignored, so it is re-enabled here).
+    handlers = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, _interrupt)
     t0 = time.time()
@@ -265,9 +266,16 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
             reset_num_timesteps=not cfg.resume,
         )
     except KeyboardInterrupt:
+        # A repeated Ctrl-C or SIGTERM must not cut this checkpoint short: it is ignored
+        # until the save is done (SIGKILL still stops it; the last periodic one is whole).
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         saved = ckpt.save()
         print(f"interrupted: checkpoint saved to {saved}; resume={saved.parent}")
         raise SystemExit(130) from None
+    finally:
+        signal.signal(signal.SIGINT, handlers[0])
+        signal.signal(signal.SIGTERM, handlers[1])
     wall = time.time() - t0
     ckpt.save()
     done_already = eval_cb.rows and eval_cb.rows[-1]["timesteps"] == model.num_timesteps
