@@ -105,6 +105,13 @@ def test_returns_are_summed_to_the_episode_end_for_any_goal(tmp_path, n):
     assert (s.rewards.numpy()[:, 0] > -(1 - GAMMA**n) / (1 - GAMMA) + 1e-6).any()
 
 
+def test_copied_infos_reach_compute_reward(tmp_path):
+    buf, env = filled(tmp_path, n_steps=3, copy_info_dict=True)
+    b = np.flatnonzero(buf.ep_length[:, 0] > 0)
+    assert buf.infos[b[0], 0]  # the env's info dicts were kept
+    check_against_by_hand(buf, env, b, buf.observations["desired_goal"][b, 0], 3)
+
+
 def test_returns_are_summed_across_the_circular_buffers_end(tmp_path):
     # 3 episodes of 12 steps in 30 slots: the third fills 24..29 and 0..5, the first is gone.
     buf, env = filled(tmp_path, n_steps=5, size=30)

@@ -22,6 +22,7 @@ prioritisation, as the HER goals are). ``held_share = 0`` draws uniformly, as SB
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import numpy as np
@@ -55,9 +56,6 @@ class NStepHerReplayBuffer(HerReplayBuffer):
             raise ConfigError(
                 "algo.gamma", None, "the algorithm's gamma, with algo.her.n_steps > 1"
             )
-        if self.n_steps > 1 and self.copy_info_dict:
-            allowed = "false with algo.her.n_steps > 1 (the rewards come from the goals)"
-            raise ConfigError("algo.her.copy_info_dict", True, allowed)
         self.gamma = float(check_range("algo.gamma", 0.99 if gamma is None else gamma, 0.0, 1.0,
                                        high_inclusive=False))  # fmt: skip
 
@@ -114,7 +112,9 @@ class NStepHerReplayBuffer(HerReplayBuffer):
             "compute_reward",
             achieved.reshape(batch * n, goal_dim),
             np.repeat(goals, n, axis=0),
-            [{} for _ in range(batch * n)],
+            list(copy.deepcopy(self.infos[idx, envs].reshape(-1)))
+            if self.copy_info_dict
+            else [{} for _ in range(batch * n)],
             indices=[0],
         )[0]
         rewards = self._normalize_reward(rewards.astype(np.float32).reshape(batch, n), env)
