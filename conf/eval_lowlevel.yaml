@@ -25,6 +25,8 @@ policies:
   vessels_robust_sac: ${paths.root}/results/policies/vessels_robust_sac
   vessels_robust_path: ${paths.root}/results/policies/vessels_robust_path
   vessels_robust_hard: ${paths.root}/results/policies/vessels_robust_hard
+  vessels_robust_nstep3: ${paths.root}/results/policies/vessels_robust_nstep3
+  vessels_robust_heldreplay: ${paths.root}/results/policies/vessels_robust_heldreplay
 # The reference row: the route oracle (knows the map; control/baselines.PointRouteOracle) on
 # the same episodes (same starts, targets, orientations and noise seed as every policy).
 route_oracle:
@@ -80,6 +82,12 @@ cases:
   - {policy: vessels_robust_hard, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_hard, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_hard, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_nstep3, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_nstep3, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_nstep3, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_heldreplay, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_heldreplay, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_heldreplay, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
 
 hydra:
   run:

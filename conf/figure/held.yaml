@@ -18,7 +18,10 @@ _robust: &robust ${paths.root}/results/policies/vessels_robust
 cases:
   R50_f10: {policy: *robust, radius: 50.0}
   R12_f10: {policy: *robust, radius: 12.0}
-  # the chain link (its control) and the two candidates trained against the held tail
+  # the chain link (its control) and the candidates trained against the held tail
   R50_f10_chain: {policy: "${paths.root}/results/policies/vessels_robust_chain", radius: 50.0}
   R50_f10_path: {policy: "${paths.root}/results/policies/vessels_robust_path", radius: 50.0}
   R50_f10_hard: {policy: "${paths.root}/results/policies/vessels_robust_hard", radius: 50.0}
+  # the chain links with n-step targets (3 steps) and with held transitions replayed more
+  R50_f10_nstep3: {policy: "${paths.root}/results/policies/vessels_robust_nstep3", radius: 50.0}
+  R50_f10_heldreplay: {policy: "${paths.root}/results/policies/vessels_robust_heldreplay", radius: 50.0}
