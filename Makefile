@@ -43,7 +43,7 @@ lint: $(STAMP) ## ruff lint (fails on any error)
 	$(PY) -m ruff format --check microbot_rl tests
 
 test: lint ## lint, then the default test suite (sets up .venv on a fresh machine)
-	$(PY) -m pytest -n 2 -q
+	$(PY) -m pytest -n 2 --dist worksteal -q
 
 test-slow: $(STAMP) ## the slow end-to-end checks (marker `slow`)
 	$(PY) -m pytest -q -m slow
