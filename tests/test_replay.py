@@ -169,6 +169,8 @@ def test_the_buffer_pickles_with_its_targets_and_a_resume_must_match_them(tmp_pa
     ckpt = smoke_training.run / "checkpoint"
     with pytest.raises(CheckpointError, match=r"algo\.her\.n_steps = 3"):
         train(smoke_cfg(tmp_path, f"resume={ckpt}", "algo.her.n_steps=3"), tmp_path / "run")
+    with pytest.raises(CheckpointError, match=r"algo\.her\.held_share = 0\.3"):
+        train(smoke_cfg(tmp_path, f"resume={ckpt}", "algo.her.held_share=0.3"), tmp_path / "r2")
 
 
 def test_ddpg_trains_on_n_step_targets(tmp_path):

@@ -118,13 +118,16 @@ def load_checkpoint(path: Path, env, cfg: DictConfig) -> tuple[OffPolicyAlgorith
             f"records {state.get('timesteps')}; the checkpoint is inconsistent"
         )
     buffer = model.replay_buffer
-    n_steps = int(cfg.algo.her.get("n_steps", 1))
-    if getattr(buffer, "n_steps", 1) != n_steps or (n_steps > 1 and buffer.gamma != cfg.algo.gamma):
-        raise CheckpointError(
-            f"resume = {directory}: its replay buffer has n_steps = {getattr(buffer, 'n_steps', 1)}"
-            f", gamma = {getattr(buffer, 'gamma', None)}; the config asks algo.her.n_steps = "
-            f"{n_steps}, algo.gamma = {cfg.algo.gamma}"
-        )
+    # The buffer's own settings come back from the pickle: a config that asks for others
+    # would be silently ignored.
+    defaults = {"n_steps": 1, "held_share": 0.0, "held_step": 1.0}
+    want = {f"algo.her.{k}": cfg.algo.her.get(k, v) for k, v in defaults.items()}
+    have = {f"algo.her.{k}": getattr(buffer, k, v) for k, v in defaults.items()}
+    if want["algo.her.n_steps"] > 1:
+        want["algo.gamma"], have["algo.gamma"] = cfg.algo.gamma, getattr(buffer, "gamma", None)
+    differ = [f"{k} = {want[k]} (the buffer's: {have[k]})" for k in want if want[k] != have[k]]
+    if differ:
+        raise CheckpointError(f"resume = {directory}: the config asks " + ", ".join(differ))
     buffer.truncate_last_trajectory()
     return model, state, directory
 
