@@ -12,7 +12,7 @@ export OMP_NUM_THREADS ?= 1
 TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296 NUMBA_NUM_THREADS=1
 
 .PHONY: help install test test-slow lint bench bench-training bench-figures clean train-freespace train-vessel eval-lowlevel validate \
-	figures fig2 fig3 fig4 lookahead train-robust
+	figures fig2 fig3 fig4 lookahead recovery train-robust
 # A figure: its cases as parallel Hydra jobs (joblib, 2 workers), then aggregate, then plot.
 cases = $(shell $(PY) -c "from omegaconf import OmegaConf as O; print(','.join(O.load('conf/figure/$(1).yaml').cases))" 2>/dev/null)
 define figure
@@ -87,6 +87,9 @@ lookahead: $(STAMP) ## choose Algorithm 1's d_s per vessel and for the patrol on
 	$(call figure,lookahead)
 	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.reproduce -m figure=lookahead_patrol stage=compute case=$(call cases,lookahead_patrol) hydra/launcher=local $(ARGS)
 	$(PY) -m microbot_rl.cli.reproduce figure=lookahead_patrol stage=aggregate $(ARGS)   # a table, no figure
+
+recovery: $(STAMP) ## choose the recovery rule on top of Algorithm 1 on validation maps -> results/recovery/
+	$(call figure,recovery)
 
 figures: fig2 fig3 fig4 ## all figures from the shipped policies
 

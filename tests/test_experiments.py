@@ -216,3 +216,31 @@ def test_lookahead_selection_runs_on_validation_maps_and_marks_one_choice_per_ve
         "case=f0_ds8",
     )  # fmt: skip
     assert pd.read_csv(patrol / "metrics.csv").d_s.tolist() == [8.0]
+
+
+def test_recovery_selection_marks_one_rule_for_every_vessel_and_runs_each_rule_it_names(
+    tmp_path, smoke_policy
+):
+    import pandas as pd
+
+    out = tmp_path / "recovery"
+    cases = ["R12_none", "R12_sensed15", "R50_none", "R50_sensed15"]
+    run_cli(
+        "microbot_rl.cli.reproduce", "-m", "figure=recovery", "stage=compute",
+        f"case={','.join(cases)}", f"policy_dir={smoke_policy}", f"out_dir={out}",
+        f"paths.scene_dir={tmp_path / 'scenes'}", f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        "++params.n_robots=2", "++params.path_steps=40", "++params.length=60",
+        "++params.map_seeds=[2000]", "++cases.R12_none.map_seeds=[2001]",
+        "++cases.R12_sensed15.map_seeds=[2001]",
+    )  # fmt: skip
+    run_cli("microbot_rl.cli.reproduce", "figure=recovery", "stage=aggregate", f"out_dir={out}")
+    run_cli("microbot_rl.cli.reproduce", "figure=recovery", "stage=plot", f"out_dir={out}")
+    table = pd.read_csv(out / "metrics.csv")
+    assert set(table.rule) == {"none", "sensed15"} and set(table.vessel) == {"R12", "R50"}
+    assert table.groupby("vessel").chosen.sum().eq(1).all()
+    assert table[table.chosen].rule.nunique() == 1  # one rule for every vessel
+    assert (out / "recovery.png").is_file()
+    import json
+
+    rec = json.loads((out / "cases" / "R12_sensed15.json").read_text())
+    assert rec["spec"]["recovery"] == {"mode": "sensed", "window": 15}  # the case's own keys

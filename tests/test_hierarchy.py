@@ -138,7 +138,8 @@ def test_progress_slope():
 def test_the_recovery_rule_sends_a_stuck_robot_on_a_detour_then_resumes():
     from microbot_rl.control.follower import Recovery
 
-    rule = Recovery(window=5, min_progress=2.0, detour_distance=10.0, detour_steps=3)
+    rule = Recovery(window=5, min_progress=2.0, detour_distance=10.0, detour_steps=3,
+                    mode="random")  # fmt: skip
     follower = PathFollower(StraightPath([0, 0, 0.0], [0, 0, 100.0]), 15.0, 2, recovery=rule,
                             scene=Scene(FreeSpace()))  # fmt: skip
     stuck = np.array([0.0, 0.0, 10.0])  # robot 0 never moves; robot 1 moves 2 a a step
@@ -155,3 +156,72 @@ def test_the_recovery_rule_sends_a_stuck_robot_on_a_detour_then_resumes():
         first + rule.detour_steps + rule.window
     )
     assert all(abs(t[1][0]) + abs(t[1][1]) < 1e-9 for t in targets)
+
+
+# A wall of RBCs across the vessel (padded radius 7 a) with a gap at 7 < y < 13.
+WALL = [[0, 0, 30.0], [7, 0, 30.0], [-7, 0, 30.0], [0, -7, 30.0], [7, -7, 30], [-7, -7, 30]]
+
+
+def test_a_sensed_recovery_routes_stuck_robots_through_the_gap_they_can_sense():
+    from microbot_rl.control.follower import Recovery
+
+    scene = Scene(StraightVessel(14.0, 60.0), WALL, [[0, 0, 1.0]] * 6, [1.5] * 6)
+    physics, n = RobotParams(noise=True), 8
+    arrived = {}
+    for mode in (None, "sensed"):
+        rule = None if mode is None else Recovery(mode=mode, window=15)
+        follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, n, recovery=rule,
+                                scene=scene)  # fmt: skip
+        traj = rollout(DirectSteering(physics), scene, np.tile([0, 0, 1.0], (n, 1)),
+                       np.tile([0, 0, 1.0], (n, 1)), physics, VoxelSensor(), follower.targets,
+                       150, seed=1, done=follower.at_end)  # fmt: skip
+        arrived[mode] = int(follower.at_end(traj[-1]).sum())
+        if mode == "sensed":
+            assert follower.planned_detours >= n  # every robot was routed, none sent at random
+    assert arrived == {None: 0, "sensed": n}  # direct steering alone presses on the cells
+    # The route: free, within the sensing range, and through the gap.
+    follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, 1,
+                            recovery=Recovery(mode="sensed"), scene=scene)  # fmt: skip
+    here = np.array([0.0, 0.0, 22.0])
+    route = follower._sensed_route(here, np.array([0.0, 0.0, 37.0]))
+    assert not scene.blocked(route).any()
+    assert np.linalg.norm(route - here, axis=1).max() <= 13.75 + 1e-9
+    at_wall = route[np.argmin(np.abs(route[:, 2] - 30.0))]
+    assert at_wall[1] > 6.0 and route[-1][2] > 33.0
+    # A closed wall: nothing sensed is min_progress nearer the target, so there is no route.
+    closed = [*WALL, [0, 7, 30.0], [7, 7, 30.0], [-7, 7, 30.0], [0, 12, 30.0]]
+    shut = Scene(StraightVessel(14.0, 60.0), closed, [[0, 0, 1.0]] * 10, [1.5] * 10)
+    follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, 1,
+                            recovery=Recovery(mode="sensed"), scene=shut)  # fmt: skip
+    at_cells = np.array([0.0, 0.0, 26.0])
+    assert follower._sensed_route(at_cells, np.array([0.0, 0.0, 37.0])) is None
+
+
+def test_a_robot_stuck_short_of_the_path_end_is_recovered_and_one_at_the_end_is_not():
+    from microbot_rl.control.follower import Recovery
+
+    rule = Recovery(window=5, min_progress=2.0, detour_steps=3, mode="random")
+    follower = PathFollower(StraightPath([0, 0, 0.0], [0, 0, 20.0]), 15.0, 2, recovery=rule,
+                            scene=Scene(FreeSpace()))  # fmt: skip
+    hold = np.array([12.0, 19.0])  # the robots come up the path and stop 8 a and 1 a short
+    pos = [np.stack([np.zeros(2), np.zeros(2), np.minimum(2.0 * k, hold)], 1) for k in range(30)]
+    targets = [follower.targets(p) for p in pos]
+    assert follower.index.tolist() == [follower.finished_index] * 2
+    held = [not np.allclose(t[0], [0.0, 0.0, 20.0]) for t in targets]
+    assert any(held[10:]) and follower.detours >= 1  # robot 0 is sent on a detour
+    assert all(np.allclose(t[1], [0.0, 0.0, 20.0]) for t in targets[10:])  # robot 1 arrived
+
+
+def test_recovery_settings_out_of_range_name_their_config_key():
+    from microbot_rl.control.follower import Recovery
+    from microbot_rl.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"params\.recovery\.mode"):
+        Recovery(mode="teleport")
+    with pytest.raises(ConfigError, match=r"params\.recovery\.window"):
+        Recovery(window=0)
+    with pytest.raises(ConfigError, match=r"params\.recovery\.sensed_range"):
+        Recovery(mode="sensed", sensed_range=-1.0)
+    with pytest.raises(ValueError, match="needs the scene"):
+        PathFollower(StraightPath([0, 0, 0.0], [0, 0, 20.0]), 15.0, 1,
+                     recovery=Recovery(mode="sensed"))  # fmt: skip

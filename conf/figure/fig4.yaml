@@ -19,7 +19,9 @@ params:
   map_seeds: [3000, 3001, 3002, 3003, 3004]   # figure maps (3000-6999), never trained on
   end_tolerance: 3.0   # a
   oracle: {lookahead: 3.0, corridor: 3.0, resolution: 1.0, clearance: 1.0, clearance_weight: 1.0, waypoint_spacing: 10.0}   # route through the Algorithm 1 trace
-  recovery: {window: 30, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10, seed: 0}   # cases with recovery: true
+  # the recovery rule of cases with recovery: true, chosen on validation maps (make recovery)
+  recovery: {mode: sensed, window: 15, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10,
+             seed: 0, sensed_range: 13.75, resolution: 1.0, carrot: 4.0}
 # d_s per fraction, chosen on validation maps (results/lookahead_patrol/metrics.csv): the highest
 # elevation ratio whose mean deviation keeps within 4.5 / 5.5 / 6.5 a at 0 / 5 / 10 %.
 _f0: &f0 {rbc_fraction: 0.0, d_s: 10.0}

@@ -13,7 +13,9 @@ params:
   map_seeds: [3000, 3001, 3002, 3003, 3004]   # figure maps (3000-6999), never trained on
   end_tolerance: 3.0   # a: success = within this distance of the path's end
   oracle: {lookahead: 3.0, corridor: 3.0, resolution: 0.5, clearance: 2.0, waypoint_spacing: null}   # unused: learned cases only
-  recovery: {window: 30, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10, seed: 0}   # unused: no recovery cases
+  # the recovery rule (unused: no recovery cases)
+  recovery: {mode: sensed, window: 15, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10,
+             seed: 0, sensed_range: 13.75, resolution: 1.0, carrot: 4.0}
 _f5: &f5 {kind: path, radius: 50.0, rbc_fraction: 0.05}
 _f10: &f10 {kind: path, radius: 50.0, rbc_fraction: 0.10}
 cases:

@@ -11,9 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from skimage.graph import MCP_Geometric
 
-from microbot_rl.errors import check_range
+from microbot_rl.control.planning import PlanningGrid
+from microbot_rl.errors import ConfigError, check_int, check_range
 from microbot_rl.world.paths import Path
+
+RECOVERY_MODES = ("random", "sensed")
 
 
 @njit(cache=True)
@@ -34,16 +38,40 @@ def _advance(samples, index, pos, d_s):
 @dataclass(frozen=True)
 class Recovery:
     """A rule on top of Algorithm 1 for a robot that stopped progressing (trapped behind RBCs
-    against the wall): if its target advanced less than ``min_progress`` (a, along the path) in
-    the last ``window`` control steps, it is sent for ``detour_steps`` steps to a random free
-    point ``detour_distance`` away, then Algorithm 1 resumes.
+    against the wall): if it progressed less than ``min_progress`` (a) in the last ``window``
+    control steps (its target's advance along the path; once the target is the path's end, its
+    approach to it, until it is within ``min_progress``), it is sent on a detour of at most
+    ``detour_steps`` control steps, then Algorithm 1 resumes.
+
+    ``mode="random"``: the detour target is a random free point ``detour_distance`` away.
+    ``mode="sensed"``: a route is planned on what the robot can sense, the free space within
+    ``sensed_range`` (a; 13.75 a is the inscribed sphere of the 11^3 x 2.5 a sensor cube,
+    seen at any heading) at ``resolution`` (a), to the reachable point nearest its Algorithm 1
+    target; the detour target runs ``carrot`` (a) ahead along it. Where nothing reachable is
+    ``min_progress`` nearer the target than the robot, the random detour is taken instead.
+    The defaults are the rule chosen on validation maps (``make recovery``).
     """
 
-    window: int = 30
+    window: int = 15
     min_progress: float = 4.0
     detour_distance: float = 10.0
     detour_steps: int = 10
     seed: int = 0
+    mode: str = "sensed"
+    sensed_range: float = 13.75
+    resolution: float = 1.0
+    carrot: float = 4.0
+
+    def __post_init__(self) -> None:
+        check_int("params.recovery.window", self.window, 1)
+        check_range("params.recovery.min_progress", self.min_progress, 0.0)
+        check_range("params.recovery.detour_distance", self.detour_distance, 0.0, 100.0)
+        check_int("params.recovery.detour_steps", self.detour_steps, 1)
+        if self.mode not in RECOVERY_MODES:
+            raise ConfigError("params.recovery.mode", self.mode, f"one of {list(RECOVERY_MODES)}")
+        check_range("params.recovery.sensed_range", self.sensed_range, 2.0, 50.0)
+        check_range("params.recovery.resolution", self.resolution, 0.25, 5.0)
+        check_range("params.recovery.carrot", self.carrot, 0.5, 50.0)
 
 
 class PathFollower:
@@ -68,11 +96,16 @@ class PathFollower:
         self.scene = scene
         if recovery is not None:
             self._rng = np.random.default_rng(recovery.seed)
-            self._history: list[np.ndarray] = []
+            self._history: list[np.ndarray] = []  # progress (a) per robot, last window
             self._age = np.zeros(n_robots, dtype=np.int64)  # steps since the last detour ended
             self._detour = np.zeros((n_robots, 3))
             self._detour_left = np.zeros(n_robots, dtype=np.int64)
+            self._route: list[np.ndarray | None] = [None] * n_robots
+            self._route_index = np.zeros(n_robots, dtype=np.int64)
             self.detours = 0
+            self.planned_detours = 0
+            if recovery.mode == "sensed" and scene is None:
+                raise ValueError("a sensed recovery needs the scene the robot senses")
 
     @property
     def finished_index(self) -> int:
@@ -88,22 +121,63 @@ class PathFollower:
 
     def _recover(self, pos: np.ndarray, targets: np.ndarray) -> np.ndarray:
         r = self.recovery
-        self._history.append(self.index.copy())
+        # Progress: the target's arc length, less the robot's distance to it (constant while
+        # the target runs d_s ahead; the approach once the target is the path's end).
+        to_target = np.linalg.norm(pos - targets, axis=1)
+        self._history.append(self.index * self.spacing - to_target)
         if len(self._history) > r.window + 1:
             self._history.pop(0)
         self._age += 1
         if len(self._history) == r.window + 1:
-            advanced = (self.index - self._history[0]) * self.spacing
+            advanced = self._history[-1] - self._history[0]
             stuck = (advanced < r.min_progress) & (self._age > r.window)
-            stuck &= self.index < self.finished_index
+            stuck &= (self.index < self.finished_index) | (to_target > r.min_progress)
             for b in np.flatnonzero(stuck):
-                self._detour[b] = self._free_point_near(pos[b], r.detour_distance)
+                route = self._sensed_route(pos[b], targets[b]) if r.mode == "sensed" else None
+                self._route[b] = route
+                self._route_index[b] = 0
+                if route is None:
+                    self._detour[b] = self._free_point_near(pos[b], r.detour_distance)
+                else:
+                    self.planned_detours += 1
                 self._detour_left[b] = r.detour_steps
                 self._age[b] = -r.detour_steps  # a full window after the detour before the next
                 self.detours += 1
+        for b in np.flatnonzero(self._detour_left > 0):
+            route = self._route[b]
+            if route is None:
+                continue
+            i = self._route_index[b]
+            while i < len(route) - 1 and np.linalg.norm(route[i] - pos[b]) < r.carrot:
+                i += 1
+            self._route_index[b] = i
+            if i == len(route) - 1 and np.linalg.norm(route[i] - pos[b]) < 0.5 * r.carrot:
+                self._detour_left[b] = 0  # at the route's end: Algorithm 1 resumes
+            self._detour[b] = route[i]
         active = self._detour_left > 0
         self._detour_left[active] -= 1
         return np.where(active[:, None], self._detour, targets)
+
+    def _sensed_route(self, p: np.ndarray, target: np.ndarray) -> np.ndarray | None:
+        """A route ``(k, 3)`` through the free space within sensing range to the reachable
+        point nearest ``target``, or None where none is nearer it than the robot."""
+        r = self.recovery
+        grid = PlanningGrid.build(self.scene, p - r.sensed_range, p + r.sensed_range,
+                                  r.resolution, clearance=1.0)  # fmt: skip
+        axes = [grid.low[d] + grid.resolution * np.arange(grid.blocked.shape[d]) for d in range(3)]
+        points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+        cost = np.where(np.linalg.norm(points - p, axis=-1) > r.sensed_range, np.inf, grid.cost)
+        start = grid.nearest_free(p, radius=2.0)
+        if start is None:
+            return None
+        mcp = MCP_Geometric(cost, fully_connected=True)
+        costs, _ = mcp.find_costs([tuple(start)])
+        reachable = np.isfinite(costs)
+        gap = np.where(reachable, np.linalg.norm(points - target, axis=-1), np.inf)
+        best = np.unravel_index(np.argmin(gap), gap.shape)
+        if gap[best] > np.linalg.norm(p - target) - r.min_progress:
+            return None
+        return grid.point(np.array(mcp.traceback(best)))
 
     def _free_point_near(self, p: np.ndarray, distance: float) -> np.ndarray:
         for _ in range(64):

@@ -56,7 +56,8 @@ def parse_case(name: str, node: Mapping[str, Any], schema: type) -> Any:
     for key in required:
         if key not in node:
             raise ConfigError(f"cases.{name}.{key}", None, "a value (required)")
-    values = {k: (list(v) if hasattr(v, "__iter__") and not isinstance(v, str) else v)
+    values = {k: (dict(v) if isinstance(v, Mapping)
+                  else list(v) if hasattr(v, "__iter__") and not isinstance(v, str) else v)
               for k, v in dict(node).items()}  # fmt: skip
     spec = schema(**values)
     if getattr(spec, "controller", "learned") not in CONTROLLERS:
@@ -71,6 +72,19 @@ def policy_for(controller: str, policy_dir: str | None) -> LoadedPolicy | None:
     if not policy_dir:
         raise ConfigError("policy_dir", policy_dir, "a policy directory for 'learned' cases")
     return load_policy(policy_dir)
+
+
+def recovery_rule(case_recovery: bool | Mapping[str, Any],
+                  params_recovery: Mapping[str, Any] | None) -> dict[str, Any] | None:  # fmt: skip
+    """The :class:`Recovery` keywords of a case's ``recovery`` key: None for false,
+    ``params.recovery`` for true, and ``params.recovery`` updated by the case's own keys
+    where it gives a mapping (the validation study of the rule varies them per case)."""
+    if not case_recovery:
+        return None
+    rule = dict(params_recovery or {})
+    if isinstance(case_recovery, Mapping):
+        rule.update(case_recovery)
+    return rule
 
 
 def drivers(controller: str, scene: Scene, physics: RobotParams, policy: LoadedPolicy | None,

@@ -50,6 +50,7 @@ from microbot_rl.experiments.cases import (
     policy_for,
     rbc_motion_for,
     read_plot_data,
+    recovery_rule,
     run_case,
     trajectories_frame,
     write_metrics,
@@ -90,7 +91,8 @@ class Fig3Case:
     d_s: float | None = None  # Algorithm 1 look-ahead (a); None: params.d_s
     n_robots: int | None = None  # robots a map; None: params.n_robots
     map_seeds: list[int] | None = None  # None: params.map_seeds
-    recovery: bool = False  # Algorithm 1 with the recovery rule (params.recovery)
+    recovery: bool | dict = False  # Algorithm 1 with the recovery rule (params.recovery; a
+    # mapping updates it for this case)
     policy: str | None = None  # a policy directory for this case; None: policy_dir
     flow: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # uniform, units of v_sp
     remap: bool = False  # the low-level controller behind FlowRemapped (Fig. S6)
@@ -194,7 +196,7 @@ def _lattice(scene, spec, physics, sensor, policy, rng, p, motion):
 def _path(scene, spec, physics, sensor, policy, rng, p, n, d_s, motion):
     waypoints = spec.waypoints(scene.vessel)
     oracle = OmegaConf.to_container(p.oracle, resolve=True)
-    recovery = OmegaConf.to_container(p.recovery, resolve=True) if spec.recovery else None
+    recovery = recovery_rule(spec.recovery, OmegaConf.to_container(p.recovery, resolve=True))
     low, high = drivers(spec.controller, scene, physics, policy, waypoints, n, d_s, oracle,
                         recovery)  # fmt: skip
     if spec.remap:
@@ -240,7 +242,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         rec = records[case]
         spec = specs[case] = Fig3Case(**rec["spec"])
         world = {"case": case, "kind": spec.kind, "controller": spec.controller,
-                 "recovery": spec.recovery, "policy": (rec["policy"] or {}).get("path"),
+                 "recovery": bool(spec.recovery), "policy": (rec["policy"] or {}).get("path"),
                  "main": not spec.recovery and spec.policy is None,
                  "rbc_motion": spec.rbc_motion,
                  "R": spec.radius if spec.kind != "curved" else None,

@@ -43,6 +43,7 @@ from microbot_rl.experiments.cases import (
     policy_for,
     rbc_motion_for,
     read_plot_data,
+    recovery_rule,
     run_case,
     trajectories_frame,
     write_metrics,
@@ -80,7 +81,8 @@ class Fig4Case:
     n_robots: int | None = None  # robots a map; None: params.n_robots
     d_s: float | None = None  # None: params.d_s
     map_seeds: list[int] | None = None  # None: params.map_seeds
-    recovery: bool = False  # Algorithm 1 with the recovery rule (params.recovery)
+    recovery: bool | dict = False  # Algorithm 1 with the recovery rule (params.recovery; a
+    # mapping updates it for this case)
     policy: str | None = None  # a policy directory for this case; None: policy_dir
     rbc_motion: bool = False  # RBCs in Brownian motion (world.rbc_motion, switched on)
 
@@ -129,7 +131,7 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
                 starts = np.repeat(samples[:1], n, axis=0)
                 if scene.blocked(starts).any():
                     raise RuntimeError(f"map {world.name}: the path start is inside an obstacle")
-                rule = params["recovery"] if spec.recovery else None
+                rule = recovery_rule(spec.recovery, params["recovery"])
                 low, high = drivers(spec.controller, scene, physics, policy, samples, n, d_s,
                                     oracle, rule)  # fmt: skip
                 rng = np.random.default_rng(int(p.seed) + k)
@@ -185,7 +187,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         paper = PAPER.get(round(spec.rbc_fraction, 2), (np.nan, np.nan))
         learned = spec.controller == "learned"
         rows.append({"case": case, "rbc_fraction": spec.rbc_fraction,
-                     "controller": spec.controller, "recovery": spec.recovery,
+                     "controller": spec.controller, "recovery": bool(spec.recovery),
                      "policy": (rec["policy"] or {}).get("path"),
                      "main": not spec.recovery and spec.policy is None,
                      "rbc_motion": spec.rbc_motion,

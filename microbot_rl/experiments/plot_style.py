@@ -81,7 +81,7 @@ def label_3d(ax, title: str) -> None:
 def variant_name(row) -> str:
     """How a row of a variants table is named in its figure."""
     if row.recovery:
-        return "recovery rule"
+        return "recovery rule (sensed route)"
     return f"policy {str(row.policy).rstrip('/').split('/')[-1]}"
 
 
@@ -99,7 +99,8 @@ def plot_variants(table: pd.DataFrame, world_name, columns: Sequence[str],
                              layout="constrained", squeeze=False)  # fmt: skip
     width = 0.6 / (len(variants) + 1)
     for ax, col, ylabel in zip(axes[0], columns, ylabels, strict=True):
-        series = [("figure's own (learned)", f"{col}_main", "k", table.drop_duplicates("world"))]
+        own = "figure's own (learned, plain Algorithm 1)"
+        series = [(own, f"{col}_main", "k", table.drop_duplicates("world"))]
         series += [(v, col, colour[v], table[table.variant == v]) for v in variants]
         for k, (label, c, colr, rows) in enumerate(series):
             if c not in rows:
