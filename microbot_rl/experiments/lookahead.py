@@ -9,7 +9,9 @@ take their per-vessel ``d_s`` from ``results/lookahead/metrics.csv``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -21,20 +23,29 @@ from microbot_rl.experiments.fig3 import Fig3Case, compute_case, per_map
 from microbot_rl.experiments.plot_style import plt, save_figure
 
 CASE = Fig3Case
-__all__ = ["CASE", "aggregate", "compute_case", "plot"]
+METRICS = ["success_fraction", "speed_ratio"]
+__all__ = ["CASE", "METRICS", "aggregate", "compute_case", "plot", "validation_table"]
 
 
-def aggregate(cfg: DictConfig) -> pd.DataFrame:
-    out = Path(cfg.out_dir)
+def validation_table(out: Path, labels: Callable[[str, dict], dict[str, Any]],
+                     ) -> tuple[pd.DataFrame, list[str]]:  # fmt: skip
+    """Success and speed ratio per case of a validation study (mean over maps, 95 % interval),
+    keyed by the columns ``labels(case, record)`` gives; and the failed cases."""
     traj, failed = finished_cases(out, "traj")
     records = case_records(out)
     rows = []
     for case, g in traj.groupby("case"):
-        rec = records[case]
-        vessel = case.rsplit("_ds", 1)[0]
-        pm = per_map(g, rec).assign(vessel=vessel, d_s=rec["d_s"])
-        rows.append(summarise_over_maps(pm, ["vessel", "d_s"], ["success_fraction", "speed_ratio"]))
-    table = pd.concat(rows, ignore_index=True).sort_values(["vessel", "d_s"])
+        keys = labels(case, records[case])
+        pm = per_map(g, records[case]).assign(**keys)
+        rows.append(summarise_over_maps(pm, list(keys), METRICS))
+    return pd.concat(rows, ignore_index=True).sort_values(list(keys)), failed
+
+
+def aggregate(cfg: DictConfig) -> pd.DataFrame:
+    out = Path(cfg.out_dir)
+    table, failed = validation_table(
+        out, lambda case, rec: {"vessel": case.rsplit("_ds", 1)[0], "d_s": rec["d_s"]}
+    )
     table["chosen"] = False
     for _, g in table.groupby("vessel"):
         best = g.success_fraction.max()
@@ -48,7 +59,7 @@ def plot(cfg: DictConfig) -> None:
     table = pd.read_csv(out / "metrics.csv")
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
     for k, (vessel, g) in enumerate(table.groupby("vessel")):
-        for ax, m in zip(axes, ("success_fraction", "speed_ratio"), strict=True):
+        for ax, m in zip(axes, METRICS, strict=True):
             err = np.abs(np.stack([g[m] - g[f"{m}_ci_low"], g[f"{m}_ci_high"] - g[m]]))
             ax.errorbar(g.d_s, g[m], yerr=np.nan_to_num(err), marker="o", ms=3, capsize=2,
                         color=f"C{k}", label=vessel)  # fmt: skip

@@ -16,26 +16,20 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from microbot_rl.evaluation.stats import summarise_over_maps
-from microbot_rl.experiments.cases import case_records, finished_cases, write_metrics
-from microbot_rl.experiments.fig3 import Fig3Case, compute_case, per_map
+from microbot_rl.experiments.cases import write_metrics
+from microbot_rl.experiments.fig3 import Fig3Case, compute_case
+from microbot_rl.experiments.lookahead import METRICS, validation_table
 from microbot_rl.experiments.plot_style import plt, save_figure
 
 CASE = Fig3Case
-METRICS = ["success_fraction", "speed_ratio"]
 __all__ = ["CASE", "aggregate", "compute_case", "plot"]
 
 
 def aggregate(cfg: DictConfig) -> pd.DataFrame:
     out = Path(cfg.out_dir)
-    traj, failed = finished_cases(out, "traj")
-    records = case_records(out)
-    rows = []
-    for case, g in traj.groupby("case"):
-        vessel, rule = case.split("_", 1)
-        pm = per_map(g, records[case]).assign(vessel=vessel, rule=rule)
-        rows.append(summarise_over_maps(pm, ["vessel", "rule"], METRICS))
-    table = pd.concat(rows, ignore_index=True).sort_values(["vessel", "rule"])
+    table, failed = validation_table(
+        out, lambda case, rec: dict(zip(("vessel", "rule"), case.split("_", 1), strict=True))
+    )
     overall = table.groupby("rule")[METRICS].mean()
     near = overall[overall.success_fraction >= overall.success_fraction.max() - 0.01]
     table["chosen"] = table.rule == near.speed_ratio.idxmax()
