@@ -27,6 +27,8 @@ policies:
   vessels_robust_hard: ${paths.root}/results/policies/vessels_robust_hard
   vessels_robust_nstep3: ${paths.root}/results/policies/vessels_robust_nstep3
   vessels_robust_heldreplay: ${paths.root}/results/policies/vessels_robust_heldreplay
+  vessels_robust_heldreplay2: ${paths.root}/results/policies/vessels_robust_heldreplay2
+  vessels_robust_sac_chain: ${paths.root}/results/policies/vessels_robust_sac_chain
 # The reference row: the route oracle (knows the map; control/baselines.PointRouteOracle) on
 # the same episodes (same starts, targets, orientations and noise seed as every policy).
 route_oracle:
@@ -86,8 +88,14 @@ cases:
   - {policy: vessels_robust_nstep3, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_nstep3, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_heldreplay, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_heldreplay2, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_sac_chain, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_heldreplay, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_heldreplay2, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_sac_chain, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_heldreplay, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_heldreplay2, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_sac_chain, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
 
 hydra:
   run:

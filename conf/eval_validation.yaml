@@ -16,6 +16,8 @@ cases:
   - {policy: vessels_robust_hard, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_nstep3, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_heldreplay, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_heldreplay2, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_sac_chain, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust_chain, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust_sac, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
@@ -23,6 +25,8 @@ cases:
   - {policy: vessels_robust_hard, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust_nstep3, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust_heldreplay, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_heldreplay2, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_sac_chain, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_chain, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_sac, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
@@ -30,6 +34,8 @@ cases:
   - {policy: vessels_robust_hard, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_nstep3, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_heldreplay, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_heldreplay2, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_sac_chain, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_chain, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_sac, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
@@ -37,3 +43,5 @@ cases:
   - {policy: vessels_robust_hard, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_nstep3, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_heldreplay, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_heldreplay2, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_sac_chain, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}

@@ -25,3 +25,6 @@ cases:
   # the chain links with n-step targets (3 steps) and with held transitions replayed more
   R50_f10_nstep3: {policy: "${paths.root}/results/policies/vessels_robust_nstep3", radius: 50.0}
   R50_f10_heldreplay: {policy: "${paths.root}/results/policies/vessels_robust_heldreplay", radius: 50.0}
+  # more held replay (0.5, from vessels_robust_heldreplay) and the SAC run continued
+  R50_f10_heldreplay2: {policy: "${paths.root}/results/policies/vessels_robust_heldreplay2", radius: 50.0}
+  R50_f10_sac_chain: {policy: "${paths.root}/results/policies/vessels_robust_sac_chain", radius: 50.0}

@@ -122,11 +122,15 @@ def plot_time_to_quality(policies: Path, out: Path, world: str = "R50_f10",
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     drawn = []
-    for run, _, curve, algo, ancestors in shipped_curves(policies, world):
+    colours = plt.get_cmap("tab20").colors  # more runs than the default cycle's 10 colours
+    markers = {"ddpg": ".", "td3": "^", "sac": "s"}
+    for k, (run, _, curve, algo, ancestors) in enumerate(shipped_curves(policies, world)):
         minutes = (curve.wall_s + ancestors) / 60
-        label = f"{run.name} ({algo.get('name', 'ddpg').upper()})"
-        a.plot(minutes, curve[f"{world}/success"], marker=".", label=label)
-        b.plot(minutes, step_ratio(curve, world), marker=".", label=label)
+        name = algo.get("name", "ddpg")
+        style = {"marker": markers.get(name, "."), "ms": 4, "color": colours[k % len(colours)],
+                 "label": f"{run.name} ({name.upper()})"}  # fmt: skip
+        a.plot(minutes, curve[f"{world}/success"], **style)
+        b.plot(minutes, step_ratio(curve, world), **style)
         drawn.append(run.name)
     a.axhline(0.95, color="k", ls="--", lw=0.8, label="bar: 0.95")
     b.axhline(max_ratio, color="k", ls="--", lw=0.8, label=f"bar: {max_ratio}x")

@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
+from string import ascii_uppercase
 
 import numpy as np
 import pandas as pd
@@ -206,13 +207,13 @@ def plot(cfg: DictConfig) -> None:
     metrics = pd.read_csv(out / "metrics.csv")
     states = read_plot_data(out, "first_map_states")
     cases = list(metrics.case)
-    ncols = min(len(cases) + 1, 3)
-    nrows = -(-(len(cases) + 1) // ncols)
-    fig, grid = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 4.2 * nrows),
-                             layout="constrained", squeeze=False)  # fmt: skip
-    axes = grid.ravel()
-    for ax in axes[len(cases) + 1 :]:
-        ax.set_visible(False)
+    ncols = min(len(cases), 3)
+    nrows = -(-len(cases) // ncols)
+    # The optimism bars get a full-width row of their own: one bar pair per case, labelled.
+    fig = plt.figure(figsize=(4.6 * ncols, 4.2 * nrows + 3.6), layout="constrained")
+    grid = fig.add_gridspec(nrows + 1, ncols, height_ratios=[4.2] * nrows + [3.6])
+    axes = [fig.add_subplot(grid[k // ncols, k % ncols]) for k in range(len(cases))]
+    axes.append(fig.add_subplot(grid[nrows, :]))
     for k, (ax, m) in enumerate(zip(axes, metrics.itertuples(), strict=False)):
         g = states[states.case == m.case]
         lo = min(g.V.min(), g.G.min()) - 2
@@ -222,7 +223,7 @@ def plot(cfg: DictConfig) -> None:
         ax.plot([lo, 2], [lo, 2], "k--", lw=0.8, label="V = G")
         where = f"R{m.radius:g} {100 * m.rbc_fraction:g} %, map {int(g.map_seed.iloc[0])}"
         ax.set(xlabel="return that followed, G", ylabel="critic's value V = Q(s, μ(s))",
-               title=f"{'ABCDEFGHI'[k]}  {m.policy}, {where}")  # fmt: skip
+               title=f"{ascii_uppercase[k]}  {m.policy}, {where}")  # fmt: skip
         ax.legend(fontsize=7, loc="lower right")
     ax = axes[len(cases)]
     x = np.arange(len(cases))
@@ -233,9 +234,9 @@ def plot(cfg: DictConfig) -> None:
         ax.bar(x + (j - 0.5) * 0.38, m, 0.38, yerr=np.nan_to_num(err), capsize=3,
                color=colour, label=name)  # fmt: skip
     ax.axhline(0.0, color="k", lw=0.8)
-    labels = [f"{m.policy}\nR{m.radius:g}" for m in metrics.itertuples()]
-    ax.set_xticks(x, labels, rotation=25, fontsize=7)
+    labels = [f"{m.policy.removeprefix('vessels_')}\nR{m.radius:g}" for m in metrics.itertuples()]
+    ax.set_xticks(x, labels, fontsize=7)
     ax.set(ylabel="optimism V − G (return units ≈ steps)",
-           title=f"{'ABCDEFGHI'[len(cases)]}  optimism over maps (mean, 95 % CI)")  # fmt: skip
+           title=f"{ascii_uppercase[len(cases)]}  optimism over maps (mean, 95 % CI)")  # fmt: skip
     ax.legend(fontsize=7)
     save_figure(fig, out / "held.png")
