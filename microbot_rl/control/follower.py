@@ -164,8 +164,7 @@ class PathFollower:
         r = self.recovery
         grid = PlanningGrid.build(self.scene, p - r.sensed_range, p + r.sensed_range,
                                   r.resolution, clearance=1.0)  # fmt: skip
-        axes = [grid.low[d] + grid.resolution * np.arange(grid.blocked.shape[d]) for d in range(3)]
-        points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+        points = grid.centres()
         cost = np.where(np.linalg.norm(points - p, axis=-1) > r.sensed_range, np.inf, grid.cost)
         start = grid.nearest_free(p, radius=2.0)
         if start is None:

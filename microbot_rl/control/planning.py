@@ -41,9 +41,7 @@ class PlanningGrid:
         h = check_range("oracle.resolution", resolution, 0.1, 5.0)
         low = np.asarray(low, dtype=np.float64)
         shape = np.ceil((np.asarray(high, dtype=np.float64) - low) / h).astype(int) + 1
-        axes = [low[d] + h * np.arange(shape[d]) for d in range(3)]
-        grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-        blocked = scene.blocked(grid)
+        blocked = scene.blocked(_centres(low, h, shape))
         cost = np.ones(blocked.shape)
         if blocked.any():
             d = distance_transform_edt(~blocked) * h
@@ -54,6 +52,10 @@ class PlanningGrid:
             blocked = d <= max(hard_margin, h) - 1e-9 if h <= hard_margin else d <= h
         cost[blocked] = np.inf
         return cls(low, h, blocked, cost)
+
+    def centres(self) -> np.ndarray:
+        """The voxel centres ``(nx, ny, nz, 3)`` (lab frame)."""
+        return _centres(self.low, self.resolution, self.blocked.shape)
 
     def index(self, points: np.ndarray) -> np.ndarray:
         """Nearest voxel indices ``(..., 3)`` of ``points``, clipped to the grid."""
@@ -75,6 +77,11 @@ class PlanningGrid:
             return None
         free = free + lo
         return free[np.argmin(np.sum((free - c) ** 2, axis=1))]
+
+
+def _centres(low: np.ndarray, h: float, shape) -> np.ndarray:
+    axes = [low[d] + h * np.arange(shape[d]) for d in range(3)]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
 
 
 def shortest_path(grid: PlanningGrid, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
