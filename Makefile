@@ -38,9 +38,10 @@ $(STAMP): pyproject.toml $(LOCK)
 
 install: $(STAMP) ## create .venv and install the package with the exact versions of requirements.lock
 
-lint: $(STAMP) ## ruff lint (fails on any error)
+lint: $(STAMP) ## ruff lint and format check (fails on any error or on a '# fmt: skip')
 	$(PY) -m ruff check microbot_rl tests
 	$(PY) -m ruff format --check microbot_rl tests
+	@! grep -rnE '# fmt: (skip|off)' microbot_rl tests || { echo 'lint: the formatter owns the layout; remove the fmt: skip / fmt: off above'; exit 1; }
 
 test: lint ## lint, then the default test suite (sets up .venv on a fresh machine)
 	$(PY) -m pytest -n 2 --dist worksteal -q

@@ -25,8 +25,12 @@ _compat.install()
 ENV_IDS = ("microbot_rl/FreeSpaceNav-v0", "microbot_rl/VesselNav-v0")
 for _id, _entry in zip(ENV_IDS, ("freespace_env", "vessel_env"), strict=True):
     if _id not in gymnasium.registry:
-        gymnasium.register(_id, entry_point=f"microbot_rl.nav.registration:{_entry}",
-                           max_episode_steps=100, kwargs={"max_episode_steps": None})  # fmt: skip
+        gymnasium.register(
+            _id,
+            entry_point=f"microbot_rl.nav.registration:{_entry}",
+            max_episode_steps=100,
+            kwargs={"max_episode_steps": None},
+        )
 
 __all__ = [
     "ENV_IDS",

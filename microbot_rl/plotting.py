@@ -13,8 +13,7 @@ import matplotlib.pyplot as plt
 from microbot_rl.io import atomic_write
 
 #: Fixed metadata, so the same figure drawn twice is the same file (no creation date).
-_METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "ModDate": None,
-             "Producer": None, "Creator": None}}  # fmt: skip
+_METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None}}
 
 
 def save_figure(fig, path: str | os.PathLike, also: tuple[str, ...] = ()) -> None:
@@ -24,6 +23,7 @@ def save_figure(fig, path: str | os.PathLike, also: tuple[str, ...] = ()) -> Non
     path = Path(path)
     for p in [path, *(path.with_suffix("." + ext) for ext in also)]:
         fmt = p.suffix[1:]
-        atomic_write(p, lambda t, fmt=fmt: fig.savefig(t, format=fmt, dpi=130, bbox_inches="tight",
-                                                        metadata=_METADATA.get(fmt)))  # fmt: skip
+        atomic_write(
+            p, lambda t, fmt=fmt: fig.savefig(t, format=fmt, dpi=130, bbox_inches="tight", metadata=_METADATA.get(fmt))
+        )
     plt.close(fig)

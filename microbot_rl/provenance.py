@@ -14,8 +14,19 @@ from typing import Any
 #: The repository root (the directory holding ``conf/`` and ``results/``).
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
-_LIBRARIES = ("microbot_rl", "numpy", "numba", "scipy", "torch", "stable-baselines3",
-              "gymnasium", "hydra-core", "omegaconf", "dtaidistance", "scikit-image")  # fmt: skip
+_LIBRARIES = (
+    "microbot_rl",
+    "numpy",
+    "numba",
+    "scipy",
+    "torch",
+    "stable-baselines3",
+    "gymnasium",
+    "hydra-core",
+    "omegaconf",
+    "dtaidistance",
+    "scikit-image",
+)
 
 
 def relative_to_repo(path: str | os.PathLike) -> str:
@@ -56,8 +67,7 @@ def command_line() -> str:
         if eq and os.path.isabs(val):
             parts.append(f"{key}={relative_to_repo(val)}")
         elif os.path.isabs(a):
-            parts.append(relative_to_repo(a) if Path(a).resolve().is_relative_to(REPO_ROOT)
-                         else Path(a).name)  # fmt: skip
+            parts.append(relative_to_repo(a) if Path(a).resolve().is_relative_to(REPO_ROOT) else Path(a).name)
         else:
             parts.append(a)
     return " ".join(parts)
@@ -66,11 +76,12 @@ def command_line() -> str:
 def git_commit() -> str | None:
     """The commit of the code that ran (``+dirty`` if the work tree had changes)."""
     try:
-        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True,
-                             text=True, timeout=10, check=True).stdout.strip()  # fmt: skip
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=REPO_ROOT, capture_output=True, text=True,
-                               timeout=10).stdout.strip()  # fmt: skip
+        sha = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True, text=True, timeout=10, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO_ROOT, capture_output=True, text=True, timeout=10
+        ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None
     return sha + ("+dirty" if dirty else "")

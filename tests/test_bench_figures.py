@@ -36,8 +36,7 @@ def test_a_failing_target_stops_the_benchmark_without_a_table(tmp_path: Path):
     where = makefile(tmp_path)
     out = tmp_path / "figures.csv"
     with pytest.raises(SystemExit) as e:
-        bench_figures.main(["quick", "broken", "busy", "--out", str(out),
-                            "--directory", str(where)])  # fmt: skip
+        bench_figures.main(["quick", "broken", "busy", "--out", str(out), "--directory", str(where)])
     assert e.value.code != 0
     assert not out.exists()
 
@@ -61,9 +60,7 @@ def test_the_time_to_quality_figure_draws_each_policy_with_that_world(tmp_path: 
         run = tmp_path / name
         run.mkdir()
         (run / "config.yaml").write_text("algo:\n  name: sac\n")
-        (run / "summary.json").write_text(
-            json.dumps({"wall_clock_s": 120.0, "training_wall_clock_s": 180.0})
-        )
+        (run / "summary.json").write_text(json.dumps({"wall_clock_s": 120.0, "training_wall_clock_s": 180.0}))
         pd.DataFrame(
             {
                 "timesteps": [1, 2],

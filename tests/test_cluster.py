@@ -35,8 +35,7 @@ from tests.test_experiments import run_cli
 pytestmark = pytest.mark.cluster
 
 TINY_FIG2 = ("++params.steps=40", "++params.map_points=5")  # all 26 lattice targets reached
-FIGURE_SWEEP = ("microbot_rl.cli.reproduce", "-m", "figure=fig2", "stage=compute",
-                "case=maps,lattice", *TINY_FIG2)  # fmt: skip
+FIGURE_SWEEP = ("microbot_rl.cli.reproduce", "-m", "figure=fig2", "stage=compute", "case=maps,lattice", *TINY_FIG2)
 TRAINING_SWEEP = ("microbot_rl.cli.train", "-m", "experiment=smoke", "seed=0,1")
 LAUNCHERS = {
     "joblib": ("hydra/launcher=local",),
@@ -83,16 +82,27 @@ class RayHead:
         self.address = f"127.0.0.1:{free_port()}"
         self.log = temp_dir / "head.log"
         # --block: the command stays up and takes the processes it started down with it.
-        args = ["start", "--head", "--block", "--node-ip-address=127.0.0.1",
-                f"--port={self.address.split(':')[1]}", f"--ray-client-server-port={free_port()}",
-                f"--dashboard-agent-listen-port={free_port()}", "--include-dashboard=false",
-                "--num-cpus=2", "--object-store-memory=100000000", "--disable-usage-stats",
-                f"--temp-dir={temp_dir}"]  # fmt: skip
+        args = [
+            "start",
+            "--head",
+            "--block",
+            "--node-ip-address=127.0.0.1",
+            f"--port={self.address.split(':')[1]}",
+            f"--ray-client-server-port={free_port()}",
+            f"--dashboard-agent-listen-port={free_port()}",
+            "--include-dashboard=false",
+            "--num-cpus=2",
+            "--object-store-memory=100000000",
+            "--disable-usage-stats",
+            f"--temp-dir={temp_dir}",
+        ]
         with self.log.open("w") as log:
             self.process = subprocess.Popen(
                 [sys.executable, "-m", "ray.scripts.scripts", *args],
-                stdout=log, stderr=subprocess.STDOUT, cwd=ROOT,
-            )  # fmt: skip
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                cwd=ROOT,
+            )
 
     def wait_started(self, timeout_s: float = 180) -> None:
         deadline = time.monotonic() + timeout_s
@@ -110,8 +120,7 @@ class RayHead:
             self.process.wait()
 
     def worker_logs(self) -> str:
-        return "".join(p.read_text(errors="replace")
-                       for p in self.temp_dir.glob("session_*/logs/worker-*.out"))  # fmt: skip
+        return "".join(p.read_text(errors="replace") for p in self.temp_dir.glob("session_*/logs/worker-*.out"))
 
 
 @pytest.fixture(scope="module")
@@ -141,10 +150,8 @@ def sweeps(tmp_path_factory, ray_head: RayHead) -> Callable[[str], Path]:
             if launcher == "ray":
                 chosen += (f"hydra.launcher.ray.init.address={ray_head.address}",)
             common = (f"paths.scene_dir={scenes}",)
-            run_cli(*FIGURE_SWEEP, *chosen, *common, f"out_dir={out / 'fig2'}",
-                    f"hydra.sweep.dir={out / 'fig2_jobs'}")  # fmt: skip
-            run_cli("microbot_rl.cli.reproduce", "figure=fig2", "stage=aggregate",
-                    f"out_dir={out / 'fig2'}", *TINY_FIG2)  # fmt: skip
+            run_cli(*FIGURE_SWEEP, *chosen, *common, f"out_dir={out / 'fig2'}", f"hydra.sweep.dir={out / 'fig2_jobs'}")
+            run_cli("microbot_rl.cli.reproduce", "figure=fig2", "stage=aggregate", f"out_dir={out / 'fig2'}", *TINY_FIG2)
             proc = run_cli(*TRAINING_SWEEP, *chosen, *common, f"hydra.sweep.dir={out / 'train'}")
             (out / "train.out").write_text(proc.stdout + proc.stderr)
             done[launcher] = out
@@ -154,11 +161,12 @@ def sweeps(tmp_path_factory, ray_head: RayHead) -> Callable[[str], Path]:
 
 
 def test_the_ray_head_is_one_node_on_loopback(ray_head: RayHead):
-    script = (f"import json, ray; ray.init(address='{ray_head.address}', logging_level='ERROR'); "
-              "print(json.dumps([[n['NodeManagerAddress'], n['Alive'], n['Resources']['CPU']] "
-              "for n in ray.nodes()]))")  # fmt: skip
-    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          timeout=120, check=True)  # fmt: skip
+    script = (
+        f"import json, ray; ray.init(address='{ray_head.address}', logging_level='ERROR'); "
+        "print(json.dumps([[n['NodeManagerAddress'], n['Alive'], n['Resources']['CPU']] "
+        "for n in ray.nodes()]))"
+    )
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, check=True)
     assert json.loads(proc.stdout.splitlines()[-1]) == [["127.0.0.1", True, 2.0]]
 
 
@@ -220,8 +228,11 @@ def slurm_config(tmp_path: Path, *overrides: str) -> DictConfig:
     """``reproduce`` with ``hydra/launcher=slurm``, its ``hydra`` node kept and resolvable."""
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        cfg = compose("reproduce", return_hydra_config=True, overrides=[
-            "hydra/launcher=slurm", f"hydra.sweep.dir={tmp_path}", *overrides])  # fmt: skip
+        cfg = compose(
+            "reproduce",
+            return_hydra_config=True,
+            overrides=["hydra/launcher=slurm", f"hydra.sweep.dir={tmp_path}", *overrides],
+        )
     HydraConfig.instance().set_config(cfg)
     return cfg
 
@@ -231,8 +242,7 @@ def test_the_slurm_config_becomes_the_batch_script_a_user_asks_for(tmp_path, mon
     from hydra.utils import instantiate
 
     assert slurm_config(tmp_path).hydra.launcher.partition is None  # the cluster's default
-    cfg = slurm_config(tmp_path, "hydra.launcher.partition=short",
-                       "hydra.launcher.timeout_min=90", "hydra.launcher.mem_gb=8")  # fmt: skip
+    cfg = slurm_config(tmp_path, "hydra.launcher.partition=short", "hydra.launcher.timeout_min=90", "hydra.launcher.mem_gb=8")
     launcher = instantiate(cfg.hydra.launcher)
     launcher.setup(hydra_context=None, task_function=None, config=cfg)
     # No Slurm here: submitit is told srun exists, and the launcher stops where it would submit.
@@ -249,8 +259,14 @@ def test_the_slurm_config_becomes_the_batch_script_a_user_asks_for(tmp_path, mon
     slurm = executors[0]._executor
     assert slurm.parameters["array_parallelism"] == 64
     script = slurm._make_submission_file_text(slurm._submitit_command_str, "uid")
-    for line in ("#SBATCH --partition=short", "#SBATCH --time=90", "#SBATCH --cpus-per-task=1",
-                 "#SBATCH --mem=8GB", "#SBATCH --nodes=1", "#SBATCH --ntasks-per-node=1",
-                 "export OMP_NUM_THREADS=1 NUMBA_NUM_THREADS=1"):  # fmt: skip
+    for line in (
+        "#SBATCH --partition=short",
+        "#SBATCH --time=90",
+        "#SBATCH --cpus-per-task=1",
+        "#SBATCH --mem=8GB",
+        "#SBATCH --nodes=1",
+        "#SBATCH --ntasks-per-node=1",
+        "export OMP_NUM_THREADS=1 NUMBA_NUM_THREADS=1",
+    ):
         assert line in script.splitlines(), line
     assert Path(slurm.folder).is_relative_to(tmp_path / ".submitit")

@@ -19,9 +19,7 @@ from microbot_rl.world.rbc import cells_contain
 )
 def test_no_state_ever_inside_an_obstacle(radius, fraction, curved, seed, noise, flow):
     vessel = (
-        CurvedVessel(amplitude=radius / 3, mean_radius=radius + 12, length=80.0)
-        if curved
-        else StraightVessel(radius, 60.0)
+        CurvedVessel(amplitude=radius / 3, mean_radius=radius + 12, length=80.0) if curved else StraightVessel(radius, 60.0)
     )
     rng = np.random.default_rng(seed)
     try:

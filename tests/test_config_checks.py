@@ -86,8 +86,7 @@ def no_work(monkeypatch):
     def built(*args, **kwargs):
         raise AssertionError("an environment was built before the config was checked")
 
-    for module, name in ((training, "make_vec_env"), (registration, "vessel_env"),
-                         (registration, "freespace_env")):  # fmt: skip
+    for module, name in ((training, "make_vec_env"), (registration, "vessel_env"), (registration, "freespace_env")):
         monkeypatch.setattr(module, name, built)
 
 

@@ -91,16 +91,14 @@ def known() -> set[str]:
     keys: set[str] = set()
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
         cfgs = [compose("train", overrides=["experiment=vessels"])]
-        cfgs += [compose("make_scene", overrides=[f"world={w}"]) for w in
-                 ("straight", "curved", "free")]  # fmt: skip
+        cfgs += [compose("make_scene", overrides=[f"world={w}"]) for w in ("straight", "curved", "free")]
     for cfg in cfgs:
         keys |= set(config_keys(OmegaConf.to_container(cfg, resolve=False)))
     return keys
 
 
 def sources() -> dict[str, str]:
-    return {str(p.relative_to(PACKAGE)): p.read_text()
-            for room in ROOMS for p in sorted((PACKAGE / room).rglob("*.py"))}  # fmt: skip
+    return {str(p.relative_to(PACKAGE)): p.read_text() for room in ROOMS for p in sorted((PACKAGE / room).rglob("*.py"))}
 
 
 def test_every_key_an_error_names_is_in_a_config(known):

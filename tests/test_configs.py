@@ -68,9 +68,7 @@ def instantiate_light(node: Any, where: str = "") -> list[str]:
     return built
 
 
-@pytest.mark.parametrize(
-    ("group", "option"), [(g, o) for g in TRAIN_GROUPS for o in options(g)], ids=str
-)
+@pytest.mark.parametrize(("group", "option"), [(g, o) for g in TRAIN_GROUPS for o in options(g)], ids=str)
 def test_each_train_group_option_composes_and_instantiates(group: str, option: str, tmp_path: Path):
     cfg = compose_cfg("train", tmp_path, [f"{group}={option}"])
     built = instantiate_light(cfg)
@@ -88,9 +86,7 @@ def test_each_train_group_option_composes_and_instantiates(group: str, option: s
         from microbot_rl.nav.training import policy_kwargs
 
         kwargs = policy_kwargs(cfg)
-        extractor = VoxelTargetExtractor(
-            observation_space(instantiate(cfg.sensor)), **kwargs["features_extractor_kwargs"]
-        )
+        extractor = VoxelTargetExtractor(observation_space(instantiate(cfg.sensor)), **kwargs["features_extractor_kwargs"])
         assert extractor.features_dim > cfg.policy.vector_dim
     elif group == "algo":
         algo = OmegaConf.to_container(cfg.algo, resolve=True)
@@ -191,8 +187,7 @@ def test_experiment_maps_keep_to_their_seed_bands(experiment: str, tmp_path: Pat
     cfg = compose_cfg("train", tmp_path, [f"experiment={experiment}"])
     specs = list(world_specs(OmegaConf.to_container(cfg, resolve=True)))
     training = [(w, placement_seed(s)) for w, s in specs if w.startswith("env.")]
-    validation = [(w, placement_seed(s)) for w, s in specs
-                  if w.startswith("callbacks.eval.evaluator.worlds.")]  # fmt: skip
+    validation = [(w, placement_seed(s)) for w, s in specs if w.startswith("callbacks.eval.evaluator.worlds.")]
     assert len(training) + len(validation) == len(specs), "a world spec in neither role"
     assert validation, "no validation maps"
     bad = out_of_band(training, TRAINING) + out_of_band(validation, VALIDATION)

@@ -21,8 +21,7 @@ from tests.helpers import ROOT
 
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 EXTRAS = {"main": ("dev",), "cluster": ("dev", "cluster"), "zoo": ("dev", "zoo")}
-LOCKS = {name: ROOT / ("requirements.lock" if name == "main" else f"requirements-{name}.lock")
-         for name in EXTRAS}  # fmt: skip
+LOCKS = {name: ROOT / ("requirements.lock" if name == "main" else f"requirements-{name}.lock") for name in EXTRAS}
 TORCH = "2.13.0"  # the shipped policies' torch: pinned in both locks
 
 
@@ -63,8 +62,7 @@ def test_the_lock_pins_every_requirement_within_its_range(lock: str):
 @pytest.mark.parametrize("extra", ["cluster", "zoo"])
 def test_installing_an_extra_changes_no_version_of_the_main_lock(extra: str):
     main, more = read_lock(LOCKS["main"]), read_lock(LOCKS[extra])
-    assert main.items() <= more.items(), {n: (v, more.get(n)) for n, v in main.items()
-                                          if more.get(n) != v}  # fmt: skip
+    assert main.items() <= more.items(), {n: (v, more.get(n)) for n, v in main.items() if more.get(n) != v}
 
 
 def test_this_environment_has_the_locked_versions():

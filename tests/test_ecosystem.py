@@ -78,11 +78,9 @@ def test_learn_ship_load_model_zip_acts_as_the_policy(smoke_training: SmokeTrain
     # Training continues from it with HER, given an env.
     cfg = smoke_cfg(tmp_path)
     env = registration.freespace_env(sensor=policy.sensor, max_episode_steps=10)
-    her = {"replay_buffer_class": NStepHerReplayBuffer,
-           "replay_buffer_kwargs": {**cfg.algo.her, "gamma": cfg.algo.gamma}}  # fmt: skip
+    her = {"replay_buffer_class": NStepHerReplayBuffer, "replay_buffer_kwargs": {**cfg.algo.her, "gamma": cfg.algo.gamma}}
     # learning_starts: HER samples only finished episodes
-    more = DDPG.load(ship / "model.zip", env=env, device="cpu", **her,
-                     learning_starts=model.num_timesteps + 15)  # fmt: skip
+    more = DDPG.load(ship / "model.zip", env=env, device="cpu", **her, learning_starts=model.num_timesteps + 15)
     more.learn(40, reset_num_timesteps=False)
     assert more.num_timesteps == model.num_timesteps + 40
 
@@ -92,8 +90,7 @@ def test_shipped_model_zip_opens_with_its_algorithm_and_acts_as_policy_pt(policy
     model = LOADERS[algo_of(policy_dir)].load(policy_dir / "model.zip", device="cpu")
     policy = load_policy(policy_dir, device="cpu")
     obs = observations(policy.sensor)
-    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0],
-                                  policy.predict(obs, deterministic=True)[0])  # fmt: skip
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], policy.predict(obs, deterministic=True)[0])
     summary = json.loads((policy_dir / "summary.json").read_text())
     assert model.num_timesteps == summary["total_timesteps"]
     assert (policy_dir / "model.zip").stat().st_size < 3e6
@@ -112,8 +109,7 @@ def test_zoo_hyperparams_are_the_training_configs(algo: str, tmp_path):
     exec((ROOT / "hyperparams" / f"{algo}.py").read_text(), space)  # as the zoo reads it
     hyper = space["hyperparams"]
     assert set(hyper) == set(microbot_rl.ENV_IDS)
-    for env_id, env in (("microbot_rl/FreeSpaceNav-v0", "freespace"),
-                        ("microbot_rl/VesselNav-v0", "vessels")):  # fmt: skip
+    for env_id, env in (("microbot_rl/FreeSpaceNav-v0", "freespace"), ("microbot_rl/VesselNav-v0", "vessels")):
         cfg = compose_cfg("train", tmp_path, [f"algo={algo}_her", f"env={env}"])
         h = hyper[env_id]
         assert h["policy_kwargs"] == policy_kwargs(cfg)
@@ -127,8 +123,7 @@ def test_zoo_hyperparams_are_the_training_configs(algo: str, tmp_path):
         assert h["replay_buffer_kwargs"] == algo_cfg["her"]
         assert ("action_noise" in h) == (algo != "sac")
         [callback] = h["callback"]
-        assert callback == {"microbot_rl.nav.callbacks.CurriculumCallback":
-                            OmegaConf.to_container(cfg.curriculum)}  # fmt: skip
+        assert callback == {"microbot_rl.nav.callbacks.CurriculumCallback": OmegaConf.to_container(cfg.curriculum)}
 
 
 def _run(args: list[str], cwd: Path, timeout: int = 900) -> subprocess.CompletedProcess:
@@ -143,26 +138,56 @@ def test_zoo_trains_and_replays_a_shipped_policy(tmp_path):
     shipped vessels_robust model.zip (``pip install -e '.[zoo]'``)."""
     pytest.importorskip("rl_zoo3")
     zoo = [sys.executable, "-m"]
-    common = ["--algo", "ddpg", "--env", "microbot_rl/VesselNav-v0", "--gym-packages",
-              "microbot_rl", "--device", "cpu"]  # fmt: skip
-    _run([*zoo, "rl_zoo3.train", *common, "-conf", "hyperparams/ddpg.py", "-n", "300",
-          "--eval-freq", "-1", "--seed", "0", "-f", str(tmp_path / "logs"), "--hyperparams",
-          "learning_starts:100", "batch_size:32", "buffer_size:2000"], ROOT)  # fmt: skip
+    common = ["--algo", "ddpg", "--env", "microbot_rl/VesselNav-v0", "--gym-packages", "microbot_rl", "--device", "cpu"]
+    _run(
+        [
+            *zoo,
+            "rl_zoo3.train",
+            *common,
+            "-conf",
+            "hyperparams/ddpg.py",
+            "-n",
+            "300",
+            "--eval-freq",
+            "-1",
+            "--seed",
+            "0",
+            "-f",
+            str(tmp_path / "logs"),
+            "--hyperparams",
+            "learning_starts:100",
+            "batch_size:32",
+            "buffer_size:2000",
+        ],
+        ROOT,
+    )
     run = tmp_path / "logs" / "ddpg" / "microbot_rl-VesselNav-v0_1"
     episodes = pd.read_csv(run / "0.monitor.csv", skiprows=1)
     assert episodes.l.tolist() == [100, 100, 100]  # the registered TimeLimit
     config = (run / "microbot_rl-VesselNav-v0" / "config.yml").read_text()
     assert "!!python/name:microbot_rl.nav.features.VoxelTargetExtractor" in config
-    trained = DDPG.load(run / "microbot_rl-VesselNav-v0.zip", device="cpu",
-                        env=gym.make("microbot_rl/FreeSpaceNav-v0"))  # fmt: skip
+    trained = DDPG.load(run / "microbot_rl-VesselNav-v0.zip", device="cpu", env=gym.make("microbot_rl/FreeSpaceNav-v0"))
     assert trained.num_timesteps == 300
     # enjoy reads <folder>/<algo>/<env name>.zip (--exp-id -1): lay the shipped file out so.
     layout = tmp_path / "zoo" / "ddpg"
     layout.mkdir(parents=True)
-    shutil.copy(ROOT / "results/policies/vessels_robust/model.zip",
-                layout / "microbot_rl-VesselNav-v0.zip")  # fmt: skip
-    out = _run([*zoo, "rl_zoo3.enjoy", *common, "-f", str(tmp_path / "zoo"), "--exp-id", "-1",
-                "--no-render", "--deterministic", "-n", "300"], ROOT).stdout  # fmt: skip
+    shutil.copy(ROOT / "results/policies/vessels_robust/model.zip", layout / "microbot_rl-VesselNav-v0.zip")
+    out = _run(
+        [
+            *zoo,
+            "rl_zoo3.enjoy",
+            *common,
+            "-f",
+            str(tmp_path / "zoo"),
+            "--exp-id",
+            "-1",
+            "--no-render",
+            "--deterministic",
+            "-n",
+            "300",
+        ],
+        ROOT,
+    ).stdout
     assert "3 Episodes" in out and "Mean episode length: 100.00" in out
     success = float(re.search(r"Success rate: ([\d.]+)%", out).group(1))
     assert 0.0 <= success <= 100.0
@@ -186,8 +211,7 @@ def test_gymnasium_make_max_episode_steps_sets_the_episode_length(steps: int | N
 
 def test_gymnasium_make_passes_factory_kwargs():
     spec = WorldSpec(StraightVessel(12.0, 60.0), 0.0)
-    env = gym.make("microbot_rl/VesselNav-v0", maps=[spec], max_episode_steps=5,
-                   task=registration.ReachTarget(3.0, 2.0, 10.0))  # fmt: skip
+    env = gym.make("microbot_rl/VesselNav-v0", maps=[spec], max_episode_steps=5, task=registration.ReachTarget(3.0, 2.0, 10.0))
     obs, _ = env.reset(seed=1)
     assert env.unwrapped.scenes[0].vessel == spec.vessel
     assert np.abs(obs["desired_goal"] - obs["achieved_goal"]).max() <= 10.0
@@ -228,8 +252,13 @@ def test_a_bad_device_is_a_config_error_naming_the_key(tmp_path):
 
 # --- evaluation on your own map ---------------------------------------------------------------
 
-OWN_WORLD = ["world=straight", "world.vessel.radius=12", "world.vessel.length=60",
-             "world.rbc_fraction=0.05", "world.seed=4100"]  # fmt: skip
+OWN_WORLD = [
+    "world=straight",
+    "world.vessel.radius=12",
+    "world.vessel.length=60",
+    "world.rbc_fraction=0.05",
+    "world.seed=4100",
+]
 OWN_RUN = ["n_episodes=12", "max_steps=60", "distance=[8,15]"]
 
 
@@ -264,16 +293,14 @@ def test_own_map_from_a_world_config_and_from_its_saved_file_agree(tmp_path):
     assert 0.5 <= row.success_fraction <= 1.0 and row.steps_over_optimal >= 1.0
     assert by_file.world.iloc[0] == saved.stem
     with pytest.raises(ConfigError, match=r"^out = "):
-        eval_main(compose_cfg("eval_lowlevel", tmp_path,
-                              [policy, *OWN_WORLD, f"out={ROOT / SHIPPED_TABLE}"]))  # fmt: skip
+        eval_main(compose_cfg("eval_lowlevel", tmp_path, [policy, *OWN_WORLD, f"out={ROOT / SHIPPED_TABLE}"]))
     assert (ROOT / SHIPPED_TABLE).read_bytes() == shipped
 
 
 def test_own_map_over_several_seeds_gives_an_interval(tmp_path):
     policy = load_policy(ROOT / "results/policies/vessels_robust", device="cpu")
     spec = WorldSpec(StraightVessel(12.0, 60.0), 0.05, 4100)
-    table = own_map_table(policy, "vessels_robust", spec, None, [4100, 4101, 4102], [8, 15],
-                          8, 60, 2.0, 0, str(tmp_path))  # fmt: skip
+    table = own_map_table(policy, "vessels_robust", spec, None, [4100, 4101, 4102], [8, 15], 8, 60, 2.0, 0, str(tmp_path))
     row = table.iloc[0]
     assert row.n_maps == 3
     assert row.success_fraction_ci_low <= row.success_fraction <= row.success_fraction_ci_high
@@ -348,14 +375,34 @@ def test_view_html_renders_in_headless_chromium(tmp_path):
     ``chromium`` package: ``apt-get install -y chromium``) renders into a WebGL canvas."""
     assert CHROMIUM.is_file(), "needs Debian's chromium: apt-get install -y chromium"
     out = tmp_path / "view.html"
-    _run([sys.executable, "-m", "microbot_rl.view", "figure=fig3", "case=lattice_centre",
-          f"out={out}", f"hydra.run.dir={tmp_path / 'run'}"], ROOT, 600)  # fmt: skip
+    _run(
+        [
+            sys.executable,
+            "-m",
+            "microbot_rl.view",
+            "figure=fig3",
+            "case=lattice_centre",
+            f"out={out}",
+            f"hydra.run.dir={tmp_path / 'run'}",
+        ],
+        ROOT,
+        600,
+    )
     html = out.read_text()
     assert not re.search(r"<script[^>]*\bsrc=", html) and "Plotly.newPlot" in html  # inlined
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={tmp_path / 'chromium'}", "--window-size=1000,800",
-             "--virtual-time-budget=20000"]  # fmt: skip
+    flags = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp_path / 'chromium'}",
+        "--window-size=1000,800",
+        "--virtual-time-budget=20000",
+    ]
     dom = _run([str(CHROMIUM), *flags, "--dump-dom", out.as_uri()], tmp_path, 300).stdout
     assert re.search(r'class="[^"]*gl-container', dom) and "<canvas" in dom
     shot = tmp_path / "shot.png"
@@ -378,10 +425,8 @@ def test_shipped_table_runs_wrapped_controllers_on_the_policy_they_wrap(tmp_path
     with open_dict(cfg):
         cfg.policies = {"vessels_robust": cfg.policies.vessels_robust}
         cfg.wrapped.vessels_robust_critic_search.grid = 3
-        r50 = next(c for c in cfg.cases
-                   if c.policy == "vessels_robust" and c.world_name == "R50_f10")  # fmt: skip
-        cfg.cases = [OmegaConf.merge(r50, {"policy": name})
-                     for name in ("vessels_robust", "vessels_robust_critic_search")]  # fmt: skip
+        r50 = next(c for c in cfg.cases if c.policy == "vessels_robust" and c.world_name == "R50_f10")
+        cfg.cases = [OmegaConf.merge(r50, {"policy": name}) for name in ("vessels_robust", "vessels_robust_critic_search")]
     eval_main(cfg)
     table = pd.read_csv(out)
     assert table.policy.tolist() == ["vessels_robust", "vessels_robust_critic_search"]

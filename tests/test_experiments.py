@@ -15,10 +15,16 @@ from tests.test_training import CONF
 
 ROOT = Path(CONF).parent
 TINY_FIGURES = [
-    "++params.n_robots=2", "++params.steps=8", "++params.path_steps=8",
-    "++params.lattice_steps=8", "++params.max_steps=8", "++params.map_points=5",
-    "++params.length=80", "++params.map_seeds=[3001,3002]", "++params.oracle.resolution=1.0",
-]  # fmt: skip
+    "++params.n_robots=2",
+    "++params.steps=8",
+    "++params.path_steps=8",
+    "++params.lattice_steps=8",
+    "++params.max_steps=8",
+    "++params.map_points=5",
+    "++params.length=80",
+    "++params.map_seeds=[3001,3002]",
+    "++params.oracle.resolution=1.0",
+]
 
 
 @pytest.fixture
@@ -27,8 +33,7 @@ def smoke_policy(smoke_policy_dir: Path) -> Path:
 
 
 def run_cli(*args: str, ok: bool = True) -> subprocess.CompletedProcess:
-    proc = subprocess.run([sys.executable, "-m", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=900)  # fmt: skip
+    proc = subprocess.run([sys.executable, "-m", *args], cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert (proc.returncode == 0) == ok, proc.stdout[-3000:] + proc.stderr[-3000:]
     return proc
 
@@ -36,51 +41,60 @@ def run_cli(*args: str, ok: bool = True) -> subprocess.CompletedProcess:
 def test_every_training_experiment_runs_in_a_smoke_multirun(tmp_path):
     experiments = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml"))
     run_cli(
-        "microbot_rl.cli.train", "-m", f"experiment={','.join(experiments)}",
-        "total_timesteps=120", "algo.learning_starts=60", "algo.batch_size=16",
-        "env.max_episode_steps=20", "algo.buffer_size=1000", "callbacks.eval.eval_freq=100",
-        "callbacks.eval.evaluator.n_episodes=2", "callbacks.eval.evaluator.max_steps=5",
-        "callbacks.checkpoint.save_freq=100", "progress_bar=false",
+        "microbot_rl.cli.train",
+        "-m",
+        f"experiment={','.join(experiments)}",
+        "total_timesteps=120",
+        "algo.learning_starts=60",
+        "algo.batch_size=16",
+        "env.max_episode_steps=20",
+        "algo.buffer_size=1000",
+        "callbacks.eval.eval_freq=100",
+        "callbacks.eval.evaluator.n_episodes=2",
+        "callbacks.eval.evaluator.max_steps=5",
+        "callbacks.checkpoint.save_freq=100",
+        "progress_bar=false",
         f"paths.scene_dir={tmp_path / 'scenes'}",
         f"hydra.sweep.dir={tmp_path / 'sweep'}",
-    )  # fmt: skip
+    )
     summaries = sorted((tmp_path / "sweep").glob("*/summary.json"))
     assert len(summaries) == len(experiments)
 
 
-def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
-    tmp_path, smoke_policy, monkeypatch
-):
+def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(tmp_path, smoke_policy, monkeypatch):
     figures = sorted(p.stem for p in (ROOT / "conf" / "figure").glob("*.yaml"))
-    assert {"fig2", "fig3", "fig3_variants", "fig4", "fig4_variants", "lookahead",
-            "lookahead_patrol"} <= set(figures)  # fmt: skip
+    assert {"fig2", "fig3", "fig3_variants", "fig4", "fig4_variants", "lookahead", "lookahead_patrol"} <= set(figures)
     # The look-ahead studies run on validation maps, the variants beside a figure's table:
     # tested below and in tests/test_figure_variants.py.
     figures = ["fig2", "fig3", "fig4"]
     out = tmp_path / "results"
     run_cli(
-        "microbot_rl.cli.reproduce", "-m", f"figure={','.join(figures)}", "stage=all",
-        f"policy_dir={smoke_policy}", f"out_dir={out}/" + "${figure_name}",
-        f"paths.scene_dir={tmp_path / 'scenes'}", f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        "microbot_rl.cli.reproduce",
+        "-m",
+        f"figure={','.join(figures)}",
+        "stage=all",
+        f"policy_dir={smoke_policy}",
+        f"out_dir={out}/" + "${figure_name}",
+        f"paths.scene_dir={tmp_path / 'scenes'}",
+        f"hydra.sweep.dir={tmp_path / 'sweep'}",
         *TINY_FIGURES,
-    )  # fmt: skip
+    )
     for fig in figures:
         assert (out / fig / "metrics.csv").is_file()
         assert (out / fig / f"{fig}.png").is_file() and (out / fig / f"{fig}.pdf").is_file()
     # Moving RBCs, on the still cases' maps, side by side with them.
     import pandas as pd
 
-    for fig, case, still, metric in (("fig3", "R25_f10_moving", "R25_f10", "success_fraction"),
-                                     ("fig4", "f10_moving", "f10_learned",
-                                      "elevation_speed_ratio")):  # fmt: skip
+    for fig, case, still, metric in (
+        ("fig3", "R25_f10_moving", "R25_f10", "success_fraction"),
+        ("fig4", "f10_moving", "f10_learned", "elevation_speed_ratio"),
+    ):
         table = pd.read_csv(out / fig / "metrics.csv").set_index("case")
         row = table.loc[case]
         assert row.rbc_motion and not table.loc[still].rbc_motion and row.still_case == still
         assert row[f"{metric}_still"] == pytest.approx(table.loc[still, metric], abs=1e-4)
-        assert row[f"{metric}_change"] == pytest.approx(row[metric] - row[f"{metric}_still"],
-                                                        abs=1e-3)  # fmt: skip
-        records = [json.loads((out / fig / "cases" / f"{c}.json").read_text())
-                   for c in (case, still)]  # fmt: skip
+        assert row[f"{metric}_change"] == pytest.approx(row[metric] - row[f"{metric}_still"], abs=1e-3)
+        records = [json.loads((out / fig / "cases" / f"{c}.json").read_text()) for c in (case, still)]
         assert records[0]["worlds"] == records[1]["worlds"]
         assert records[0]["rbc_motion"]["enabled"] and not records[1]["rbc_motion"]["enabled"]
     # The drawn trajectories and cells name the map they belong to: the first of the case's.
@@ -114,8 +128,10 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(
 def test_each_figure_uses_its_own_policy():
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        dirs = {f: compose("reproduce", overrides=[f"figure={f}"])._get_node("policy_dir")._value()
-                for f in ("fig2", "fig3", "fig4")}  # fmt: skip
+        dirs = {
+            f: compose("reproduce", overrides=[f"figure={f}"])._get_node("policy_dir")._value()
+            for f in ("fig2", "fig3", "fig4")
+        }
     assert dirs["fig2"].endswith("results/policies/freespace")
     assert dirs["fig3"] == dirs["fig4"] and dirs["fig3"].endswith("vessels_robust")
 
@@ -123,14 +139,21 @@ def test_each_figure_uses_its_own_policy():
 def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy):
     # The failing case comes first: the sweep goes on with the others.
     sweep = run_cli(
-        "microbot_rl.cli.reproduce", "-m", "figure=fig4", "stage=compute",
-        "case=f0_learned,f0_direct", "policy_dir=/nonexistent", f"out_dir={tmp_path / 'fig4'}",
-        f"paths.scene_dir={tmp_path / 'scenes'}", f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        "microbot_rl.cli.reproduce",
+        "-m",
+        "figure=fig4",
+        "stage=compute",
+        "case=f0_learned,f0_direct",
+        "policy_dir=/nonexistent",
+        f"out_dir={tmp_path / 'fig4'}",
+        f"paths.scene_dir={tmp_path / 'scenes'}",
+        f"hydra.sweep.dir={tmp_path / 'sweep'}",
         *TINY_FIGURES,
-    )  # fmt: skip
+    )
     assert "case f0_learned FAILED" in sweep.stdout
-    proc = run_cli("microbot_rl.cli.reproduce", "figure=fig4", "stage=aggregate",
-                   f"out_dir={tmp_path / 'fig4'}", *TINY_FIGURES, ok=False)  # fmt: skip
+    proc = run_cli(
+        "microbot_rl.cli.reproduce", "figure=fig4", "stage=aggregate", f"out_dir={tmp_path / 'fig4'}", *TINY_FIGURES, ok=False
+    )
     cases = tmp_path / "fig4" / "cases"
     assert (cases / "f0_direct.done").is_file()
     assert "does not exist" in (cases / "f0_learned.failed").read_text()
@@ -141,8 +164,15 @@ def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy)
 def test_invalid_inputs_keep_a_case_s_previous_results(tmp_path, smoke_policy):
     out = tmp_path / "fig4"
     scenes = tmp_path / "scenes"
-    common = ["microbot_rl.cli.reproduce", "figure=fig4", "stage=compute", "case=f0_learned",
-              f"out_dir={out}", f"paths.scene_dir={scenes}", *TINY_FIGURES]  # fmt: skip
+    common = [
+        "microbot_rl.cli.reproduce",
+        "figure=fig4",
+        "stage=compute",
+        "case=f0_learned",
+        f"out_dir={out}",
+        f"paths.scene_dir={scenes}",
+        *TINY_FIGURES,
+    ]
     run_cli(*common, f"policy_dir={smoke_policy}")
     before = (out / "cases" / "f0_learned.traj.csv").read_bytes()
     proc = run_cli(*common, "policy_dir=/nonexistent", ok=False)
@@ -151,15 +181,25 @@ def test_invalid_inputs_keep_a_case_s_previous_results(tmp_path, smoke_policy):
     assert (out / "cases" / "f0_learned.json").is_file()
 
 
-@pytest.mark.parametrize("figure, override", [
-    ("fig3", "++cases.R50_f10.raduis=50"),
-    ("fig4", "++cases.f0_direct.controler=direct"),
-    ("fig3", "++cases.free.kind=spiral"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "figure, override",
+    [
+        ("fig3", "++cases.R50_f10.raduis=50"),
+        ("fig4", "++cases.f0_direct.controler=direct"),
+        ("fig3", "++cases.free.kind=spiral"),
+    ],
+)
 def test_a_misspelt_or_unknown_case_key_fails_naming_it(tmp_path, figure, override):
     case = override.split(".")[1]
-    proc = run_cli("microbot_rl.cli.reproduce", f"figure={figure}", "stage=compute",
-                   f"case={case}", override, f"out_dir={tmp_path / figure}", ok=False)  # fmt: skip
+    proc = run_cli(
+        "microbot_rl.cli.reproduce",
+        f"figure={figure}",
+        "stage=compute",
+        f"case={case}",
+        override,
+        f"out_dir={tmp_path / figure}",
+        ok=False,
+    )
     key = override.removeprefix("++").split("=")[0]
     assert f"{key} = " in proc.stderr + proc.stdout
 
@@ -187,52 +227,78 @@ def test_redrawing_a_figure_from_its_plot_data_gives_the_same_bytes(tmp_path):
         assert first[0] == (src / f"{fig}.png").read_bytes()
 
 
-def test_lookahead_selection_runs_on_validation_maps_and_marks_one_choice_per_vessel(
-    tmp_path, smoke_policy
-):
+def test_lookahead_selection_runs_on_validation_maps_and_marks_one_choice_per_vessel(tmp_path, smoke_policy):
     out = tmp_path / "lookahead"
     run_cli(
-        "microbot_rl.cli.reproduce", "figure=lookahead", "stage=all", f"policy_dir={smoke_policy}",
-        f"out_dir={out}", f"paths.scene_dir={tmp_path / 'scenes'}", "++params.n_robots=2",
-        "++params.path_steps=6", "++params.length=60", "++params.map_seeds=[2000]",
-        "++cases.R12_ds13.map_seeds=[2000]", "++cases.R12_ds20.map_seeds=[2000]",
+        "microbot_rl.cli.reproduce",
+        "figure=lookahead",
+        "stage=all",
+        f"policy_dir={smoke_policy}",
+        f"out_dir={out}",
+        f"paths.scene_dir={tmp_path / 'scenes'}",
+        "++params.n_robots=2",
+        "++params.path_steps=6",
+        "++params.length=60",
+        "++params.map_seeds=[2000]",
+        "++cases.R12_ds13.map_seeds=[2000]",
+        "++cases.R12_ds20.map_seeds=[2000]",
         "++cases.R12_ds30.map_seeds=[2000]",
-    )  # fmt: skip
+    )
     import pandas as pd
 
     table = pd.read_csv(out / "metrics.csv")
     assert table.groupby("vessel").chosen.sum().eq(1).all()
     assert set(table.d_s) == {13.0, 15.0, 20.0, 30.0}
     # Figure maps are refused for a validation study.
-    proc = run_cli("microbot_rl.cli.reproduce", "figure=lookahead", "stage=compute",
-                   "case=R50_ds20", "++params.map_seeds=[3000]", f"policy_dir={smoke_policy}",
-                   f"out_dir={out}", ok=False)  # fmt: skip
+    proc = run_cli(
+        "microbot_rl.cli.reproduce",
+        "figure=lookahead",
+        "stage=compute",
+        "case=R50_ds20",
+        "++params.map_seeds=[3000]",
+        f"policy_dir={smoke_policy}",
+        f"out_dir={out}",
+        ok=False,
+    )
     assert "map seeds in [2000, 2999]" in proc.stdout
     patrol = tmp_path / "lookahead_patrol"
     run_cli(
-        "microbot_rl.cli.reproduce", "figure=lookahead_patrol", "stage=all",
-        f"policy_dir={smoke_policy}", f"out_dir={patrol}", f"paths.scene_dir={tmp_path / 'scenes'}",
-        "++params.n_robots=2", "++params.max_steps=6", "++params.map_seeds=[2000]",
+        "microbot_rl.cli.reproduce",
+        "figure=lookahead_patrol",
+        "stage=all",
+        f"policy_dir={smoke_policy}",
+        f"out_dir={patrol}",
+        f"paths.scene_dir={tmp_path / 'scenes'}",
+        "++params.n_robots=2",
+        "++params.max_steps=6",
+        "++params.map_seeds=[2000]",
         "case=f0_ds8",
-    )  # fmt: skip
+    )
     assert pd.read_csv(patrol / "metrics.csv").d_s.tolist() == [8.0]
 
 
-def test_recovery_selection_marks_one_rule_for_every_vessel_and_runs_each_rule_it_names(
-    tmp_path, smoke_policy
-):
+def test_recovery_selection_marks_one_rule_for_every_vessel_and_runs_each_rule_it_names(tmp_path, smoke_policy):
     import pandas as pd
 
     out = tmp_path / "recovery"
     cases = ["R12_none", "R12_sensed15", "R50_none", "R50_sensed15"]
     run_cli(
-        "microbot_rl.cli.reproduce", "-m", "figure=recovery", "stage=compute",
-        f"case={','.join(cases)}", f"policy_dir={smoke_policy}", f"out_dir={out}",
-        f"paths.scene_dir={tmp_path / 'scenes'}", f"hydra.sweep.dir={tmp_path / 'sweep'}",
-        "++params.n_robots=2", "++params.path_steps=40", "++params.length=60",
-        "++params.map_seeds=[2000]", "++cases.R12_none.map_seeds=[2001]",
+        "microbot_rl.cli.reproduce",
+        "-m",
+        "figure=recovery",
+        "stage=compute",
+        f"case={','.join(cases)}",
+        f"policy_dir={smoke_policy}",
+        f"out_dir={out}",
+        f"paths.scene_dir={tmp_path / 'scenes'}",
+        f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        "++params.n_robots=2",
+        "++params.path_steps=40",
+        "++params.length=60",
+        "++params.map_seeds=[2000]",
+        "++cases.R12_none.map_seeds=[2001]",
         "++cases.R12_sensed15.map_seeds=[2001]",
-    )  # fmt: skip
+    )
     run_cli("microbot_rl.cli.reproduce", "figure=recovery", "stage=aggregate", f"out_dir={out}")
     run_cli("microbot_rl.cli.reproduce", "figure=recovery", "stage=plot", f"out_dir={out}")
     table = pd.read_csv(out / "metrics.csv")

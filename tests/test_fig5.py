@@ -34,10 +34,14 @@ POLICY = ROOT / "results" / "policies" / "vessels_robust"
 #: (radius 4 s + 1 = 9 a) stands between the target and every point on the -x axis behind it.
 ONE_RBC = Scene(FreeSpace(40.0), [[-8.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], [2.0])
 TINY = [
-    "++params.n_states=40", "++params.n_orientations=2", "++params.n_bootstrap=100",
-    "++params.grid.resolution=1.0", "++params.tsne.perplexity=5", "++params.tsne.max_iter=250",
+    "++params.n_states=40",
+    "++params.n_orientations=2",
+    "++params.n_bootstrap=100",
+    "++params.grid.resolution=1.0",
+    "++params.tsne.perplexity=5",
+    "++params.tsne.max_iter=250",
     "++cases.R50_f10.map_seeds=[3000,3001]",
-]  # fmt: skip
+]
 
 
 @pytest.fixture(scope="module")
@@ -175,8 +179,7 @@ def test_fig5_runs_on_small_settings_and_redraws_from_its_plot_data(tmp_path, mo
     run(cfg)
     metrics = pd.read_csv(out / "metrics.csv")
     assert {"n_states", "spearman", "pearson"} <= set(metrics.columns)
-    toy = metrics[(metrics.case == "toy") & (metrics.orientation == "sampled")
-                  & (metrics.estimate == "shortest_path")].iloc[0]  # fmt: skip
+    toy = metrics[(metrics.case == "toy") & (metrics.orientation == "sampled") & (metrics.estimate == "shortest_path")].iloc[0]
     assert toy.n_states == 40 and toy.n_maps == 1
     vessel = metrics[metrics.case == "R50_f10"]
     assert set(vessel.n_maps) == {2} and set(vessel.n_states) == {80}
@@ -186,8 +189,7 @@ def test_fig5_runs_on_small_settings_and_redraws_from_its_plot_data(tmp_path, mo
     assert np.all(states.l_s >= states.euclidean - 1e-3)
     assert np.all(states.V_best >= states.V - 1e-3)  # the best heading includes the sampled one
     # The correlation in the table is the one of the plotted states.
-    assert toy.spearman == pytest.approx(stats.spearmanr(states.V, states.V_est).statistic,
-                                         abs=1e-3)  # fmt: skip
+    assert toy.spearman == pytest.approx(stats.spearmanr(states.V, states.V_est).statistic, abs=1e-3)
     configs = pd.read_csv(out / "configurations.csv")
     assert list(configs.configuration) == [1, 2, 3, 4, 5]
     assert {"V", "V_est", "l_s"} <= set(configs.columns)

@@ -33,9 +33,7 @@ def test_a_robot_at_radius_R_is_the_trained_robot_scaled_by_R_noise_included(rad
     """The derivation in control/turning.py, in the simulator: the rescaled controller drives
     the R robot along exactly R times the trajectory of the trained R = 1 robot in the primed
     picture (trained_frame_physics), with the same random numbers."""
-    change = (
-        {"w_max": TRAINED.v_sp / radius} if vary == "w_max" else {"v_sp": TRAINED.w_max * radius}
-    )
+    change = {"w_max": TRAINED.v_sp / radius} if vary == "w_max" else {"v_sp": TRAINED.w_max * radius}
     physics = dataclasses.replace(TRAINED, noise=True, **change)
     physics = dataclasses.replace(physics, flow=(0.0, 0.3 * physics.v_sp, 0.0))
     assert physics.turning_radius == pytest.approx(radius)
@@ -44,11 +42,28 @@ def test_a_robot_at_radius_R_is_the_trained_robot_scaled_by_R_noise_included(rad
     assert primed.n_substeps == physics.n_substeps
     trained_controller = DirectSteering(primed)  # a feedback law of (p, target - r)
     n, ori = len(TARGETS), np.tile([1.0, 0.0, 0.0], (len(TARGETS), 1))
-    real = rollout(TurningRescaled(trained_controller, TRAINED, physics), Scene(FreeSpace()),
-                   np.zeros((n, 3)), ori, physics, VoxelSensor(), lambda p: TARGETS, 60,
-                   seed=7)  # fmt: skip
-    reference = rollout(trained_controller, Scene(FreeSpace()), np.zeros((n, 3)), ori, primed,
-                        VoxelSensor(), lambda p: TARGETS / radius, 60, seed=7)  # fmt: skip
+    real = rollout(
+        TurningRescaled(trained_controller, TRAINED, physics),
+        Scene(FreeSpace()),
+        np.zeros((n, 3)),
+        ori,
+        physics,
+        VoxelSensor(),
+        lambda p: TARGETS,
+        60,
+        seed=7,
+    )
+    reference = rollout(
+        trained_controller,
+        Scene(FreeSpace()),
+        np.zeros((n, 3)),
+        ori,
+        primed,
+        VoxelSensor(),
+        lambda p: TARGETS / radius,
+        60,
+        seed=7,
+    )
     np.testing.assert_allclose(real, radius * reference, atol=1e-7)
     assert np.abs(real).max() > 20  # the robots went somewhere
 
@@ -62,10 +77,8 @@ def freespace_policy():
 def test_the_policy_s_commands_turn_the_robot_on_a_circle_of_radius_R(freespace_policy, radius):
     """Target behind the robot: the rescaled R = 1 policy commands a turn; the simulator turns
     the robot on a circle of radius R / |u| (R where the command is saturated)."""
-    physics = dataclasses.replace(freespace_policy.physics, noise=False,
-                                  w_max=freespace_policy.physics.v_sp / radius)  # fmt: skip
-    controller = TurningRescaled(LearnedController(freespace_policy), freespace_policy.physics,
-                                 physics)  # fmt: skip
+    physics = dataclasses.replace(freespace_policy.physics, noise=False, w_max=freespace_policy.physics.v_sp / radius)
+    controller = TurningRescaled(LearnedController(freespace_policy), freespace_policy.physics, physics)
     sim = Simulator(Scene(FreeSpace()), physics, n_robots=1)
     sim.reset(np.zeros((1, 3)), np.array([[1.0, 0.0, 0.0]]))
     target = np.array([[-40.0, 0.5, 0.0]])
@@ -94,17 +107,21 @@ def test_the_remapped_robot_crosses_the_flow_straight_at_the_target_at_the_groun
     for remap in (False, True):
         c = DirectSteering(physics)
         c = FlowRemapped(c, physics) if remap else c
-        traj = rollout(c, Scene(FreeSpace()), np.zeros((n, 3)), np.tile([1.0, 0, 0], (n, 1)),
-                       physics, VoxelSensor(), lambda p: targets, 40)  # fmt: skip
+        traj = rollout(
+            c,
+            Scene(FreeSpace()),
+            np.zeros((n, 3)),
+            np.tile([1.0, 0, 0], (n, 1)),
+            physics,
+            VoxelSensor(),
+            lambda p: targets,
+            40,
+        )
         step = traj[1:] - traj[:-1]
         to_target = targets[None] - traj[:-1]
         going = np.linalg.norm(to_target, axis=2) > 6.0  # before arrival
         going[:5] = False  # after the first turn
-        cos = (
-            np.sum(step * to_target, axis=2)
-            / np.linalg.norm(step, axis=2)
-            / np.linalg.norm(to_target, axis=2)
-        )
+        cos = np.sum(step * to_target, axis=2) / np.linalg.norm(step, axis=2) / np.linalg.norm(to_target, axis=2)
         cosines[remap] = cos[going]
         speeds[remap] = (np.linalg.norm(step, axis=2) / physics.t_c)[going]
         g = ground_speed(to_target, flow, physics.v_sp)[going]
@@ -145,9 +162,16 @@ def test_figS4_small_run_gives_arrivals_steps_and_the_hovering_radius_scaling_wi
     run(cfg)
     table = pd.read_csv(tmp_path / "figS4" / "metrics.csv").set_index("case")
     assert set(table.index) == set(keep)
-    for col in ("arrived_fraction", "arrival_steps", "steps_over_straight_line",
-                "arrived_scaled_fraction", "hover_distance", "straight_line_steps",
-                "arrival_steps_ci_low", "arrival_steps_ci_high"):  # fmt: skip
+    for col in (
+        "arrived_fraction",
+        "arrival_steps",
+        "steps_over_straight_line",
+        "arrived_scaled_fraction",
+        "hover_distance",
+        "straight_line_steps",
+        "arrival_steps_ci_low",
+        "arrival_steps_ci_high",
+    ):
         assert col in table
     np.testing.assert_allclose(table.w_max, 100.0 / table.turning_radius)
     assert (table.n_repeats == 2).all() and (table.n_targets == 26).all()
@@ -167,8 +191,14 @@ def test_figS5_small_run_compares_remapped_and_plain_against_the_flow_optimum(tm
     run(cfg)
     table = pd.read_csv(tmp_path / "figS5" / "metrics.csv").set_index("case")
     assert set(table.index) == set(keep)
-    for col in ("arrived_fraction", "arrival_steps", "steps_over_optimal", "flow_optimal_steps",
-                "straight_line_steps", "n_repeats"):  # fmt: skip
+    for col in (
+        "arrived_fraction",
+        "arrival_steps",
+        "steps_over_optimal",
+        "flow_optimal_steps",
+        "straight_line_steps",
+        "n_repeats",
+    ):
         assert col in table
     still = table.loc["still"]
     assert still.flow_optimal_steps == pytest.approx(still.straight_line_steps, rel=1e-4)
@@ -184,14 +214,27 @@ def test_figS5_small_run_compares_remapped_and_plain_against_the_flow_optimum(tm
 
 def test_figS6_small_run_gives_success_with_its_interval_and_the_drift(tmp_path):
     keep = ["f5_still", "f5_across0.5", "f5_across0.5_remap"]
-    cfg = figure_cfg(tmp_path, "figS6", keep, "params.n_robots=2", "params.length=40",
-                     "params.path_steps=30", "params.map_seeds=[3001,3002]")  # fmt: skip
+    cfg = figure_cfg(
+        tmp_path,
+        "figS6",
+        keep,
+        "params.n_robots=2",
+        "params.length=40",
+        "params.path_steps=30",
+        "params.map_seeds=[3001,3002]",
+    )
     run(cfg)
     table = pd.read_csv(tmp_path / "figS6" / "metrics.csv").set_index("case")
     assert set(table.index) == set(keep)
-    for col in ("success_fraction", "success_fraction_ci_low", "success_fraction_ci_high",
-                "speed_ratio", "drift", "optimal_speed_ratio",
-                "predicted_drift_plain"):  # fmt: skip
+    for col in (
+        "success_fraction",
+        "success_fraction_ci_low",
+        "success_fraction_ci_high",
+        "speed_ratio",
+        "drift",
+        "optimal_speed_ratio",
+        "predicted_drift_plain",
+    ):
         assert col in table
     assert (table.n_maps == 2).all()
     across = table.loc["f5_across0.5"]

@@ -54,9 +54,15 @@ def test_return_is_the_discounted_sum_of_the_envs_rewards():
 
 
 def test_per_map_splits_held_from_moving():
-    states = pd.DataFrame({"map_seed": [1, 1, 1, 2], "held": [True, False, False, True],
-                           "V": [-5.0, -3.0, -1.0, -4.0], "G": [-50.0, -3.0, -2.0, -40.0],
-                           "censored": [True, False, False, False]})  # fmt: skip
+    states = pd.DataFrame(
+        {
+            "map_seed": [1, 1, 1, 2],
+            "held": [True, False, False, True],
+            "V": [-5.0, -3.0, -1.0, -4.0],
+            "G": [-50.0, -3.0, -2.0, -40.0],
+            "censored": [True, False, False, False],
+        }
+    )
     pm = per_map(states).set_index("map_seed")
     assert pm.loc[1, "held_fraction"] == pytest.approx(1 / 3)
     assert pm.loc[1, "optimism_held"] == pytest.approx(45.0)
@@ -67,9 +73,18 @@ def test_per_map_splits_held_from_moving():
 def test_held_study_runs_and_plots_from_saved_data(tmp_path, smoke_policy_dir):
     out = tmp_path / "held"
     case = f"+cases.R50_f10={{policy:{smoke_policy_dir},radius:50.0,map_seeds:[3001]}}"
-    run_cli("microbot_rl.cli.reproduce", "figure=held", "stage=all", f"out_dir={out}",
-            "~cases", case, "params.n_episodes=6", "params.max_steps=30", "params.window=10",
-            f"paths.scene_dir={tmp_path / 'scenes'}")  # fmt: skip
+    run_cli(
+        "microbot_rl.cli.reproduce",
+        "figure=held",
+        "stage=all",
+        f"out_dir={out}",
+        "~cases",
+        case,
+        "params.n_episodes=6",
+        "params.max_steps=30",
+        "params.window=10",
+        f"paths.scene_dir={tmp_path / 'scenes'}",
+    )
     table = pd.read_csv(out / "metrics.csv")
     assert table.case.tolist() == ["R50_f10"] and table.n_maps.tolist() == [1]
     assert table.n_states.iloc[0] > 6

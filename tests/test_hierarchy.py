@@ -21,11 +21,18 @@ def follow(path, controller, scene, physics, n=1, steps=3000, d_s=15.0, seed=0):
     start = np.repeat(follower.samples[:1], n, axis=0)
     end = follower.samples[-1]
     traj = rollout(
-        controller, scene, start, np.tile([0.0, 0.0, 1.0], (n, 1)), physics, VoxelSensor(),
-        follower.targets, steps, seed=seed, record_targets=history,
-        done=lambda p: (follower.index == follower.finished_index)
-        & (np.linalg.norm(p - end, axis=1) < 3.0),
-    )  # fmt: skip
+        controller,
+        scene,
+        start,
+        np.tile([0.0, 0.0, 1.0], (n, 1)),
+        physics,
+        VoxelSensor(),
+        follower.targets,
+        steps,
+        seed=seed,
+        record_targets=history,
+        done=lambda p: (follower.index == follower.finished_index) & (np.linalg.norm(p - end, axis=1) < 3.0),
+    )
     return traj, np.array(history), follower
 
 
@@ -46,8 +53,7 @@ def test_target_parameter_never_decreases_and_a_deterministic_robot_reaches_the_
 def test_straight_axis_path_in_a_vessel_is_followed_to_the_top():
     scene = Scene(StraightVessel(12.0, 120.0))
     physics = RobotParams(noise=True)
-    traj, _, _ = follow(StraightPath([0, 0, 1.0], [0, 0, 119.0]), DirectSteering(physics),
-                        scene, physics, n=4, steps=200)  # fmt: skip
+    traj, _, _ = follow(StraightPath([0, 0, 1.0], [0, 0, 119.0]), DirectSteering(physics), scene, physics, n=4, steps=200)
     assert np.all(np.abs(traj[-1, :, 2] - 119.0) < 3.0)
     # Near the optimum: 118 a at 2 a per control step is 59 steps.
     assert len(traj) - 1 < 80
@@ -60,14 +66,11 @@ def test_oracle_finds_the_way_around_an_rbc_direct_steering_cannot():
     physics = RobotParams(noise=False)
     start, target = np.array([[0.0, 0.0, 10.0]]), np.array([[0.0, 0.0, 50.0]])
     ori = np.array([[0.0, 0.0, 1.0]])
-    direct = rollout(DirectSteering(physics), scene, start, ori, physics, VoxelSensor(),
-                     lambda p: target, 150)  # fmt: skip
+    direct = rollout(DirectSteering(physics), scene, start, ori, physics, VoxelSensor(), lambda p: target, 150)
     assert first_arrival(direct, target, 2.0)[0] < 0  # stuck behind the wall of cells
-    oracle = OracleRoute(scene, np.concatenate([start, target]), 1, waypoint_spacing=None,
-                         resolution=0.5)  # fmt: skip
+    oracle = OracleRoute(scene, np.concatenate([start, target]), 1, waypoint_spacing=None, resolution=0.5)
     assert not scene.blocked(oracle.route.samples).any()
-    traj = rollout(DirectSteering(physics), scene, start, ori, physics, VoxelSensor(),
-                   oracle.targets, 150, done=oracle.at_end)  # fmt: skip
+    traj = rollout(DirectSteering(physics), scene, start, ori, physics, VoxelSensor(), oracle.targets, 150, done=oracle.at_end)
     assert oracle.at_end(traj[-1])[0]
     # Through the gap (7 < y < 13 at the wall's height), not through the cells.
     at_wall = traj[np.argmin(np.abs(traj[:, 0, 2] - 30.0)), 0]
@@ -115,8 +118,17 @@ def test_flow_remapping_verified_in_simulation():
     for remap in (False, True):
         c = DirectSteering(physics)
         c = FlowRemapped(c, physics) if remap else c
-        traj = rollout(c, Scene(FreeSpace()), np.zeros((4, 3)), np.tile([1.0, 0, 0], (4, 1)),
-                       physics, VoxelSensor(), lambda p: targets, 300, seed=2)  # fmt: skip
+        traj = rollout(
+            c,
+            Scene(FreeSpace()),
+            np.zeros((4, 3)),
+            np.tile([1.0, 0, 0], (4, 1)),
+            physics,
+            VoxelSensor(),
+            lambda p: targets,
+            300,
+            seed=2,
+        )
         steps[remap] = first_arrival(traj, targets, 2.0)
     assert np.all(steps[True] > 0)
     assert steps[True].sum() < steps[False].clip(0, None).sum() or np.any(steps[False] < 0)
@@ -138,10 +150,8 @@ def test_progress_slope():
 def test_the_recovery_rule_sends_a_stuck_robot_on_a_detour_then_resumes():
     from microbot_rl.control.follower import Recovery
 
-    rule = Recovery(window=5, min_progress=2.0, detour_distance=10.0, detour_steps=3,
-                    mode="random")  # fmt: skip
-    follower = PathFollower(StraightPath([0, 0, 0.0], [0, 0, 100.0]), 15.0, 2, recovery=rule,
-                            scene=Scene(FreeSpace()))  # fmt: skip
+    rule = Recovery(window=5, min_progress=2.0, detour_distance=10.0, detour_steps=3, mode="random")
+    follower = PathFollower(StraightPath([0, 0, 0.0], [0, 0, 100.0]), 15.0, 2, recovery=rule, scene=Scene(FreeSpace()))
     stuck = np.array([0.0, 0.0, 10.0])  # robot 0 never moves; robot 1 moves 2 a a step
     targets = [follower.targets(np.array([stuck, [0.0, 0.0, 10.0 + 2.0 * k]])) for k in range(20)]
     on_path = [abs(t[0][0]) + abs(t[0][1]) < 1e-9 for t in targets]
@@ -170,18 +180,25 @@ def test_a_sensed_recovery_routes_stuck_robots_through_the_gap_they_can_sense():
     arrived = {}
     for mode in (None, "sensed"):
         rule = None if mode is None else Recovery(mode=mode, window=15)
-        follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, n, recovery=rule,
-                                scene=scene)  # fmt: skip
-        traj = rollout(DirectSteering(physics), scene, np.tile([0, 0, 1.0], (n, 1)),
-                       np.tile([0, 0, 1.0], (n, 1)), physics, VoxelSensor(), follower.targets,
-                       150, seed=1, done=follower.at_end)  # fmt: skip
+        follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, n, recovery=rule, scene=scene)
+        traj = rollout(
+            DirectSteering(physics),
+            scene,
+            np.tile([0, 0, 1.0], (n, 1)),
+            np.tile([0, 0, 1.0], (n, 1)),
+            physics,
+            VoxelSensor(),
+            follower.targets,
+            150,
+            seed=1,
+            done=follower.at_end,
+        )
         arrived[mode] = int(follower.at_end(traj[-1]).sum())
         if mode == "sensed":
             assert follower.planned_detours >= n  # every robot was routed, none sent at random
     assert arrived == {None: 0, "sensed": n}  # direct steering alone presses on the cells
     # The route: free, within the sensing range, and through the gap.
-    follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, 1,
-                            recovery=Recovery(mode="sensed"), scene=scene)  # fmt: skip
+    follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, 1, recovery=Recovery(mode="sensed"), scene=scene)
     here = np.array([0.0, 0.0, 22.0])
     route = follower._sensed_route(here, np.array([0.0, 0.0, 37.0]))
     assert not scene.blocked(route).any()
@@ -191,8 +208,7 @@ def test_a_sensed_recovery_routes_stuck_robots_through_the_gap_they_can_sense():
     # A closed wall: nothing sensed is min_progress nearer the target, so there is no route.
     closed = [*WALL, [0, 7, 30.0], [7, 7, 30.0], [-7, 7, 30.0], [0, 12, 30.0]]
     shut = Scene(StraightVessel(14.0, 60.0), closed, [[0, 0, 1.0]] * 10, [1.5] * 10)
-    follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, 1,
-                            recovery=Recovery(mode="sensed"), scene=shut)  # fmt: skip
+    follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, 1, recovery=Recovery(mode="sensed"), scene=shut)
     at_cells = np.array([0.0, 0.0, 26.0])
     assert follower._sensed_route(at_cells, np.array([0.0, 0.0, 37.0])) is None
 
@@ -201,8 +217,7 @@ def test_a_robot_stuck_short_of_the_path_end_is_recovered_and_one_at_the_end_is_
     from microbot_rl.control.follower import Recovery
 
     rule = Recovery(window=5, min_progress=2.0, detour_steps=3, mode="random")
-    follower = PathFollower(StraightPath([0, 0, 0.0], [0, 0, 20.0]), 15.0, 2, recovery=rule,
-                            scene=Scene(FreeSpace()))  # fmt: skip
+    follower = PathFollower(StraightPath([0, 0, 0.0], [0, 0, 20.0]), 15.0, 2, recovery=rule, scene=Scene(FreeSpace()))
     hold = np.array([12.0, 19.0])  # the robots come up the path and stop 8 a and 1 a short
     pos = [np.stack([np.zeros(2), np.zeros(2), np.minimum(2.0 * k, hold)], 1) for k in range(30)]
     targets = [follower.targets(p) for p in pos]
@@ -223,5 +238,4 @@ def test_recovery_settings_out_of_range_name_their_config_key():
     with pytest.raises(ConfigError, match=r"params\.recovery\.sensed_range"):
         Recovery(mode="sensed", sensed_range=-1.0)
     with pytest.raises(ValueError, match="needs the scene"):
-        PathFollower(StraightPath([0, 0, 0.0], [0, 0, 20.0]), 15.0, 1,
-                     recovery=Recovery(mode="sensed"))  # fmt: skip
+        PathFollower(StraightPath([0, 0, 0.0], [0, 0, 20.0]), 15.0, 1, recovery=Recovery(mode="sensed"))

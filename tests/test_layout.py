@@ -20,8 +20,7 @@ from tests.helpers import ROOT
 
 PACKAGE = ROOT / "microbot_rl"
 #: Rooms in import order: a module may import its own room and lower ones, never a higher one.
-ROOMS: dict[str, int] = {"world": 0, "nav": 1, "control": 2, "evaluation": 3, "experiments": 4,
-                         "cli": 5}  # fmt: skip
+ROOMS: dict[str, int] = {"world": 0, "nav": 1, "control": 2, "evaluation": 3, "experiments": 4, "cli": 5}
 #: Base modules, importable from every room; they import base modules only.
 BASE_ROOM = -1
 BASE = {"errors", "io", "provenance", "plotting", "_compat"}
@@ -89,11 +88,9 @@ def import_violations(source: str, module: str, is_package: bool = False) -> lis
     for line, target in static_imports(source, module, is_package):
         room = module_room(target)
         if room is None:
-            out.append(f"{module}:{line} imports {target}, which lies in no room "
-                       "(an old path? import the new one)")  # fmt: skip
+            out.append(f"{module}:{line} imports {target}, which lies in no room (an old path? import the new one)")
         elif (own == BASE_ROOM and room != BASE_ROOM) or room > own:
-            out.append(f"{module}:{line} ({room_name(own)}) imports {target} "
-                       f"({room_name(room)}), a higher room")  # fmt: skip
+            out.append(f"{module}:{line} ({room_name(own)}) imports {target} ({room_name(room)}), a higher room")
     return out
 
 
@@ -109,29 +106,27 @@ def package_modules() -> list[tuple[Path, str, bool]]:
 
 def test_rooms_import_only_lower_rooms_and_base_modules():
     modules = package_modules()
-    assert len(modules) > 30 and {"microbot_rl.nav.training", "microbot_rl.cli.train"} <= {
-        m for _, m, _ in modules
-    }
-    bad = [v for path, module, pkg in modules
-           for v in import_violations(path.read_text(), module, pkg)]  # fmt: skip
+    assert len(modules) > 30 and {"microbot_rl.nav.training", "microbot_rl.cli.train"} <= {m for _, m, _ in modules}
+    bad = [v for path, module, pkg in modules for v in import_violations(path.read_text(), module, pkg)]
     assert not bad, "imports against the room order:\n" + "\n".join(bad)
 
 
 @pytest.mark.parametrize(
     ("module", "source", "offending"),
     [
-        ("microbot_rl.nav.fake", "def f():\n    from microbot_rl.evaluation.lowlevel import x\n",
-         "microbot_rl.evaluation.lowlevel"),
-        ("microbot_rl.nav.fake", "from ..evaluation import lowlevel\n",
-         "microbot_rl.evaluation.lowlevel"),
+        (
+            "microbot_rl.nav.fake",
+            "def f():\n    from microbot_rl.evaluation.lowlevel import x\n",
+            "microbot_rl.evaluation.lowlevel",
+        ),
+        ("microbot_rl.nav.fake", "from ..evaluation import lowlevel\n", "microbot_rl.evaluation.lowlevel"),
         ("microbot_rl.nav", "from ..control import PathFollower\n", "microbot_rl.control"),
         ("microbot_rl.world.fake", "import microbot_rl.cli.train\n", "microbot_rl.cli.train"),
         ("microbot_rl.io", "from microbot_rl.world import spec\n", "microbot_rl.world.spec"),
         ("microbot_rl.errors", "from microbot_rl import FreeSpace\n", "microbot_rl"),
-        ("microbot_rl.control.fake", "from microbot_rl.robot import RobotParams\n",
-         "microbot_rl.robot"),
+        ("microbot_rl.control.fake", "from microbot_rl.robot import RobotParams\n", "microbot_rl.robot"),
     ],
-)  # fmt: skip
+)
 def test_import_checker_catches_an_upward_import(module: str, source: str, offending: str):
     found = import_violations(source, module, is_package=module == "microbot_rl.nav")
     assert len(found) == 1 and re.search(rf" imports {re.escape(offending)}[ ,]", found[0]), found
@@ -152,9 +147,7 @@ def test_import_checker_passes_a_downward_import(module: str, source: str):
 
 
 @pytest.mark.parametrize(("old", "new"), sorted(MOVED.items()))
-def test_old_module_path_is_the_new_module_with_a_warning(
-    old: str, new: str, monkeypatch: pytest.MonkeyPatch
-):
+def test_old_module_path_is_the_new_module_with_a_warning(old: str, new: str, monkeypatch: pytest.MonkeyPatch):
     monkeypatch.delitem(sys.modules, old, raising=False)  # import afresh, so the alias warns
     with pytest.warns(DeprecationWarning, match=f"{re.escape(old)} moved to {re.escape(new)}"):
         module = importlib.import_module(old)
@@ -162,8 +155,9 @@ def test_old_module_path_is_the_new_module_with_a_warning(
 
 
 def test_old_cli_path_runs_with_hydra_help():
-    proc = subprocess.run([sys.executable, "-m", "microbot_rl.train", "--help"], cwd=ROOT,
-                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    proc = subprocess.run(
+        [sys.executable, "-m", "microbot_rl.train", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "powered by Hydra" in proc.stdout and "== Configuration groups ==" in proc.stdout
     experiments = ", ".join(sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml")))
@@ -208,8 +202,9 @@ POLICIES = sorted(p for p in (ROOT / "results" / "policies").glob("*") if p.is_d
 
 
 def test_every_policy_a_config_names_is_shipped():
-    named = {m.group(1) for f in (ROOT / "conf").rglob("*.yaml")
-             for m in re.finditer(r"results/policies/(\w+)", f.read_text())}  # fmt: skip
+    named = {
+        m.group(1) for f in (ROOT / "conf").rglob("*.yaml") for m in re.finditer(r"results/policies/(\w+)", f.read_text())
+    }
     assert named >= {"freespace", "vessels", "vessels_finetune"}
     assert named <= {p.name for p in POLICIES}
 
@@ -271,8 +266,12 @@ def result_files() -> list[Path]:
     try:
         listed = subprocess.run(
             ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z", "results"],
-            cwd=ROOT, capture_output=True, text=True, timeout=60, check=True,
-        ).stdout.split("\0")  # fmt: skip
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=60,
+            check=True,
+        ).stdout.split("\0")
         files = [ROOT / f for f in listed if f]
     except (OSError, subprocess.SubprocessError):
         files = list((ROOT / "results").rglob("*"))
@@ -281,8 +280,7 @@ def result_files() -> list[Path]:
 
 def absolute_paths(text: str) -> list[tuple[int, str]]:
     """``(line, line text)`` of each line that holds an absolute machine path."""
-    return [(i, line.strip()) for i, line in enumerate(text.splitlines(), 1)
-            if ABSOLUTE.search(line)]  # fmt: skip
+    return [(i, line.strip()) for i, line in enumerate(text.splitlines(), 1) if ABSOLUTE.search(line)]
 
 
 def test_absolute_path_scan_finds_machine_paths():
@@ -295,6 +293,7 @@ def test_absolute_path_scan_finds_machine_paths():
 def test_results_hold_no_absolute_machine_paths():
     files = [f for f in result_files() if f.suffix in TEXT_SUFFIXES]
     assert any(f.name == "config.yaml" for f in files)
-    found = [f"{f.relative_to(ROOT)}:{i}: {line[:160]}" for f in files
-             for i, line in absolute_paths(f.read_text(errors="replace"))]  # fmt: skip
+    found = [
+        f"{f.relative_to(ROOT)}:{i}: {line[:160]}" for f in files for i, line in absolute_paths(f.read_text(errors="replace"))
+    ]
     assert not found, "absolute machine paths in results/:\n" + "\n".join(found)

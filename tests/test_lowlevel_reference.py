@@ -30,12 +30,10 @@ def test_the_point_route_oracle_takes_each_robot_around_the_cells_direct_steerin
     starts = np.array([[0.0, 0.0, 10.0], [3.0, -2.0, 12.0]])
     goals = np.array([[0.0, 0.0, 50.0], [-2.0, 1.0, 48.0]])
     ori = np.array([[0.0, 0.0, 1.0]] * 2)
-    direct = rollout(DirectSteering(physics), scene, starts, ori, physics, VoxelSensor(),
-                     lambda p: goals, 150)  # fmt: skip
+    direct = rollout(DirectSteering(physics), scene, starts, ori, physics, VoxelSensor(), lambda p: goals, 150)
     assert np.all(first_arrival(direct, goals, 2.0) < 0)  # both stuck behind the wall
     oracle = PointRouteOracle(physics)
-    traj = rollout(oracle, scene, starts, ori, physics, VoxelSensor(),
-                   oracle.route_targets(scene, starts, goals), 150)  # fmt: skip
+    traj = rollout(oracle, scene, starts, ori, physics, VoxelSensor(), oracle.route_targets(scene, starts, goals), 150)
     steps = first_arrival(traj, goals, 2.0)
     assert np.all(steps > 0)
     # Around the wall, not through it: longer than the straight line, but not by much.
@@ -71,10 +69,20 @@ def test_a_few_slow_episodes_pull_the_mean_ratio_up_but_not_the_median():
 
 
 def test_the_table_gives_both_statistics_with_intervals_across_maps():
-    rows = [{"policy": "p", "world": "w", "map_seed": s, "success_fraction": 1.0,
-             "mean_steps": 10.0 + s, "mean_optimal_steps": 8.0, "steps_over_optimal": 1.2 + s,
-             "median_steps_over_optimal": 1.1, "slow_fraction": 0.1 * s}
-            for s in range(3)]  # fmt: skip
+    rows = [
+        {
+            "policy": "p",
+            "world": "w",
+            "map_seed": s,
+            "success_fraction": 1.0,
+            "mean_steps": 10.0 + s,
+            "mean_optimal_steps": 8.0,
+            "steps_over_optimal": 1.2 + s,
+            "median_steps_over_optimal": 1.1,
+            "slow_fraction": 0.1 * s,
+        }
+        for s in range(3)
+    ]
     table = summarise_rows(rows, 5)
     assert table.loc[0, "n_maps"] == 3
     assert table.loc[0, "slow_fraction"] == pytest.approx(0.1)

@@ -101,13 +101,15 @@ def test_time_to_quality_finds_the_first_evaluation_meeting_both_bars():
     from microbot_rl.errors import ConfigError
     from microbot_rl.evaluation.training_speed import time_to_quality
 
-    curve = pd.DataFrame({
-        "timesteps": [10, 20, 30, 40],
-        "wall_s": [100.0, 200.0, 300.0, 400.0],
-        "R50_f10/success": [0.90, 0.96, 0.97, 0.99],
-        "R50_f10/mean_steps": [20.0, 20.0, 12.0, 11.0],
-        "R50_f10/mean_optimal_steps": [10.0, 10.0, 10.0, 10.0],
-    })  # fmt: skip
+    curve = pd.DataFrame(
+        {
+            "timesteps": [10, 20, 30, 40],
+            "wall_s": [100.0, 200.0, 300.0, 400.0],
+            "R50_f10/success": [0.90, 0.96, 0.97, 0.99],
+            "R50_f10/mean_steps": [20.0, 20.0, 12.0, 11.0],
+            "R50_f10/mean_optimal_steps": [10.0, 10.0, 10.0, 10.0],
+        }
+    )
     strict = time_to_quality(curve, "R50_f10", 0.95, 1.3, wall_offset=50.0)
     assert (strict["timesteps"], strict["wall_s"]) == (30.0, 350.0)
     loose = time_to_quality(curve, "R50_f10", 0.95)

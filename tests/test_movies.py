@@ -39,11 +39,15 @@ def reddish(frame: np.ndarray) -> np.ndarray:
 
 def test_record_video_writes_one_frame_per_step_of_a_short_episode(tmp_path: Path):
     steps = 6  # 7 frames: at 25 fps moviepy 1.0.3 would write 8 (env.metadata, render_fps)
-    env = gym.make("microbot_rl/VesselNav-v0", maps=small_vessel(), render_mode="rgb_array",
-                   scene_dir=str(tmp_path / "scenes"), max_episode_steps=steps)  # fmt: skip
+    env = gym.make(
+        "microbot_rl/VesselNav-v0",
+        maps=small_vessel(),
+        render_mode="rgb_array",
+        scene_dir=str(tmp_path / "scenes"),
+        max_episode_steps=steps,
+    )
     assert env.metadata["render_fps"] > 0 and "rgb_array" in env.metadata["render_modes"]
-    env = gym.wrappers.RecordVideo(env, str(tmp_path / "video"), episode_trigger=lambda e: e == 0,
-                                   disable_logger=True)  # fmt: skip
+    env = gym.wrappers.RecordVideo(env, str(tmp_path / "video"), episode_trigger=lambda e: e == 0, disable_logger=True)
     env.reset(seed=3000)
     start = env.unwrapped._sim.pos[0].copy()
     truncated = False
@@ -87,8 +91,13 @@ def test_render_without_a_render_mode_warns_and_returns_none(tmp_path: Path):
 
 # --- movies -------------------------------------------------------------------------------------
 
-TINY = ["params.frames=6", "params.hold_s=0", "++cases.S4.size=[320,192]",
-        "cases.S4.panels=[f5_learned]", "cases.S4.titles=[5 %]"]  # fmt: skip
+TINY = [
+    "params.frames=6",
+    "params.hold_s=0",
+    "++cases.S4.size=[320,192]",
+    "cases.S4.panels=[f5_learned]",
+    "cases.S4.titles=[5 %]",
+]
 
 
 def movie_cfg(tmp_path: Path, *overrides: str):
@@ -99,8 +108,7 @@ def movie_cfg(tmp_path: Path, *overrides: str):
 
 
 def movie_case(cfg, case: str = "S4") -> movies.MovieCase:
-    return parse_case(case, OmegaConf.to_container(cfg.cases[case], resolve=True),
-                      movies.MovieCase)  # fmt: skip
+    return parse_case(case, OmegaConf.to_container(cfg.cases[case], resolve=True), movies.MovieCase)
 
 
 def test_a_tiny_movie_is_a_valid_mp4_in_which_the_robot_moves(tmp_path: Path):
@@ -139,8 +147,7 @@ def test_a_movie_refuses_trajectories_made_on_another_map(tmp_path: Path, record
         fig4.params.map_seeds = [3002, 3003]
     rows.to_csv(data / "trajectories.csv", index=False)
     OmegaConf.save(fig4, figure_dir / "fig4.yaml")
-    cfg = movie_cfg(tmp_path, f"params.figure_dir={figure_dir}",
-                    f"params.data_dir={tmp_path / 'data'}")  # fmt: skip
+    cfg = movie_cfg(tmp_path, f"params.figure_dir={figure_dir}", f"params.data_dir={tmp_path / 'data'}")
     assert not movies.compute_case("S4", movie_case(cfg), cfg)
     reason = (Path(cfg.out_dir) / "cases" / "S4.failed").read_text()
     assert "inside obstacles of the rebuilt map R50_H100_f0.05_seed3002" in reason
@@ -166,23 +173,33 @@ def test_an_oversized_movie_fails_and_leaves_the_previous_one(tmp_path: Path):
     assert (Path(cfg.out_dir) / "S4.mp4").read_bytes() == before
 
 
-@pytest.mark.parametrize(("override", "key"), [
-    ("cases.S4.titles=[a,b]", "cases.S4.titles"),
-    ("cases.S4.panels=[f7_learned]", "cases.S4.panels"),
-    ("cases.S4.source=fig9", "cases.S4.source"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("cases.S4.titles=[a,b]", "cases.S4.titles"),
+        ("cases.S4.panels=[f7_learned]", "cases.S4.panels"),
+        ("cases.S4.source=fig9", "cases.S4.source"),
+    ],
+)
 def test_a_bad_movie_case_names_its_key(tmp_path: Path, override: str, key: str):
     cfg = movie_cfg(tmp_path, override)
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         movies.build_panels("S4", movie_case(cfg), cfg)
 
 
-@pytest.mark.parametrize("override", [
-    "params.frames=1", "params.quality=11", "params.fps=0", "++cases.S4.window=-5",
-    "cases.S4.trail=0", "++cases.S4.robots=0", "++cases.S4.size=[8,8]",
-])  # fmt: skip
-def test_a_setting_out_of_range_fails_before_any_work_naming_its_key(tmp_path: Path,
-                                                                     override: str):  # fmt: skip
+@pytest.mark.parametrize(
+    "override",
+    [
+        "params.frames=1",
+        "params.quality=11",
+        "params.fps=0",
+        "++cases.S4.window=-5",
+        "cases.S4.trail=0",
+        "++cases.S4.robots=0",
+        "++cases.S4.size=[8,8]",
+    ],
+)
+def test_a_setting_out_of_range_fails_before_any_work_naming_its_key(tmp_path: Path, override: str):
     cfg = movie_cfg(tmp_path, override)
     key = override.removeprefix("++").split("=")[0]
     with pytest.raises(ConfigError, match=key.replace(".", r"\.") + " = "):

@@ -120,8 +120,9 @@ def test_robot_frame_target_matches_simulator_frame_and_follows_relabelled_goal(
 def test_extractor_output_shape(arch, size):
     env = MicrobotNavEnv([Scene(FreeSpace())], sensor=microbot_rl.VoxelSensor(size, 30 / size))
     ex = VoxelTargetExtractor(env.observation_space, size, arch, vector_dim=32)
-    obs = {k: torch.as_tensor(np.stack([env.reset(seed=i)[0][k] for i in range(3)])).float()
-           for k in env.observation_space.spaces}  # fmt: skip
+    obs = {
+        k: torch.as_tensor(np.stack([env.reset(seed=i)[0][k] for i in range(3)])).float() for k in env.observation_space.spaces
+    }
     out = ex(obs)
     assert out.shape == (3, ex.features_dim)
     if arch == "paper" and size == 11:

@@ -25,8 +25,7 @@ from tests.test_world import exact_blocked, points_in_cells
 
 #: Cells that move a lot (about one trial move per cell every two control steps), so a short
 #: rollout tests many accepted moves.
-FAST = RBCMotionParams(enabled=True, diffusion=2.0, rotational_diffusion=0.05, step=0.4,
-                       active_radius=1e6)  # fmt: skip
+FAST = RBCMotionParams(enabled=True, diffusion=2.0, rotational_diffusion=0.05, step=0.4, active_radius=1e6)
 PHYSICS = RobotParams(noise=True)
 
 
@@ -52,8 +51,9 @@ def assert_apart_and_inside(scene) -> None:
     pts, owner = points_in_cells(scene, 100, rng)
     for j in range(scene.n_rbc):
         others = np.delete(np.arange(scene.n_rbc), j)
-        assert not cells_contain(scene.centres[others], scene.axes[others],
-                                 scene.scales[others], pts[owner == j], pad=0.0).any()  # fmt: skip
+        assert not cells_contain(
+            scene.centres[others], scene.axes[others], scene.scales[others], pts[owner == j], pad=0.0
+        ).any()
     assert not scene.vessel.outside(pts, wall_pad=0.0, end_pad=0.0).any()
 
 
@@ -78,20 +78,26 @@ def axis_rollout(scene, motion=STILL, seed=3, steps=60):
     starts = scene.vessel.sample_inside(rng, 400, 2.0)
     starts = starts[~scene.blocked(starts) & (starts[:, 2] < 15)][:n]
     top = np.array([0.0, 0.0, scene.vessel.length - 2.0])
-    return rollout(DirectSteering(PHYSICS), scene, starts, np.tile([0.0, 0.0, 1.0], (n, 1)),
-                   PHYSICS, VoxelSensor(), lambda pos: np.tile(top, (len(pos), 1)), steps,
-                   seed=seed, rbc_motion=motion)  # fmt: skip
+    return rollout(
+        DirectSteering(PHYSICS),
+        scene,
+        starts,
+        np.tile([0.0, 0.0, 1.0], (n, 1)),
+        PHYSICS,
+        VoxelSensor(),
+        lambda pos: np.tile(top, (len(pos), 1)),
+        steps,
+        seed=seed,
+        rbc_motion=motion,
+    )
 
 
-def test_moving_cells_stay_apart_inside_the_lumen_and_off_the_robots_over_a_rollout(
-    crowded, monkeypatch
-):
+def test_moving_cells_stay_apart_inside_the_lumen_and_off_the_robots_over_a_rollout(crowded, monkeypatch):
     placed_centres = crowded.centres.copy()
     placed_state = crowded.arrays.fine_state.copy()
     CheckedSimulator.seen = []
     # (the package binds the name rollout to the function: the module is fetched by path)
-    monkeypatch.setattr(importlib.import_module("microbot_rl.control.rollout"), "Simulator",
-                        CheckedSimulator)  # fmt: skip
+    monkeypatch.setattr(importlib.import_module("microbot_rl.control.rollout"), "Simulator", CheckedSimulator)
     axis_rollout(crowded, FAST, steps=60)
     moving = CheckedSimulator.seen[-1].scene
     assert moving is not crowded
@@ -127,8 +133,7 @@ def test_still_cells_give_the_trajectories_of_the_rollout_without_motion(crowded
         sim.step(steer.act(sim.pos, sim.ori, None, np.tile(top, (n, 1))))
         before.append(sim.pos.copy())
     np.testing.assert_array_equal(axis_rollout(crowded, STILL, seed, steps), np.array(before))
-    np.testing.assert_array_equal(axis_rollout(crowded, RBCMotionParams(), seed, steps),
-                                  np.array(before))  # fmt: skip
+    np.testing.assert_array_equal(axis_rollout(crowded, RBCMotionParams(), seed, steps), np.array(before))
 
 
 def episode(env, seed: int, steps: int = 25) -> np.ndarray:
@@ -142,8 +147,7 @@ def episode(env, seed: int, steps: int = 25) -> np.ndarray:
 
 
 def test_every_episode_starts_from_the_placed_map(crowded):
-    env = MicrobotNavEnv([crowded], physics=PHYSICS, task=ReachTarget(3.0, 2.0, 20.0),
-                         rbc_motion=FAST)  # fmt: skip
+    env = MicrobotNavEnv([crowded], physics=PHYSICS, task=ReachTarget(3.0, 2.0, 20.0), rbc_motion=FAST)
     placed = crowded.centres.copy()
     first = episode(env, seed=5)
     assert env._sim.scene is not crowded
@@ -157,8 +161,9 @@ def test_every_episode_starts_from_the_placed_map(crowded):
 def test_still_cells_leave_the_env_as_it_was(crowded):
     """Default off: the env steps the placed scene itself, with no motion and no copy."""
     still = MicrobotNavEnv([crowded], physics=PHYSICS, task=ReachTarget(3.0, 2.0, 20.0))
-    off = MicrobotNavEnv([crowded], physics=PHYSICS, task=ReachTarget(3.0, 2.0, 20.0),
-                         rbc_motion=RBCMotionParams(diffusion=5.0))  # fmt: skip
+    off = MicrobotNavEnv(
+        [crowded], physics=PHYSICS, task=ReachTarget(3.0, 2.0, 20.0), rbc_motion=RBCMotionParams(diffusion=5.0)
+    )
     a = episode(still, 4)
     assert still._sim.scene is crowded and still._sim.motion is None
     np.testing.assert_array_equal(a, episode(off, 4))
@@ -195,8 +200,7 @@ def test_cells_beyond_the_active_radius_stay_put(crowded):
     assert moved.any() and not moved[far].any()
 
 
-@pytest.mark.parametrize("key, value", [("step", 0.0), ("diffusion", -1.0), ("enabled", "yes"),
-                                        ("active_radius", -2.0)])  # fmt: skip
+@pytest.mark.parametrize("key, value", [("step", 0.0), ("diffusion", -1.0), ("enabled", "yes"), ("active_radius", -2.0)])
 def test_a_bad_rbc_motion_value_names_its_key(key, value):
     with pytest.raises(ConfigError, match=rf"world\.rbc_motion\.{key} = "):
         RBCMotionParams(**{key: value})

@@ -19,15 +19,13 @@ from tests.helpers import smoke_cfg
 GAMMA = 0.9
 
 
-def filled(tmp_path, n_steps: int, episodes: int = 3, cls=NStepHerReplayBuffer, size: int = 200,
-           **kw):  # fmt: skip
+def filled(tmp_path, n_steps: int, episodes: int = 3, cls=NStepHerReplayBuffer, size: int = 200, **kw):
     """A buffer of ``size`` slots that took ``episodes`` free-space episodes of 12 random
     actions (the oldest overwritten when they do not fit)."""
     cfg = smoke_cfg(tmp_path, "env.max_episode_steps=12")
     env = make_vec_env(lambda: instantiate(cfg.env), n_envs=1, seed=0)
     extra = {"n_steps": n_steps, "gamma": GAMMA} if cls is NStepHerReplayBuffer else {}
-    buf = cls(size, env.observation_space, env.action_space, env=env, device="cpu",
-              n_sampled_goal=4, **extra, **kw)  # fmt: skip
+    buf = cls(size, env.observation_space, env.action_space, env=env, device="cpu", n_sampled_goal=4, **extra, **kw)
     obs = env.reset()
     rng = np.random.default_rng(0)
     done_episodes = 0
@@ -68,9 +66,7 @@ def check_against_by_hand(buf, env, b: np.ndarray, goals: np.ndarray, n: int) ->
     m = np.array([m for _, m in expected])
     np.testing.assert_allclose(s.discounts.numpy()[:, 0], GAMMA**m, rtol=1e-6)
     last = (b + m - 1) % buf.buffer_size
-    np.testing.assert_array_equal(
-        s.next_observations["observation"].numpy(), buf.next_observations["observation"][last, 0]
-    )
+    np.testing.assert_array_equal(s.next_observations["observation"].numpy(), buf.next_observations["observation"][last, 0])
     np.testing.assert_array_equal(s.next_observations["desired_goal"].numpy(), goals)
     return m
 
@@ -146,13 +142,10 @@ def test_sample_relabels_the_her_share_with_future_goals(tmp_path):
     future = buf._sample_goals(b[:n_virtual], e[:n_virtual])
     goals = s.observations["desired_goal"].numpy()
     np.testing.assert_array_equal(goals[:n_virtual], future)
-    np.testing.assert_array_equal(
-        goals[n_virtual:], buf.observations["desired_goal"][b, e][n_virtual:]
-    )
+    np.testing.assert_array_equal(goals[n_virtual:], buf.observations["desired_goal"][b, e][n_virtual:])
     for t, g in zip(b[:n_virtual], goals[:n_virtual], strict=True):
         end = buf.ep_start[t, 0] + buf.ep_length[t, 0]
-        assert any(np.array_equal(g, buf.next_observations["achieved_goal"][i, 0])
-                   for i in range(t, end))  # fmt: skip
+        assert any(np.array_equal(g, buf.next_observations["achieved_goal"][i, 0]) for i in range(t, end))
     torch.testing.assert_close(s.rewards, buf.n_step_samples(b, e, goals).rewards)
 
 
@@ -163,9 +156,7 @@ def test_the_buffer_pickles_with_its_targets_and_a_resume_must_match_them(tmp_pa
     back.set_env(env)
     b, e = np.arange(5), np.zeros(5, dtype=int)
     goals = buf.observations["desired_goal"][:5, 0]
-    torch.testing.assert_close(
-        back.n_step_samples(b, e, goals).rewards, buf.n_step_samples(b, e, goals).rewards
-    )
+    torch.testing.assert_close(back.n_step_samples(b, e, goals).rewards, buf.n_step_samples(b, e, goals).rewards)
     ckpt = smoke_training.run / "checkpoint"
     with pytest.raises(CheckpointError, match=r"algo\.her\.n_steps = 3"):
         train(smoke_cfg(tmp_path, f"resume={ckpt}", "algo.her.n_steps=3"), tmp_path / "run")
@@ -174,8 +165,7 @@ def test_the_buffer_pickles_with_its_targets_and_a_resume_must_match_them(tmp_pa
 
 
 def test_ddpg_trains_on_n_step_targets(tmp_path):
-    cfg = smoke_cfg(tmp_path, "algo.her.n_steps=3", "algo.learning_starts=30",
-                    "env.max_episode_steps=12")  # fmt: skip
+    cfg = smoke_cfg(tmp_path, "algo.her.n_steps=3", "algo.learning_starts=30", "env.max_episode_steps=12")
     env = make_vec_env(lambda: instantiate(cfg.env), n_envs=1, seed=0)
     model = build_model(cfg, env)
     assert isinstance(model.replay_buffer, NStepHerReplayBuffer)

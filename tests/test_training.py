@@ -29,9 +29,16 @@ __all__ = ["CONF", "smoke_cfg"]  # test_experiments imports these from here
 
 def test_smoke_training_run_writes_everything(smoke_training: SmokeTraining):
     run, ship, summary = smoke_training
-    for name in ("config.yaml", "command.txt", "provenance.json", "progress.csv",
-                 "learning_curve.csv", "learning_curve.png", "policy.pt",
-                 "summary.json"):  # fmt: skip
+    for name in (
+        "config.yaml",
+        "command.txt",
+        "provenance.json",
+        "progress.csv",
+        "learning_curve.csv",
+        "learning_curve.png",
+        "policy.pt",
+        "summary.json",
+    ):
         assert (run / name).is_file(), name
     ckpt = latest_checkpoint(run / "checkpoint")
     assert ckpt.name == "step_0000000300"
@@ -59,8 +66,9 @@ def test_shipped_policy_evaluates_like_the_run_and_reproducibly(smoke_training: 
     assert shipped.physics.noise is False  # trained as configured (noise off)
 
     def score(pol) -> tuple:
-        r = evaluate_lowlevel(pol, Scene(FreeSpace()), pol.sensor, pol.physics,
-                              n_episodes=6, distance=(4.0, 8.0), max_steps=20, seed=3)  # fmt: skip
+        r = evaluate_lowlevel(
+            pol, Scene(FreeSpace()), pol.sensor, pol.physics, n_episodes=6, distance=(4.0, 8.0), max_steps=20, seed=3
+        )
         return dataclasses.astuple(r)  # NaN steps when none arrived: compared as equal below
 
     first = score(shipped)
@@ -74,9 +82,7 @@ def test_resume_continues_the_schedule(tmp_path, smoke_training: SmokeTraining):
     state = json.loads((latest_checkpoint(first / "checkpoint") / "state.json").read_text())
     assert state["timesteps"] == 300 and state["curriculum_episodes"] > 0
     second = tmp_path / "b"
-    summary = train(
-        smoke_cfg(tmp_path, f"resume={first / 'checkpoint'}", "total_timesteps=500"), second
-    )
+    summary = train(smoke_cfg(tmp_path, f"resume={first / 'checkpoint'}", "total_timesteps=500"), second)
     assert summary["total_timesteps"] == 500
     resumed = json.loads((latest_checkpoint(second / "checkpoint") / "state.json").read_text())
     assert resumed["curriculum_episodes"] > state["curriculum_episodes"]
@@ -104,9 +110,7 @@ def test_resume_from_missing_or_corrupt_checkpoint_is_a_clear_error(tmp_path):
         train(smoke_cfg(tmp_path, f"init_from={tmp_path / 'none.pt'}"), tmp_path / "r3")
 
 
-def test_learn_save_load_gives_identical_deterministic_actions(
-    tmp_path, smoke_training: SmokeTraining
-):
+def test_learn_save_load_gives_identical_deterministic_actions(tmp_path, smoke_training: SmokeTraining):
     cfg = smoke_cfg(tmp_path)
     env = make_vec_env(lambda: instantiate(cfg.env), n_envs=1, seed=0)
     ckpt = latest_checkpoint(smoke_training.run / "checkpoint")
@@ -155,9 +159,7 @@ def test_a_crash_while_writing_a_checkpoint_leaves_the_previous_one_whole(
     assert sorted(p.name for p in root.iterdir()) == ["step_0000000300"]
 
 
-def test_a_repeated_signal_does_not_cut_the_interrupt_checkpoint_short(
-    tmp_path, monkeypatch, smoke_training: SmokeTraining
-):
+def test_a_repeated_signal_does_not_cut_the_interrupt_checkpoint_short(tmp_path, monkeypatch, smoke_training: SmokeTraining):
     import os
     import signal
 
@@ -182,9 +184,7 @@ def test_a_repeated_signal_does_not_cut_the_interrupt_checkpoint_short(
     assert signal.getsignal(signal.SIGTERM) is before  # the caller's handlers are back
 
 
-def test_a_checkpoint_whose_files_disagree_on_the_step_is_refused(
-    tmp_path, smoke_training: SmokeTraining
-):
+def test_a_checkpoint_whose_files_disagree_on_the_step_is_refused(tmp_path, smoke_training: SmokeTraining):
     import shutil
 
     ckpt = tmp_path / "step_0000000300"

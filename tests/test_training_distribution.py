@@ -26,9 +26,7 @@ def _free_start(scene: Scene, rng: np.random.Generator) -> np.ndarray:
             return free[0]
 
 
-@pytest.mark.parametrize(
-    "vessel", [StraightVessel(50.0, 100.0), StraightVessel(12.0, 200.0), CurvedVessel(15.0)]
-)
+@pytest.mark.parametrize("vessel", [StraightVessel(50.0, 100.0), StraightVessel(12.0, 200.0), CurvedVessel(15.0)])
 def test_random_paths_start_at_the_point_stay_in_the_lumen_and_run_along_the_axis(vessel, rng):
     helices = 0
     for _ in range(40):
@@ -42,8 +40,11 @@ def test_random_paths_start_at_the_point_stay_in_the_lumen_and_run_along_the_axi
         assert steps.max() < 0.5
         dz = np.diff(pts[:, 2])
         assert (dz >= 0).all() or (dz <= 0).all()
-        lateral = np.hypot(*(pts[:, :2] - vessel.centreline(pts[:, 2])[:, :2]).T) if isinstance(
-            vessel, CurvedVessel) else np.hypot(pts[:, 0], pts[:, 1])  # fmt: skip
+        lateral = (
+            np.hypot(*(pts[:, :2] - vessel.centreline(pts[:, 2])[:, :2]).T)
+            if isinstance(vessel, CurvedVessel)
+            else np.hypot(pts[:, 0], pts[:, 1])
+        )
         # Axial paths keep their distance from the axis (scaled with the lumen), helices too;
         # a helix turns about the axis.
         r0 = lateral[0] / (vessel.radius_at(p[2]) if isinstance(vessel, CurvedVessel) else 1.0)
@@ -146,8 +147,7 @@ def test_density_cap_draws_only_maps_at_or_below_it():
 
 
 def test_density_curriculum_grows_the_cap_and_checks_its_keys():
-    cb = CurriculumCallback(0.5, 1.0, 100.0, density_start=0.08, density_end=0.15,
-                            density_t_d=400.0)  # fmt: skip
+    cb = CurriculumCallback(0.5, 1.0, 100.0, density_start=0.08, density_end=0.15, density_t_d=400.0)
     caps = []
     for k in (0, 135, 340, 800, 5000):
         cb.episodes = k
@@ -180,9 +180,7 @@ def test_curriculum_callback_sets_the_density_cap_on_the_envs():
     assert {env.reset(seed=i)[1]["scene"] for i in range(80)} == {0, 1, 2, 3}
 
 
-def test_critic_search_maximises_the_critic_and_keeps_the_actor_within_margin(
-    smoke_policy_dir, r25_scene, rng
-):
+def test_critic_search_maximises_the_critic_and_keeps_the_actor_within_margin(smoke_policy_dir, r25_scene, rng):
     from microbot_rl.nav.observation import build_observation
     from microbot_rl.nav.policy import load_policy
 
@@ -207,6 +205,5 @@ def test_critic_search_maximises_the_critic_and_keeps_the_actor_within_margin(
     best_lattice = np.max([q(np.repeat(a[None], n, 0)) for a in lattice.reshape(-1, 2)], 0)
     assert np.all(q(chosen) >= np.maximum(q(plain), best_lattice) - 1e-4)
     # a margin no candidate clears keeps the actor's own action
-    assert np.allclose(CriticSearchController(policy, 5, margin=1e9).act(pos, ori, vox, targets),
-                       plain, atol=1e-6)  # fmt: skip
+    assert np.allclose(CriticSearchController(policy, 5, margin=1e9).act(pos, ori, vox, targets), plain, atol=1e-6)
     assert np.array_equal(search.act(pos, ori, vox, targets), chosen)  # deterministic

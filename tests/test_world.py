@@ -117,9 +117,7 @@ def test_placement_reaches_the_fraction_without_overlap(radius, length, fraction
     for j in range(scene.n_rbc):
         others = np.delete(np.arange(scene.n_rbc), j)
         mine = pts[owner == j]
-        assert not cells_contain(
-            scene.centres[others], scene.axes[others], scene.scales[others], mine, pad=0.0
-        ).any()
+        assert not cells_contain(scene.centres[others], scene.axes[others], scene.scales[others], mine, pad=0.0).any()
     # ... nor outside the lumen.
     assert not scene.vessel.outside(pts, wall_pad=0.0, end_pad=0.0).any()
 
@@ -269,9 +267,7 @@ def test_moving_rbcs_never_overlap_each_other_or_the_robots(rng):
     pts, owner = points_in_cells(scene, 200, rng)
     for j in range(scene.n_rbc):
         others = np.delete(np.arange(scene.n_rbc), j)
-        assert not cells_contain(
-            scene.centres[others], scene.axes[others], scene.scales[others], pts[owner == j], 0.0
-        ).any()
+        assert not cells_contain(scene.centres[others], scene.axes[others], scene.scales[others], pts[owner == j], 0.0).any()
     # The incrementally updated grids answer like freshly built ones.
     probe = scene.vessel.sample_inside(rng, 100_000, -2.0)
     np.testing.assert_array_equal(scene.blocked(probe), exact_blocked(scene, probe))

@@ -43,21 +43,27 @@ def main(cfg: DictConfig) -> None:
         policies["route_oracle"] = instantiate(cfg.route_oracle)
         for name, node in (cfg.get("wrapped") or {}).items():
             if node.policy not in cfg.policies:
-                raise ConfigError(f"wrapped.{name}.policy", node.policy,
-                                  f"one of {sorted(cfg.policies)}")  # fmt: skip
+                raise ConfigError(f"wrapped.{name}.policy", node.policy, f"one of {sorted(cfg.policies)}")
             # _partial_: a LoadedPolicy passed to instantiate itself would become a config node
             policies[name] = instantiate(node, _partial_=True)(policy=policies[node.policy])
-        table = lowlevel_table(policies, instantiate(cfg.cases), list(cfg.map_seeds), *runs,
-                               cfg.paths.scene_dir, n_jobs=cfg.n_jobs)  # fmt: skip
+        table = lowlevel_table(
+            policies, instantiate(cfg.cases), list(cfg.map_seeds), *runs, cfg.paths.scene_dir, n_jobs=cfg.n_jobs
+        )
         out = Path(cfg.out or Path(cfg.paths.root) / SHIPPED_TABLE)
     else:
         if cfg.policy_dir is None:
             raise ConfigError("policy_dir", None, "a policy directory for your own map")
         out = own_map_out(cfg.out or Path(cfg.paths.output_dir) / "lowlevel.csv", cfg.paths.root)
-        table = own_map_table(load_policy(cfg.policy_dir, device), Path(cfg.policy_dir).name,
-                              None if world is None else instantiate(world), cfg.map,
-                              cfg.world_seeds, list(cfg.distance), *runs,
-                              cfg.paths.scene_dir)  # fmt: skip
+        table = own_map_table(
+            load_policy(cfg.policy_dir, device),
+            Path(cfg.policy_dir).name,
+            None if world is None else instantiate(world),
+            cfg.map,
+            cfg.world_seeds,
+            list(cfg.distance),
+            *runs,
+            cfg.paths.scene_dir,
+        )
     atomic_write_csv(table.round(4), out)
     print(table.to_string(index=False))
     print(f"table: {out}")

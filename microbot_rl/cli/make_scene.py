@@ -17,8 +17,7 @@ from microbot_rl.world.maps import make_scene
 @hydra.main(config_path="../../conf", config_name="make_scene", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     scene = make_scene(instantiate(cfg.world), cfg.out_dir)
-    print(f"{scene.name()}.npz in {cfg.out_dir}: {scene.n_rbc} RBCs, "
-          f"fraction {scene.rbc_fraction():.4f}")  # fmt: skip
+    print(f"{scene.name()}.npz in {cfg.out_dir}: {scene.n_rbc} RBCs, fraction {scene.rbc_fraction():.4f}")
 
 
 if __name__ == "__main__":

@@ -52,8 +52,7 @@ class DirectSteering:
         return steer_towards(ori, targets - pos, self.physics)
 
 
-def algorithm1_trace(samples: np.ndarray, d_s: float, physics: RobotParams,
-                     max_steps: int = 100_000) -> np.ndarray:  # fmt: skip
+def algorithm1_trace(samples: np.ndarray, d_s: float, physics: RobotParams, max_steps: int = 100_000) -> np.ndarray:
     """The path a noise-free robot steering perfectly traces when Algorithm 1 (look-ahead
     ``d_s``) feeds it targets along ``samples`` in free space: the preset path with its
     corners cut as Algorithm 1 cuts them. The oracle plans its route through this trace, so it
@@ -61,9 +60,17 @@ def algorithm1_trace(samples: np.ndarray, d_s: float, physics: RobotParams,
     quiet = dataclasses.replace(physics, noise=False, flow=(0.0, 0.0, 0.0))
     follower = PathFollower(PolylinePath(samples), d_s, 1)
     start = samples[1] - samples[0]
-    traj = rollout(DirectSteering(quiet), Scene(FreeSpace()), samples[:1],
-                   (start / np.linalg.norm(start))[None], quiet, VoxelSensor(),
-                   follower.targets, max_steps, done=follower.at_end)  # fmt: skip
+    traj = rollout(
+        DirectSteering(quiet),
+        Scene(FreeSpace()),
+        samples[:1],
+        (start / np.linalg.norm(start))[None],
+        quiet,
+        VoxelSensor(),
+        follower.targets,
+        max_steps,
+        done=follower.at_end,
+    )
     return np.concatenate([traj[:, 0], samples[-1:]])
 
 
@@ -116,14 +123,18 @@ class OracleRoute:
             # A whole wide vessel at a fine resolution is 10^7-10^8 voxels: coarsen to a
             # budget (R50 H500: 0.86 a), which still resolves the gaps between cells there.
             resolution = max(resolution, float(np.prod(high - low) / max_voxels) ** (1 / 3))
-            route = plan_route(scene, wp.point(np.array([0.0, wp.q_end])), resolution,
-                               clearance=clearance, box=(low, high),
-                               clearance_weight=clearance_weight)  # fmt: skip
+            route = plan_route(
+                scene,
+                wp.point(np.array([0.0, wp.q_end])),
+                resolution,
+                clearance=clearance,
+                box=(low, high),
+                clearance_weight=clearance_weight,
+            )
         else:
             spacing = check_range("oracle.waypoint_spacing", waypoint_spacing, 0.5)
             coarse = wp.point(np.append(np.arange(0.0, wp.q_end, spacing), wp.q_end))
-            route = plan_route(scene, coarse, resolution, clearance=clearance,
-                               clearance_weight=clearance_weight)  # fmt: skip
+            route = plan_route(scene, coarse, resolution, clearance=clearance, clearance_weight=clearance_weight)
         self.route = PathFollower(PolylinePath(route), lookahead, n_robots, spacing=0.5)
         self.detours: list = [None] * n_robots
         self.replans = 0
@@ -159,9 +170,13 @@ class OracleRoute:
             if off or stalled:
                 self._stalled[b] = 0
                 rejoin = samples[min(i + (20 if stalled else 10), len(samples) - 1)]
-                plan = plan_route(self.scene, np.array([pos[b], rejoin]), self.resolution,
-                                  clearance=self.clearance,
-                                  clearance_weight=self.clearance_weight)  # fmt: skip
+                plan = plan_route(
+                    self.scene,
+                    np.array([pos[b], rejoin]),
+                    self.resolution,
+                    clearance=self.clearance,
+                    clearance_weight=self.clearance_weight,
+                )
                 self.detours[b] = PathFollower(PolylinePath(plan), self.lookahead, 1, 0.5)
                 self.replans += 1
                 out[b] = self.detours[b].targets(pos[b : b + 1])[0]
@@ -187,16 +202,14 @@ class PointRouteOracle:
 
     needs_voxels = False
 
-    def __init__(self, physics: RobotParams | None = None, sensor: VoxelSensor | None = None,
-                 **oracle) -> None:  # fmt: skip
+    def __init__(self, physics: RobotParams | None = None, sensor: VoxelSensor | None = None, **oracle) -> None:
         self.physics = physics or RobotParams()
         self.sensor = sensor or VoxelSensor()
         self.oracle = oracle
 
     def route_targets(self, scene: Scene, starts: np.ndarray, goals: np.ndarray):
         """Plan every robot's route; returns ``targets(pos) -> (N, 3)`` for :func:`rollout`."""
-        routes = [OracleRoute(scene, np.array([s, g]), 1, **self.oracle)
-                  for s, g in zip(starts, goals, strict=True)]  # fmt: skip
+        routes = [OracleRoute(scene, np.array([s, g]), 1, **self.oracle) for s, g in zip(starts, goals, strict=True)]
 
         def targets(pos: np.ndarray) -> np.ndarray:
             return np.concatenate([r.targets(pos[b : b + 1]) for b, r in enumerate(routes)])

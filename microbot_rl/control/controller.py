@@ -12,5 +12,4 @@ class Controller(Protocol):
 
     needs_voxels: bool
 
-    def act(self, pos: np.ndarray, ori: np.ndarray, voxels: np.ndarray | None,
-            targets: np.ndarray) -> np.ndarray: ...  # fmt: skip
+    def act(self, pos: np.ndarray, ori: np.ndarray, voxels: np.ndarray | None, targets: np.ndarray) -> np.ndarray: ...

@@ -85,8 +85,15 @@ class PathFollower:
     :param scene: the scene detour targets must be free in (with ``recovery``)
     """
 
-    def __init__(self, path: Path, d_s: float = 20.0, n_robots: int = 1, spacing: float = 0.25,
-                 recovery: Recovery | None = None, scene=None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        path: Path,
+        d_s: float = 20.0,
+        n_robots: int = 1,
+        spacing: float = 0.25,
+        recovery: Recovery | None = None,
+        scene=None,
+    ) -> None:
         self.path = path
         self.d_s = check_range("params.d_s", d_s, 0.0, low_inclusive=False)
         self.samples = np.ascontiguousarray(path.sample(spacing))
@@ -162,8 +169,7 @@ class PathFollower:
         """A route ``(k, 3)`` through the free space within sensing range to the reachable
         point nearest ``target``, or None where none is nearer it than the robot."""
         r = self.recovery
-        grid = PlanningGrid.build(self.scene, p - r.sensed_range, p + r.sensed_range,
-                                  r.resolution, clearance=1.0)  # fmt: skip
+        grid = PlanningGrid.build(self.scene, p - r.sensed_range, p + r.sensed_range, r.resolution, clearance=1.0)
         points = grid.centres()
         cost = np.where(np.linalg.norm(points - p, axis=-1) > r.sensed_range, np.inf, grid.cost)
         start = grid.nearest_free(p, radius=2.0)
@@ -189,6 +195,4 @@ class PathFollower:
     def at_end(self, pos: np.ndarray, tolerance: float = 3.0) -> np.ndarray:
         """Per robot: its target is the path's end and it is within ``tolerance`` (a) of it."""
         end = self.samples[-1]
-        return (self.index == self.finished_index) & (
-            np.linalg.norm(np.asarray(pos) - end, axis=1) < tolerance
-        )
+        return (self.index == self.finished_index) & (np.linalg.norm(np.asarray(pos) - end, axis=1) < tolerance)

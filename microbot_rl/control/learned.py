@@ -20,9 +20,7 @@ class LearnedController:
         self.policy = policy
 
     def act(self, pos, ori, voxels, targets):
-        actions, _ = self.policy.predict(
-            build_observation(pos, ori, voxels, targets), deterministic=True
-        )
+        actions, _ = self.policy.predict(build_observation(pos, ori, voxels, targets), deterministic=True)
         return actions
 
 
@@ -39,9 +37,7 @@ class CriticSearchController(LearnedController):
         than this (return units, about control steps); 0: the plain maximum
     """
 
-    def __init__(
-        self, policy: LoadedPolicy | BasePolicy, grid: int = 9, margin: float = 0.0
-    ) -> None:
+    def __init__(self, policy: LoadedPolicy | BasePolicy, grid: int = 9, margin: float = 0.0) -> None:
         super().__init__(policy)
         self.model = getattr(policy, "model", policy)
         if getattr(self.model, "critic", None) is None:

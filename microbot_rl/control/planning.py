@@ -32,9 +32,16 @@ class PlanningGrid:
     cost: np.ndarray  # (nx, ny, nz), inf where blocked
 
     @classmethod
-    def build(cls, scene: Scene, low: np.ndarray, high: np.ndarray, resolution: float = 1.0,
-              clearance: float = 2.0, clearance_weight: float = 4.0,
-              hard_margin: float = 0.5) -> PlanningGrid:  # fmt: skip
+    def build(
+        cls,
+        scene: Scene,
+        low: np.ndarray,
+        high: np.ndarray,
+        resolution: float = 1.0,
+        clearance: float = 2.0,
+        clearance_weight: float = 4.0,
+        hard_margin: float = 0.5,
+    ) -> PlanningGrid:
         """Voxelise ``scene`` over the box ``[low, high]``; voxels closer than ``hard_margin``
         (a) to a blocked one are blocked too, so the straight segments between free voxel
         centres stay free (a gap narrower than that is impassable with Brownian noise anyway)."""
@@ -112,10 +119,17 @@ def cost_to_go(grid: PlanningGrid, goal: np.ndarray, clearance_free: bool = True
     return costs * grid.resolution
 
 
-def plan_route(scene: Scene, waypoints: np.ndarray, resolution: float = 1.0,
-               margin: float = 10.0, clearance: float = 2.0, hard_margin: float = 0.5,
-               box: tuple[np.ndarray, np.ndarray] | None = None,
-               clearance_weight: float = 4.0, max_skip: int = 3) -> np.ndarray:  # fmt: skip
+def plan_route(
+    scene: Scene,
+    waypoints: np.ndarray,
+    resolution: float = 1.0,
+    margin: float = 10.0,
+    clearance: float = 2.0,
+    hard_margin: float = 0.5,
+    box: tuple[np.ndarray, np.ndarray] | None = None,
+    clearance_weight: float = 4.0,
+    max_skip: int = 3,
+) -> np.ndarray:
     """A collision-free route through ``waypoints`` (a preset path's samples, or a start and a
     target): consecutive waypoints are joined by shortest free paths planned in a box around
     each leg (or in ``box`` for every leg), each leg starting where the last one ended.
@@ -131,10 +145,8 @@ def plan_route(scene: Scene, waypoints: np.ndarray, resolution: float = 1.0,
         leg, k = None, j
         for k in range(j, min(j + max_skip + 1, len(pts))):
             wide = margin * (2.0 if k > j else 1.0)
-            low, high = box if box is not None else (np.minimum(here, pts[k]) - wide,
-                                                     np.maximum(here, pts[k]) + wide)  # fmt: skip
-            grid = PlanningGrid.build(scene, low, high, resolution, clearance, clearance_weight,
-                                      hard_margin)  # fmt: skip
+            low, high = box if box is not None else (np.minimum(here, pts[k]) - wide, np.maximum(here, pts[k]) + wide)
+            grid = PlanningGrid.build(scene, low, high, resolution, clearance, clearance_weight, hard_margin)
             leg = shortest_path(grid, here, pts[k])
             if leg is not None and len(leg) > 1:
                 break

@@ -51,9 +51,7 @@ def rollout(
             record_targets.append(tgt.copy())
         if record_orientations is not None:
             record_orientations.append(sim.ori.copy())
-        voxels = (
-            sensor.sense(sim.scene.arrays, sim.pos, sim.ori) if controller.needs_voxels else None
-        )
+        voxels = sensor.sense(sim.scene.arrays, sim.pos, sim.ori) if controller.needs_voxels else None
         sim.step(controller.act(sim.pos, sim.ori, voxels, tgt))
         traj.append(sim.pos.copy())
         if done is not None and np.all(done(sim.pos)):

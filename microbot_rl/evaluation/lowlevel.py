@@ -96,8 +96,16 @@ def evaluate_lowlevel(
     route = getattr(controller, "route_targets", None)
     feed = route(scene, starts, targets) if route is not None else (lambda pos: targets)
     traj = rollout(
-        controller, scene, starts, orientations, physics, sensor, feed, max_steps, seed=seed,
-    )  # fmt: skip
+        controller,
+        scene,
+        starts,
+        orientations,
+        physics,
+        sensor,
+        feed,
+        max_steps,
+        seed=seed,
+    )
     arrival = first_arrival(traj, targets, arrival_threshold)
     optimal = np.linalg.norm(targets - starts, axis=1) / physics.step_length
     return episode_statistics(arrival, optimal)
@@ -165,9 +173,17 @@ class LowLevelEvaluator:
     def __call__(self, policy: Controller | LoadedPolicy | BasePolicy) -> dict[str, float]:
         out: dict[str, float] = {}
         for i, (name, scene) in enumerate(self.scenes.items()):
-            r = evaluate_lowlevel(policy, scene, self.sensor, self.physics, self.n_episodes,
-                                  self.distance, self.max_steps, self.arrival_threshold,
-                                  seed=self.seed + i)  # fmt: skip
+            r = evaluate_lowlevel(
+                policy,
+                scene,
+                self.sensor,
+                self.physics,
+                self.n_episodes,
+                self.distance,
+                self.max_steps,
+                self.arrival_threshold,
+                seed=self.seed + i,
+            )
             out[f"{name}/success"] = r.success_fraction
             out[f"{name}/mean_steps"] = r.mean_steps
             out[f"{name}/mean_optimal_steps"] = r.mean_optimal_steps
@@ -190,12 +206,18 @@ def per_map_rows(
     physics = dataclasses.replace(policy.physics, noise=True)
     rows = []
     for k, scene in enumerate(scenes):
-        r = evaluate_lowlevel(policy, scene, policy.sensor, physics, n_episodes,
-                              tuple(distance), max_steps, arrival_threshold,
-                              seed=seed + k)  # fmt: skip
-        rows.append({"policy": policy_name, "world": world_name, "map_seed": scene.seed,
-                     **dataclasses.asdict(r),
-                     "steps_over_optimal": r.mean_steps / r.mean_optimal_steps})  # fmt: skip
+        r = evaluate_lowlevel(
+            policy, scene, policy.sensor, physics, n_episodes, tuple(distance), max_steps, arrival_threshold, seed=seed + k
+        )
+        rows.append(
+            {
+                "policy": policy_name,
+                "world": world_name,
+                "map_seed": scene.seed,
+                **dataclasses.asdict(r),
+                "steps_over_optimal": r.mean_steps / r.mean_optimal_steps,
+            }
+        )
     return rows
 
 
@@ -203,10 +225,18 @@ def summarise_rows(rows: Sequence[dict], n_episodes: int) -> pd.DataFrame:
     """Per-map rows of :func:`per_map_rows` as a table: per policy and world the mean over maps
     of success and steps, with 95 % intervals across maps (:mod:`microbot_rl.evaluation.stats`;
     NaN for a single map)."""
-    table = summarise_over_maps(pd.DataFrame(rows), ["policy", "world"],
-                                ["success_fraction", "mean_steps", "mean_optimal_steps",
-                                 "steps_over_optimal", "median_steps_over_optimal",
-                                 "slow_fraction"])  # fmt: skip
+    table = summarise_over_maps(
+        pd.DataFrame(rows),
+        ["policy", "world"],
+        [
+            "success_fraction",
+            "mean_steps",
+            "mean_optimal_steps",
+            "steps_over_optimal",
+            "median_steps_over_optimal",
+            "slow_fraction",
+        ],
+    )
     table.insert(2, "n_episodes_per_map", n_episodes)
     return table
 
@@ -237,19 +267,39 @@ def lowlevel_table(
         jobs += [(case, world.replace(seed=int(s)), k) for k, s in enumerate(seeds)]
     run = delayed(_case_on_map)
     rows = Parallel(n_jobs=n_jobs)(
-        run(c["policy"], policies[c["policy"]], c["world_name"], w, k, c["distance"],
-            n_episodes, max_steps, arrival_threshold, seed, scene_dir)
+        run(
+            c["policy"],
+            policies[c["policy"]],
+            c["world_name"],
+            w,
+            k,
+            c["distance"],
+            n_episodes,
+            max_steps,
+            arrival_threshold,
+            seed,
+            scene_dir,
+        )
         for c, w, k in jobs
-    )  # fmt: skip
+    )
     return summarise_rows([r for rs in rows for r in rs], n_episodes)
 
 
-def _case_on_map(policy_name, policy, world_name, world, k, distance, n_episodes, max_steps,
-                 arrival_threshold, seed, scene_dir) -> list[dict]:  # fmt: skip
+def _case_on_map(
+    policy_name, policy, world_name, world, k, distance, n_episodes, max_steps, arrival_threshold, seed, scene_dir
+) -> list[dict]:
     # map k of a case uses seed + k, as per_map_rows numbers its maps
-    return per_map_rows(policy_name, policy, world_name, [make_scene(world, scene_dir)],
-                        distance, n_episodes, max_steps, arrival_threshold,
-                        seed + k)  # fmt: skip
+    return per_map_rows(
+        policy_name,
+        policy,
+        world_name,
+        [make_scene(world, scene_dir)],
+        distance,
+        n_episodes,
+        max_steps,
+        arrival_threshold,
+        seed + k,
+    )
 
 
 #: The shipped policies' table (``make eval-lowlevel``), relative to the repository root; an
@@ -313,6 +363,5 @@ def own_map_table(
     """``policy`` on your own maps (:func:`own_map_scenes`), as :func:`lowlevel_table` scores
     the shipped ones: one row, the mean over the maps (95 % interval if more than one)."""
     name, scenes = own_map_scenes(world, map_file, world_seeds, scene_dir)
-    rows = per_map_rows(policy_name, policy, name, scenes, distance, n_episodes, max_steps,
-                        arrival_threshold, seed)  # fmt: skip
+    rows = per_map_rows(policy_name, policy, name, scenes, distance, n_episodes, max_steps, arrival_threshold, seed)
     return summarise_rows(rows, n_episodes)

@@ -50,8 +50,7 @@ def progress_slope(t: np.ndarray, progress: np.ndarray) -> float:
     return float(np.polyfit(t, np.asarray(progress, dtype=np.float64), 1)[0])
 
 
-def speed_ratio(traj: np.ndarray, samples: np.ndarray, t_c: float, v_sp: float,
-                stop: int | None = None) -> float:  # fmt: skip
+def speed_ratio(traj: np.ndarray, samples: np.ndarray, t_c: float, v_sp: float, stop: int | None = None) -> float:
     """Speed of progress along the path over ``v_sp``: the fitted slope of
     :func:`path_progress` against time up to step ``stop`` (arrival; the whole trajectory if
     None). A robot moving at ``v_sp`` exactly along the path scores 1."""
@@ -60,8 +59,7 @@ def speed_ratio(traj: np.ndarray, samples: np.ndarray, t_c: float, v_sp: float,
     return progress_slope(t, path_progress(traj, samples)) / v_sp
 
 
-def elevation_speed_ratio(traj: np.ndarray, samples: np.ndarray, t_c: float, v_sp: float,
-                          stop: int | None = None) -> float:  # fmt: skip
+def elevation_speed_ratio(traj: np.ndarray, samples: np.ndarray, t_c: float, v_sp: float, stop: int | None = None) -> float:
     """Rise rate ``dz/dt`` (fitted up to ``stop``) over the optimum ``v_sp dz/ds``: the rise of
     a robot moving at ``v_sp`` exactly along the path (Fig. 4)."""
     s = np.sum(np.linalg.norm(np.diff(samples, axis=0), axis=1))

@@ -14,8 +14,9 @@ import pandas as pd
 from scipy import stats
 
 
-def mean_ci(values: Sequence[float], level: float = 0.95,
-            bounds: tuple[float, float] | None = None) -> tuple[float, float, float]:  # fmt: skip
+def mean_ci(
+    values: Sequence[float], level: float = 0.95, bounds: tuple[float, float] | None = None
+) -> tuple[float, float, float]:
     """``(mean, low, high)`` of the per-map ``values`` (NaNs dropped); the interval is clipped
     to ``bounds`` where the quantity has them (a fraction lies in ``[0, 1]``)."""
     v = np.asarray(values, dtype=np.float64)
@@ -32,8 +33,7 @@ def mean_ci(values: Sequence[float], level: float = 0.95,
     return (m, low, high)
 
 
-def summarise_over_maps(per_map: pd.DataFrame, by: Sequence[str],
-                        metrics: Sequence[str]) -> pd.DataFrame:  # fmt: skip
+def summarise_over_maps(per_map: pd.DataFrame, by: Sequence[str], metrics: Sequence[str]) -> pd.DataFrame:
     """One row per group of ``by``: ``n_maps``, and for each metric its mean over maps with
     ``<metric>_ci_low`` and ``<metric>_ci_high``, clipped to the metric's range: ``[0, 1]``
     for fractions (``*_fraction``), ``[0, inf)`` for the others (speeds, times, distances)."""
@@ -43,7 +43,6 @@ def summarise_over_maps(per_map: pd.DataFrame, by: Sequence[str],
         row["n_maps"] = len(g)
         for m in metrics:
             bounds = (0.0, 1.0) if m.endswith("_fraction") else (0.0, np.inf)
-            row[m], row[f"{m}_ci_low"], row[f"{m}_ci_high"] = mean_ci(g[m].to_numpy(),
-                                                                       bounds=bounds)  # fmt: skip
+            row[m], row[f"{m}_ci_low"], row[f"{m}_ci_high"] = mean_ci(g[m].to_numpy(), bounds=bounds)
         rows.append(row)
     return pd.DataFrame(rows)

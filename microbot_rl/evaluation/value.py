@@ -111,9 +111,7 @@ class PathLengthField:
         target = np.asarray(target, dtype=np.float64)
         steps = np.ceil(half_width / resolution)
         low = target - steps * resolution
-        grid = PlanningGrid.build(
-            scene, low, target + steps * resolution, resolution, hard_margin=hard_margin
-        )
+        grid = PlanningGrid.build(scene, low, target + steps * resolution, resolution, hard_margin=hard_margin)
         return cls(grid, cost_to_go(grid, target, clearance_free=True), target)
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
@@ -211,10 +209,16 @@ def detour_cost(
     out: dict[str, float] = {"n_states": len(data[0]), "n_detour": n_detour}
     out.update(zip(names, map(float, _detour_fit(*data)), strict=True))
     if n_resamples > 0:
-        ci = stats.bootstrap(data, _detour_fit, paired=True, vectorized=False,
-                             n_resamples=n_resamples, confidence_level=level,
-                             method="percentile", rng=np.random.default_rng(seed)
-                             ).confidence_interval  # fmt: skip
+        ci = stats.bootstrap(
+            data,
+            _detour_fit,
+            paired=True,
+            vectorized=False,
+            n_resamples=n_resamples,
+            confidence_level=level,
+            method="percentile",
+            rng=np.random.default_rng(seed),
+        ).confidence_interval
         for i, name in enumerate(names):
             out[f"{name}_ci_low"], out[f"{name}_ci_high"] = float(ci.low[i]), float(ci.high[i])
     return out

@@ -24,8 +24,7 @@ from microbot_rl.io import atomic_write_csv
 from microbot_rl.provenance import REPO_ROOT, git_commit
 
 #: ``make paper``'s targets, in its order.
-PAPER_TARGETS = ("fig2", "fig3", "fig4", "figure-variants", "fig5", "figS4", "figS5", "figS6",
-                 "movies")  # fmt: skip
+PAPER_TARGETS = ("fig2", "fig3", "fig4", "figure-variants", "fig5", "figS4", "figS5", "figS6", "movies")
 
 
 def _children_cpu_s() -> float:
@@ -43,9 +42,14 @@ def time_target(target: str, make: str = "make", cwd: Path = REPO_ROOT) -> dict:
     subprocess.run([make, "--no-print-directory", target], cwd=cwd, check=True)
     wall = time.perf_counter() - t0
     cpu = _children_cpu_s() - cpu0
-    return {"target": target, "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
-            "cpu_per_wall": round(cpu / max(wall, 1e-9), 2), "cores": os.cpu_count(),
-            "load_1min_before": round(load, 2)}  # fmt: skip
+    return {
+        "target": target,
+        "wall_s": round(wall, 1),
+        "cpu_s": round(cpu, 1),
+        "cpu_per_wall": round(cpu / max(wall, 1e-9), 2),
+        "cores": os.cpu_count(),
+        "load_1min_before": round(load, 2),
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -61,18 +65,14 @@ def main(argv: list[str] | None = None) -> None:
         try:
             rows.append(time_target(target, args.make, args.directory))
         except subprocess.CalledProcessError as e:
-            print(f"make {target} failed (exit {e.returncode}); no row written for it",
-                  file=sys.stderr)  # fmt: skip
+            print(f"make {target} failed (exit {e.returncode}); no row written for it", file=sys.stderr)
             raise SystemExit(e.returncode) from None
         print(rows[-1], flush=True)
-    table = pd.DataFrame(rows).assign(git_commit=commit,
-                                      date=time.strftime("%Y-%m-%d"))  # fmt: skip
-    total = {"target": "total", "wall_s": round(table.wall_s.sum(), 1),
-             "cpu_s": round(table.cpu_s.sum(), 1)}  # fmt: skip
+    table = pd.DataFrame(rows).assign(git_commit=commit, date=time.strftime("%Y-%m-%d"))
+    total = {"target": "total", "wall_s": round(table.wall_s.sum(), 1), "cpu_s": round(table.cpu_s.sum(), 1)}
     total["cpu_per_wall"] = round(total["cpu_s"] / max(total["wall_s"], 1e-9), 2)
     # The total's load is the load before the first target: before the whole run.
-    table = pd.concat([table, pd.DataFrame([{**table.iloc[0].to_dict(), **total}])],
-                      ignore_index=True)  # fmt: skip
+    table = pd.concat([table, pd.DataFrame([{**table.iloc[0].to_dict(), **total}])], ignore_index=True)
     atomic_write_csv(table, args.out)
     print(table.to_string(index=False))
 

@@ -49,8 +49,7 @@ def measure(batch_size: int, threads: int, steps: int, core: int | None = None) 
     torch.set_num_threads(threads)
     conf = str(REPO_ROOT / "conf")
     with initialize_config_dir(config_dir=conf, version_base="1.3"):
-        cfg = compose("train", overrides=[f"algo.batch_size={batch_size}",
-                                          "algo.learning_starts=1000"])  # fmt: skip
+        cfg = compose("train", overrides=[f"algo.batch_size={batch_size}", "algo.learning_starts=1000"])
     env = make_vec_env(lambda: gym.make("microbot_rl/FreeSpaceNav-v0"), n_envs=1, seed=0)
     model = build_model(cfg, env)
     model.learn(1100)  # fills the buffer past learning_starts
@@ -65,8 +64,7 @@ def measure(batch_size: int, threads: int, steps: int, core: int | None = None) 
         *_, trunc, _ = e.step(e.action_space.sample())
         if trunc:
             e.reset()
-    return {"gradient_steps_per_s": round(grad, 1),
-            "env_steps_per_s": round(2000 / (time.perf_counter() - t0), 1)}  # fmt: skip
+    return {"gradient_steps_per_s": round(grad, 1), "env_steps_per_s": round(2000 / (time.perf_counter() - t0), 1)}
 
 
 def shipped_curves(policies: Path, world: str) -> Iterator[tuple]:
@@ -94,26 +92,26 @@ def quality_table(policies: Path, world: str = "R50_f10", max_ratio: float = 1.3
         parent = summary.get("parent") or {}
         while parent.get("kind") == "resume":  # the warm start a resumed run descends from
             parent = parent.get("parent") or {}
-        rows.append({
-            "policy": run.name,
-            "algo": summary.get("algo", algo.get("name", "ddpg")),
-            "warm_start_from": Path(parent["path"]).parent.name if parent.get("path") else "",
-            "timesteps": int(summary["total_timesteps"]),
-            "training_wall_clock_min": round((ancestors + summary["wall_clock_s"]) / 60, 1),
-            "env_steps_per_s": summary["steps_per_s"],
-            "updates_per_s": round(summary["steps_per_s"] * algo["gradient_steps"]
-                                   / algo["train_freq"], 1),
-            f"min_to_success0.95_ratio{max_ratio}": round(strict["wall_s"] / 60, 1),
-            "min_to_success0.95": round(loose["wall_s"] / 60, 1),
-            "best_ratio_at_success0.95": round(loose["best_ratio_at_success"], 2),
-            "final_success": float(curve[f"{world}/success"].iloc[-1]),
-            "final_ratio": round(float(step_ratio(curve, world).iloc[-1]), 2),
-        })  # fmt: skip
+        rows.append(
+            {
+                "policy": run.name,
+                "algo": summary.get("algo", algo.get("name", "ddpg")),
+                "warm_start_from": Path(parent["path"]).parent.name if parent.get("path") else "",
+                "timesteps": int(summary["total_timesteps"]),
+                "training_wall_clock_min": round((ancestors + summary["wall_clock_s"]) / 60, 1),
+                "env_steps_per_s": summary["steps_per_s"],
+                "updates_per_s": round(summary["steps_per_s"] * algo["gradient_steps"] / algo["train_freq"], 1),
+                f"min_to_success0.95_ratio{max_ratio}": round(strict["wall_s"] / 60, 1),
+                "min_to_success0.95": round(loose["wall_s"] / 60, 1),
+                "best_ratio_at_success0.95": round(loose["best_ratio_at_success"], 2),
+                "final_success": float(curve[f"{world}/success"].iloc[-1]),
+                "final_ratio": round(float(step_ratio(curve, world).iloc[-1]), 2),
+            }
+        )
     return pd.DataFrame(rows)
 
 
-def plot_time_to_quality(policies: Path, out: Path, world: str = "R50_f10",
-                         max_ratio: float = 1.3) -> list[str]:  # fmt: skip
+def plot_time_to_quality(policies: Path, out: Path, world: str = "R50_f10", max_ratio: float = 1.3) -> list[str]:
     """The time-to-quality figure: each shipped policy's validation success and step ratio on
     ``world`` against its training wall clock (warm-start ancestors included, so a chain link
     starts where its parent's clock stopped), with the bars (success 0.95, ``max_ratio``).
@@ -127,17 +125,29 @@ def plot_time_to_quality(policies: Path, out: Path, world: str = "R50_f10",
     for k, (run, _, curve, algo, ancestors) in enumerate(shipped_curves(policies, world)):
         minutes = (curve.wall_s + ancestors) / 60
         name = algo.get("name", "ddpg")
-        style = {"marker": markers.get(name, "."), "ms": 4, "color": colours[k % len(colours)],
-                 "label": f"{run.name} ({name.upper()})"}  # fmt: skip
+        style = {
+            "marker": markers.get(name, "."),
+            "ms": 4,
+            "color": colours[k % len(colours)],
+            "label": f"{run.name} ({name.upper()})",
+        }
         a.plot(minutes, curve[f"{world}/success"], **style)
         b.plot(minutes, step_ratio(curve, world), **style)
         drawn.append(run.name)
     a.axhline(0.95, color="k", ls="--", lw=0.8, label="bar: 0.95")
     b.axhline(max_ratio, color="k", ls="--", lw=0.8, label=f"bar: {max_ratio}x")
-    a.set(title=f"A  {world} success (validation maps, noise on)", xlabel="training wall clock, "
-          "ancestors included (min)", ylabel="success fraction", ylim=(0.5, 1.01))  # fmt: skip
-    b.set(title="B  steps to arrival / straight-line optimum", ylabel="steps / optimal",
-          xlabel="training wall clock, ancestors included (min)", ylim=(1.0, None))  # fmt: skip
+    a.set(
+        title=f"A  {world} success (validation maps, noise on)",
+        xlabel="training wall clock, ancestors included (min)",
+        ylabel="success fraction",
+        ylim=(0.5, 1.01),
+    )
+    b.set(
+        title="B  steps to arrival / straight-line optimum",
+        ylabel="steps / optimal",
+        xlabel="training wall clock, ancestors included (min)",
+        ylim=(1.0, None),
+    )
     a.legend(fontsize=7, loc="lower right")
     b.legend(fontsize=7, loc="upper right")
     save_figure(fig, out)
@@ -175,28 +185,63 @@ def main() -> None:
         env["NUMBA_NUM_THREADS"] = "1"
         if glibc:
             env["GLIBC_TUNABLES"] = GLIBC
-        out = subprocess.run(
-            [sys.executable, "-m", "microbot_rl.cli.bench_training", "--steps", str(args.steps),
-             "--one", str(batch), str(threads)],
-            env=env, capture_output=True, text=True, check=True,
-        ).stdout.strip().splitlines()[-1]  # fmt: skip
-        rows.append({"batch_size": batch, "torch_threads": threads, "glibc_tunables": glibc,
-                     **json.loads(out)})  # fmt: skip
+        out = (
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "microbot_rl.cli.bench_training",
+                    "--steps",
+                    str(args.steps),
+                    "--one",
+                    str(batch),
+                    str(threads),
+                ],
+                env=env,
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            .stdout.strip()
+            .splitlines()[-1]
+        )
+        rows.append({"batch_size": batch, "torch_threads": threads, "glibc_tunables": glibc, **json.loads(out)})
         print(rows[-1])
     # Two runs side by side (the README's advice on 2 cores): with numba's default of one
     # worker thread per core in each, with one, and each run pinned to a core of its own.
     for numba_threads, pinned in ((2, False), (1, False), (2, True)):
-        jobs = [subprocess.Popen(
-            [sys.executable, "-m", "microbot_rl.cli.bench_training", "--steps", str(args.steps),
-             "--one", "128", "1", *(["--core", str(k)] if pinned else [])],
-            env={**os.environ, "NUMBA_NUM_THREADS": str(numba_threads)},
-            stdout=subprocess.PIPE, text=True,
-        ) for k in range(2)]  # fmt: skip
+        jobs = [
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "microbot_rl.cli.bench_training",
+                    "--steps",
+                    str(args.steps),
+                    "--one",
+                    "128",
+                    "1",
+                    *(["--core", str(k)] if pinned else []),
+                ],
+                env={**os.environ, "NUMBA_NUM_THREADS": str(numba_threads)},
+                stdout=subprocess.PIPE,
+                text=True,
+            )
+            for k in range(2)
+        ]
         for k, job in enumerate(jobs):
             out = job.communicate()[0].strip().splitlines()[-1]
-            rows.append({"batch_size": 128, "torch_threads": 1, "glibc_tunables": False,
-                         "side_by_side": True, "numba_threads": numba_threads,
-                         "pinned_core": k if pinned else None, **json.loads(out)})  # fmt: skip
+            rows.append(
+                {
+                    "batch_size": 128,
+                    "torch_threads": 1,
+                    "glibc_tunables": False,
+                    "side_by_side": True,
+                    "numba_threads": numba_threads,
+                    "pinned_core": k if pinned else None,
+                    **json.loads(out),
+                }
+            )
             print(rows[-1])
     table = pd.DataFrame(rows)
     table["side_by_side"] = table["side_by_side"].astype("boolean").fillna(False)

@@ -51,14 +51,14 @@ def parse_case(name: str, node: Mapping[str, Any], schema: type) -> Any:
         if key not in fields:
             raise ConfigError(f"cases.{name}.{key}", node[key], f"a key of {sorted(fields)}")
     missing = dataclasses.MISSING
-    required = [f for f, v in fields.items()
-                if v.default is missing and v.default_factory is missing]  # fmt: skip
+    required = [f for f, v in fields.items() if v.default is missing and v.default_factory is missing]
     for key in required:
         if key not in node:
             raise ConfigError(f"cases.{name}.{key}", None, "a value (required)")
-    values = {k: (dict(v) if isinstance(v, Mapping)
-                  else list(v) if hasattr(v, "__iter__") and not isinstance(v, str) else v)
-              for k, v in dict(node).items()}  # fmt: skip
+    values = {
+        k: (dict(v) if isinstance(v, Mapping) else list(v) if hasattr(v, "__iter__") and not isinstance(v, str) else v)
+        for k, v in dict(node).items()
+    }
     spec = schema(**values)
     if getattr(spec, "controller", "learned") not in CONTROLLERS:
         raise ConfigError(f"cases.{name}.controller", spec.controller, f"one of {CONTROLLERS}")
@@ -74,8 +74,7 @@ def policy_for(controller: str, policy_dir: str | None) -> LoadedPolicy | None:
     return load_policy(policy_dir)
 
 
-def recovery_rule(case_recovery: bool | Mapping[str, Any],
-                  params_recovery: Mapping[str, Any] | None) -> dict[str, Any] | None:  # fmt: skip
+def recovery_rule(case_recovery: bool | Mapping[str, Any], params_recovery: Mapping[str, Any] | None) -> dict[str, Any] | None:
     """The :class:`Recovery` keywords of a case's ``recovery`` key: None for false,
     ``params.recovery`` for true, and ``params.recovery`` updated by the case's own keys
     where it gives a mapping (the validation study of the rule varies them per case)."""
@@ -87,9 +86,17 @@ def recovery_rule(case_recovery: bool | Mapping[str, Any],
     return rule
 
 
-def drivers(controller: str, scene: Scene, physics: RobotParams, policy: LoadedPolicy | None,
-            waypoints: np.ndarray, n: int, d_s: float, oracle: Mapping[str, Any],
-            recovery: Mapping[str, Any] | None = None):  # fmt: skip
+def drivers(
+    controller: str,
+    scene: Scene,
+    physics: RobotParams,
+    policy: LoadedPolicy | None,
+    waypoints: np.ndarray,
+    n: int,
+    d_s: float,
+    oracle: Mapping[str, Any],
+    recovery: Mapping[str, Any] | None = None,
+):
     """The low-level controller and the high-level target source of a path case.
 
     ``learned`` and ``direct`` follow the preset path with Algorithm 1 (look-ahead ``d_s``;
@@ -124,8 +131,7 @@ def rbc_motion_for(spec: Any, cfg: Any) -> RBCMotionParams:
     return motion
 
 
-def moving_vs_still(specs: Mapping[str, Any], per_map: Mapping[str, pd.DataFrame],
-                    metrics: Sequence[str]) -> pd.DataFrame:  # fmt: skip
+def moving_vs_still(specs: Mapping[str, Any], per_map: Mapping[str, pd.DataFrame], metrics: Sequence[str]) -> pd.DataFrame:
     """Each case with moving RBCs beside the case that differs from it only by still RBCs (so
     the same maps): ``still_case``, ``<metric>_still`` (its mean over the shared maps) and
     ``<metric>_change``, moving minus still, the mean of the per-map differences with their
@@ -150,8 +156,7 @@ def moving_vs_still(specs: Mapping[str, Any], per_map: Mapping[str, pd.DataFrame
     return pd.DataFrame(rows, columns=["case", "still_case"] if not rows else None)
 
 
-def beside_main(metrics: pd.DataFrame, main_metrics: str | Path, key: Sequence[str],
-                columns: Sequence[str]) -> pd.DataFrame:  # fmt: skip
+def beside_main(metrics: pd.DataFrame, main_metrics: str | Path, key: Sequence[str], columns: Sequence[str]) -> pd.DataFrame:
     """A table of variants with, beside each row, the figure's own learned row of the same world
     (same ``key``, from the figure's ``main_metrics`` table): ``main_case`` and ``<column>_main``
     with its interval (``<column>_main_ci_low``, ``<column>_main_ci_high``)."""
@@ -165,27 +170,29 @@ def beside_main(metrics: pd.DataFrame, main_metrics: str | Path, key: Sequence[s
         own &= ~main["rbc_motion"].astype(bool)
     cols = [f"{c}{k}" for c in columns for k in ("", "_ci_low", "_ci_high")]
     main = main.loc[own, [*key, "case", *cols]]
-    names = {"case": "main_case"} | {
-        f"{c}{k}": f"{c}_main{k}" for c in columns for k in ("", "_ci_low", "_ci_high")
-    }
+    names = {"case": "main_case"} | {f"{c}{k}": f"{c}_main{k}" for c in columns for k in ("", "_ci_low", "_ci_high")}
     return metrics.merge(main.rename(columns=names), on=list(key), how="left")
 
 
 def trajectories_frame(traj: np.ndarray, physics: RobotParams, **columns) -> pd.DataFrame:
     """Long table ``robot, step, t, x, y, z`` (+ constant columns) from ``(T + 1, N, 3)``."""
     steps, n = traj.shape[:2]
-    df = pd.DataFrame({
-        "robot": np.tile(np.arange(n), steps), "step": np.repeat(np.arange(steps), n),
-        "x": traj[:, :, 0].ravel(), "y": traj[:, :, 1].ravel(), "z": traj[:, :, 2].ravel(),
-    })  # fmt: skip
+    df = pd.DataFrame(
+        {
+            "robot": np.tile(np.arange(n), steps),
+            "step": np.repeat(np.arange(steps), n),
+            "x": traj[:, :, 0].ravel(),
+            "y": traj[:, :, 1].ravel(),
+            "z": traj[:, :, 2].ravel(),
+        }
+    )
     df.insert(2, "t", df["step"] * physics.t_c)
     for k, v in columns.items():
         df[k] = v
     return df
 
 
-def case_record(spec: Any, physics: RobotParams, sensor, policy_dir: str | None,
-                **extra: Any) -> dict[str, Any]:  # fmt: skip
+def case_record(spec: Any, physics: RobotParams, sensor, policy_dir: str | None, **extra: Any) -> dict[str, Any]:
     """The resolved inputs of a case, as written to ``cases/<case>.json``."""
     policy = None
     if policy_dir and getattr(spec, "controller", "learned") == "learned":
@@ -204,8 +211,7 @@ def case_record(spec: Any, physics: RobotParams, sensor, policy_dir: str | None,
     }
 
 
-def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callable[[], dict]]]
-             ) -> bool:  # fmt: skip
+def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callable[[], dict]]]) -> bool:
     """Run one case. ``prepare()`` validates the inputs and returns ``(record, compute)``; the
     case's previous results are replaced only once that succeeded. ``compute()`` returns the
     tables. Any failure writes ``<case>.failed`` with the reason and returns False, so the
@@ -230,9 +236,9 @@ def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callabl
 
 
 def _failed(cases: Path, case: str, error: Exception) -> bool:
-    atomic_write(cases / f"{case}.failed",
-                 lambda t: t.write_text(f"{type(error).__name__}: {error}\n\n"
-                                        + traceback.format_exc()))  # fmt: skip
+    atomic_write(
+        cases / f"{case}.failed", lambda t: t.write_text(f"{type(error).__name__}: {error}\n\n" + traceback.format_exc())
+    )
     print(f"case {case} FAILED: {type(error).__name__}: {error}")
     return False
 
@@ -269,8 +275,7 @@ def configured(table: pd.DataFrame, cases: Sequence[str]) -> pd.DataFrame:
 def case_records(out_dir: Path) -> dict[str, dict[str, Any]]:
     """The JSON record of every finished case, by case name."""
     cases = Path(out_dir) / "cases"
-    return {d.stem: json.loads((cases / f"{d.stem}.json").read_text())
-            for d in sorted(cases.glob("*.done"))}  # fmt: skip
+    return {d.stem: json.loads((cases / f"{d.stem}.json").read_text()) for d in sorted(cases.glob("*.done"))}
 
 
 def write_metrics(out_dir: Path, metrics: pd.DataFrame, failed: list[str]) -> pd.DataFrame:

@@ -63,8 +63,7 @@ def compute_case(case: str, spec: Fig2Case, cfg: DictConfig) -> bool:
         if spec.kind not in KINDS:
             raise ConfigError(f"cases.{case}.kind", spec.kind, f"one of {list(KINDS)}")
         policy = load_policy(cfg.policy_dir)
-        physics = dataclasses.replace(policy.physics, noise=True,
-                                      flow=(spec.flow * policy.physics.v_sp, 0.0, 0.0))  # fmt: skip
+        physics = dataclasses.replace(policy.physics, noise=True, flow=(spec.flow * policy.physics.v_sp, 0.0, 0.0))
         record = case_record(spec, physics, policy.sensor, cfg.policy_dir, seed=int(p.seed))
         return record, lambda: _compute(spec, policy, physics, p)
 
@@ -84,20 +83,34 @@ def _compute(spec: Fig2Case, policy, physics, p) -> dict[str, pd.DataFrame]:
         pos, ori = np.zeros((n, 3)), np.tile([1.0, 0.0, 0.0], (n, 1))
         voxels = policy.sensor.sense(scene.arrays, pos, ori)
         u = controller.act(pos, ori, voxels, targets)
-        return {"maps": pd.DataFrame({"target_x": targets[:, 0], "target_y": targets[:, 1],
-                                      "u1": u[:, 0], "u2": u[:, 1]})}  # fmt: skip
+        return {"maps": pd.DataFrame({"target_x": targets[:, 0], "target_y": targets[:, 1], "u1": u[:, 0], "u2": u[:, 1]})}
     targets = LATTICE if spec.kind == "lattice" else LOCALISATION_TARGET[None]
     targets = np.repeat(targets, int(spec.repeats), axis=0)
     n = len(targets)
-    traj = rollout(controller, scene, np.zeros((n, 3)), np.tile([1.0, 0.0, 0.0], (n, 1)),
-                   physics, policy.sensor, lambda pos: targets, int(p.steps),
-                   seed=int(p.seed))  # fmt: skip
+    traj = rollout(
+        controller,
+        scene,
+        np.zeros((n, 3)),
+        np.tile([1.0, 0.0, 0.0], (n, 1)),
+        physics,
+        policy.sensor,
+        lambda pos: targets,
+        int(p.steps),
+        seed=int(p.seed),
+    )
     arrival = first_arrival(traj, targets, 2.0)
-    table = pd.DataFrame({
-        "target_x": targets[:, 0], "target_y": targets[:, 1], "target_z": targets[:, 2],
-        "flow": spec.flow, "remap": spec.remap, "arrived": arrival > 0, "arrival_steps": arrival,
-        "straight_line_steps": np.linalg.norm(targets, axis=1) / physics.step_length,
-    })  # fmt: skip
+    table = pd.DataFrame(
+        {
+            "target_x": targets[:, 0],
+            "target_y": targets[:, 1],
+            "target_z": targets[:, 2],
+            "flow": spec.flow,
+            "remap": spec.remap,
+            "arrived": arrival > 0,
+            "arrival_steps": arrival,
+            "straight_line_steps": np.linalg.norm(targets, axis=1) / physics.step_length,
+        }
+    )
     return {"traj": trajectories_frame(traj, physics, flow=spec.flow), "targets": table}
 
 
@@ -108,8 +121,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     maps, _ = finished_cases(out, "maps")
     kinds = {c: r["spec"]["kind"] for c, r in case_records(out).items()}
     lattice = targets[targets.case.map(kinds) == "lattice"]
-    cols = ["case", "target_x", "target_y", "target_z", "flow", "remap", "arrived",
-            "arrival_steps", "straight_line_steps"]  # fmt: skip
+    cols = ["case", "target_x", "target_y", "target_z", "flow", "remap", "arrived", "arrival_steps", "straight_line_steps"]
     metrics = write_metrics(out, lattice[cols], failed)
     loc = traj[traj.case.map(kinds) == "localisation"]
     loc_targets = targets[targets.case.map(kinds) == "localisation"]
@@ -122,21 +134,16 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
                 per_robot.append(hovering_distance(xyz, LOCALISATION_TARGET, first))
         radius = cfg.physics.v_sp / cfg.physics.w_max
         mean = float(np.mean(per_robot)) if per_robot else np.nan  # no robot arrived
-        hover = pd.DataFrame([{"mean_distance_after_arrival_a": mean,
-                               "robots": len(per_robot),
-                               "turning_radius_a": radius}])  # fmt: skip
+        hover = pd.DataFrame([{"mean_distance_after_arrival_a": mean, "robots": len(per_robot), "turning_radius_a": radius}])
         atomic_write_csv(hover.round(4), out / "hovering.csv")
         d = np.linalg.norm(loc[["x", "y", "z"]].to_numpy() - LOCALISATION_TARGET, axis=1)
         write_plot_data(out, "localisation", loc.assign(distance=d)[["robot", "t", "distance"]])
     if len(maps):
         write_plot_data(out, "maps", maps.drop(columns="case"))
     shown = traj[traj.case.map(kinds) == "lattice"]
-    write_plot_data(
-        out, "trajectories", shown[shown.step % 2 == 0][["case", "robot", "x", "y", "z"]], 2
-    )
+    write_plot_data(out, "trajectories", shown[shown.step % 2 == 0][["case", "robot", "x", "y", "z"]], 2)
     arrived = metrics.assign(arrival_steps=metrics.arrival_steps.where(metrics.arrived))
-    summary = arrived.groupby(["flow", "remap"]).agg(arrived=("arrived", "mean"),
-                                          arrival_steps=("arrival_steps", "mean"))  # fmt: skip
+    summary = arrived.groupby(["flow", "remap"]).agg(arrived=("arrived", "mean"), arrival_steps=("arrival_steps", "mean"))
     return summary.reset_index()
 
 
@@ -150,23 +157,28 @@ def plot(cfg: DictConfig) -> None:
     fig = plt.figure(figsize=(17, 9.5), layout="constrained")
     top, bottom = fig.subfigures(2, 1, height_ratios=[1, 1.05])
     row = top.subplots(1, 3)
-    names = {"u1": "in-plane turn u1 (rotation rate / w_max)",
-             "u2": "out-of-plane turn u2 (rotation rate / w_max)"}  # fmt: skip
+    names = {"u1": "in-plane turn u1 (rotation rate / w_max)", "u2": "out-of-plane turn u2 (rotation rate / w_max)"}
     for ax, key, letter in zip(row[:2], ("u1", "u2"), "AB", strict=True):
         if len(maps):
             piv = maps.pivot_table(index="target_y", columns="target_x", values=key)
             im = ax.pcolormesh(piv.columns, piv.index, piv.values, cmap="RdBu_r", vmin=-1, vmax=1)
             top.colorbar(im, ax=ax, label=names[key], shrink=0.9)
         ax.plot(0, 0, marker=">", color="k", ms=7)
-        ax.set(title=f"{letter}  the policy's {names[key].split(' (')[0]} for a target at "
-                     "(x, y, 0)\nrobot at the origin facing +x (arrow)",
-               xlabel="target x (a)", ylabel="target y (a)", aspect="equal")  # fmt: skip
+        ax.set(
+            title=f"{letter}  the policy's {names[key].split(' (')[0]} for a target at "
+            "(x, y, 0)\nrobot at the origin facing +x (arrow)",
+            xlabel="target x (a)",
+            ylabel="target y (a)",
+            aspect="equal",
+        )
         ax.title.set_fontsize(10)
     _draw_localisation(row[2], loc, cfg.physics.v_sp / cfg.physics.w_max)
-    panels = [("C", "lattice", "26 lattice targets, still fluid"),
-              ("E", "lattice_flow0.5_remap", "flow 0.5 v_sp along +x, remapped policy"),
-              ("F", "lattice_flow0.8_remap", "flow 0.8 v_sp along +x, remapped policy"),
-              ("F′", "lattice_flow0.8", "flow 0.8 v_sp along +x, plain policy")]  # fmt: skip
+    panels = [
+        ("C", "lattice", "26 lattice targets, still fluid"),
+        ("E", "lattice_flow0.5_remap", "flow 0.5 v_sp along +x, remapped policy"),
+        ("F", "lattice_flow0.8_remap", "flow 0.8 v_sp along +x, remapped policy"),
+        ("F′", "lattice_flow0.8", "flow 0.8 v_sp along +x, plain policy"),
+    ]
     for k, (letter, case, title) in enumerate(panels):
         g = traj[traj.case == case]
         ax = bottom.add_subplot(1, 4, k + 1, projection="3d")
@@ -187,11 +199,17 @@ def _draw_localisation(ax, loc: pd.DataFrame, turning_radius: float) -> None:
     for a in (ax, inset):
         a.axhline(turning_radius, color="k", ls="--", lw=0.7)
     ax.plot([], [], color="k", ls="--", lw=0.7, label="turning radius v_sp / w_max")
-    inset.set(ylim=(0, 4 * turning_radius), xlim=(1.0, float(loc.t.max()) if len(loc) else 4.0),
-              title="after arrival (zoom)", xlabel="t (τ)", ylabel="distance (a)")  # fmt: skip
+    inset.set(
+        ylim=(0, 4 * turning_radius),
+        xlim=(1.0, float(loc.t.max()) if len(loc) else 4.0),
+        title="after arrival (zoom)",
+        xlabel="t (τ)",
+        ylabel="distance (a)",
+    )
     inset.title.set_fontsize(8)
     inset.tick_params(labelsize=7)
-    ax.set(title="D  localisation at the target (-30, -30, -30) a, 4 robots", xlabel="t (τ)",
-           ylabel="distance to the target (a)")  # fmt: skip
+    ax.set(
+        title="D  localisation at the target (-30, -30, -30) a, 4 robots", xlabel="t (τ)", ylabel="distance to the target (a)"
+    )
     ax.title.set_fontsize(10)
     ax.legend(loc="lower right", bbox_to_anchor=(1.0, 0.08), fontsize=8, frameon=False)

@@ -144,16 +144,23 @@ def compute_case(case: str, spec: Fig3Case, cfg: DictConfig) -> bool:
         policy = policy_for(spec.controller, policy_dir)
         sensor = policy.sensor if policy else instantiate(cfg.sensor)
         base = policy.physics if policy else instantiate(cfg.physics)
-        physics = dataclasses.replace(base, noise=True,
-                                      flow=tuple(base.v_sp * np.asarray(spec.flow)))  # fmt: skip
+        physics = dataclasses.replace(base, noise=True, flow=tuple(base.v_sp * np.asarray(spec.flow)))
         worlds = [WorldSpec(spec.vessel(), spec.rbc_fraction, s) for s in seeds]
         n = int(spec.n_robots or p.n_robots)
         d_s = float(spec.d_s or p.d_s)
         motion = rbc_motion_for(spec, cfg)
-        record = case_record(spec, physics, sensor, policy_dir,
-                             worlds=[w.to_dict() for w in worlds], n_robots=n, d_s=d_s,
-                             seed=int(p.seed), end_tolerance=float(p.end_tolerance),
-                             rbc_motion=dataclasses.asdict(motion))  # fmt: skip
+        record = case_record(
+            spec,
+            physics,
+            sensor,
+            policy_dir,
+            worlds=[w.to_dict() for w in worlds],
+            n_robots=n,
+            d_s=d_s,
+            seed=int(p.seed),
+            end_tolerance=float(p.end_tolerance),
+            rbc_motion=dataclasses.asdict(motion),
+        )
 
         def compute() -> dict[str, pd.DataFrame]:
             frames, targets = [], []
@@ -181,15 +188,29 @@ def _lattice(scene, spec, physics, sensor, policy, rng, p, motion):
     targets = start + LATTICE
     targets = targets[~scene.blocked(targets) & ~scene.vessel.outside(targets, 2.0, 2.0)]
     n = len(targets)
-    traj = rollout(LearnedController(policy), scene, np.repeat(start[None], n, 0),
-                   np.tile([1.0, 0.0, 0.0], (n, 1)), physics, sensor, lambda pos: targets,
-                   int(p.lattice_steps), seed=int(rng.integers(2**31)),
-                   rbc_motion=motion)  # fmt: skip
+    traj = rollout(
+        LearnedController(policy),
+        scene,
+        np.repeat(start[None], n, 0),
+        np.tile([1.0, 0.0, 0.0], (n, 1)),
+        physics,
+        sensor,
+        lambda pos: targets,
+        int(p.lattice_steps),
+        seed=int(rng.integers(2**31)),
+        rbc_motion=motion,
+    )
     arrival = first_arrival(traj, targets, 2.0)
-    table = pd.DataFrame({"robot": np.arange(n), "tx": targets[:, 0], "ty": targets[:, 1],
-                          "tz": targets[:, 2], "arrival_step": arrival,
-                          "straight_line_steps": np.linalg.norm(targets - start, axis=1)
-                          / physics.step_length})  # fmt: skip
+    table = pd.DataFrame(
+        {
+            "robot": np.arange(n),
+            "tx": targets[:, 0],
+            "ty": targets[:, 1],
+            "tz": targets[:, 2],
+            "arrival_step": arrival,
+            "straight_line_steps": np.linalg.norm(targets - start, axis=1) / physics.step_length,
+        }
+    )
     return traj, table
 
 
@@ -197,15 +218,23 @@ def _path(scene, spec, physics, sensor, policy, rng, p, n, d_s, motion):
     waypoints = spec.waypoints(scene.vessel)
     oracle = OmegaConf.to_container(p.oracle, resolve=True)
     recovery = recovery_rule(spec.recovery, OmegaConf.to_container(p.recovery, resolve=True))
-    low, high = drivers(spec.controller, scene, physics, policy, waypoints, n, d_s, oracle,
-                        recovery)  # fmt: skip
+    low, high = drivers(spec.controller, scene, physics, policy, waypoints, n, d_s, oracle, recovery)
     if spec.remap:
         low = FlowRemapped(low, physics)
     start = free_point_near(scene, waypoints[0], rng)
-    return rollout(low, scene, np.repeat(start[None], n, 0), random_axes(rng, n), physics, sensor,
-                   high.targets, int(p.path_steps), seed=int(rng.integers(2**31)),
-                   done=lambda pos: high.at_end(pos, float(p.end_tolerance)),
-                   rbc_motion=motion)  # fmt: skip
+    return rollout(
+        low,
+        scene,
+        np.repeat(start[None], n, 0),
+        random_axes(rng, n),
+        physics,
+        sensor,
+        high.targets,
+        int(p.path_steps),
+        seed=int(rng.integers(2**31)),
+        done=lambda pos: high.at_end(pos, float(p.end_tolerance)),
+        rbc_motion=motion,
+    )
 
 
 def per_map(traj: pd.DataFrame, record: dict) -> pd.DataFrame:
@@ -220,13 +249,17 @@ def per_map(traj: pd.DataFrame, record: dict) -> pd.DataFrame:
             xyz = r[["x", "y", "z"]].to_numpy()
             hit, step = reached_end(xyz, samples[-1], record["end_tolerance"])
             ok.append(hit)
-            speed.append(speed_ratio(xyz, samples, physics.t_c, physics.v_sp,
-                                     stop=step if hit else None))  # fmt: skip
+            speed.append(speed_ratio(xyz, samples, physics.t_c, physics.v_sp, stop=step if hit else None))
             if hit:
                 times.append(step * physics.t_c)
-        rows.append({"map_seed": seed, "success_fraction": float(np.mean(ok)),
-                     "speed_ratio": float(np.mean(speed)),
-                     "mean_time": float(np.mean(times)) if times else np.nan})  # fmt: skip
+        rows.append(
+            {
+                "map_seed": seed,
+                "success_fraction": float(np.mean(ok)),
+                "speed_ratio": float(np.mean(speed)),
+                "mean_time": float(np.mean(times)) if times else np.nan,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -241,36 +274,49 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     for case, g in traj.groupby("case"):
         rec = records[case]
         spec = specs[case] = Fig3Case(**rec["spec"])
-        world = {"case": case, "kind": spec.kind, "controller": spec.controller,
-                 "recovery": bool(spec.recovery), "policy": (rec["policy"] or {}).get("path"),
-                 "main": not spec.recovery and spec.policy is None,
-                 "rbc_motion": spec.rbc_motion,
-                 "R": spec.radius if spec.kind != "curved" else None,
-                 "R1": spec.amplitude if spec.kind == "curved" else None,
-                 "rbc_fraction": spec.rbc_fraction}  # fmt: skip
+        world = {
+            "case": case,
+            "kind": spec.kind,
+            "controller": spec.controller,
+            "recovery": bool(spec.recovery),
+            "policy": (rec["policy"] or {}).get("path"),
+            "main": not spec.recovery and spec.policy is None,
+            "rbc_motion": spec.rbc_motion,
+            "R": spec.radius if spec.kind != "curved" else None,
+            "R1": spec.amplitude if spec.kind == "curved" else None,
+            "rbc_fraction": spec.rbc_fraction,
+        }
         if spec.kind == "lattice":
             tg = targets[targets.case == case]
             ok = tg.arrival_step > 0
-            pm = pd.DataFrame([{"map_seed": tg.map_seed.iloc[0],
-                                "success_fraction": float(ok.mean()),
-                                "speed_ratio": float((tg.straight_line_steps[ok]
-                                                      / tg.arrival_step[ok]).mean()),
-                                "mean_time": float(tg.arrival_step[ok].mean()
-                                                   * rec["physics"]["t_c"])}])  # fmt: skip
+            pm = pd.DataFrame(
+                [
+                    {
+                        "map_seed": tg.map_seed.iloc[0],
+                        "success_fraction": float(ok.mean()),
+                        "speed_ratio": float((tg.straight_line_steps[ok] / tg.arrival_step[ok]).mean()),
+                        "mean_time": float(tg.arrival_step[ok].mean() * rec["physics"]["t_c"]),
+                    }
+                ]
+            )
         else:
             pm = per_map(g, rec)
         maps[case] = pm
-        table = summarise_over_maps(pm.assign(case=case), ["case"],
-                                    ["success_fraction", "speed_ratio", "mean_time"])  # fmt: skip
-        rows.append({**world, "n_robots": rec.get("n_robots", g.robot.nunique()),
-                     "d_s": rec.get("d_s"), **table.iloc[0].drop("case").to_dict()})  # fmt: skip
+        table = summarise_over_maps(pm.assign(case=case), ["case"], ["success_fraction", "speed_ratio", "mean_time"])
+        rows.append(
+            {
+                **world,
+                "n_robots": rec.get("n_robots", g.robot.nunique()),
+                "d_s": rec.get("d_s"),
+                **table.iloc[0].drop("case").to_dict(),
+            }
+        )
     metrics = pd.DataFrame(rows)
     _vs_oracle(metrics)
     moving = moving_vs_still(specs, maps, ["success_fraction", "speed_ratio"])
     metrics = metrics.merge(moving, on="case", how="left")
     if cfg.get("main_metrics"):  # a table of variants: each row beside the figure's own
-        metrics = beside_main(metrics, cfg.main_metrics, WORLD_KEY,
-                              ["success_fraction", "speed_ratio"])  # fmt: skip
+        metrics = beside_main(metrics, cfg.main_metrics, WORLD_KEY, ["success_fraction", "speed_ratio"])
     else:
         _plot_data(out, traj, records, cfg.paths.scene_dir)
     return write_metrics(out, metrics, failed)
@@ -289,8 +335,7 @@ def _vs_oracle(metrics: pd.DataFrame) -> None:
             lambda r, col=col: oracle[col].get(tuple(r), np.nan) if len(oracle) else np.nan,
             axis=1,
         )
-        metrics[f"{col}_vs_oracle"] = np.where(metrics.controller == "oracle", np.nan,
-                                                metrics[col] / ref)  # fmt: skip
+        metrics[f"{col}_vs_oracle"] = np.where(metrics.controller == "oracle", np.nan, metrics[col] / ref)
 
 
 #: RBCs drawn under a path panel: those within this distance (a) of the projection plane.
@@ -326,12 +371,19 @@ def _plot_data(out: Path, traj: pd.DataFrame, records: dict, scene_dir: str | No
             wide = wide.ffill()
             per_map = wide.T.groupby(level="map_seed").mean().T  # the spread between maps
             every = (np.arange(len(wide)) % 5) == 0
-            progress.append(pd.DataFrame({
-                "case": case, "controller": spec.controller, "rbc_motion": spec.rbc_motion,
-                "t": wide.index[every], "L": wide.mean(axis=1)[every].values,
-                "L_map_min": per_map.min(axis=1)[every].values,
-                "L_map_max": per_map.max(axis=1)[every].values,
-            }))  # fmt: skip
+            progress.append(
+                pd.DataFrame(
+                    {
+                        "case": case,
+                        "controller": spec.controller,
+                        "rbc_motion": spec.rbc_motion,
+                        "t": wide.index[every],
+                        "L": wide.mean(axis=1)[every].values,
+                        "L_map_min": per_map.min(axis=1)[every].values,
+                        "L_map_max": per_map.max(axis=1)[every].values,
+                    }
+                )
+            )
     write_plot_data(out, "trajectories", pd.concat(keep, ignore_index=True), 2)
     write_plot_data(out, "progress", pd.concat(progress, ignore_index=True), 2)
     if cells:
@@ -351,8 +403,7 @@ def _depth(kind: str) -> str:
 V_SP = 100.0  # a/tau, only for the optimal-progress reference line
 OPTIMAL = {"color": "0.55", "lw": 3.0, "alpha": 0.45, "solid_capstyle": "butt"}
 #: Panel order of the path cases (D-J): free space, straight vessels, curved vessels.
-WORLD_ORDER = ["free space", "R12, 10 %", "R25, 10 %", "R50, 5 %", "R50, 10 %",
-               "curved R1=5, 10 %", "curved R1=15, 10 %"]  # fmt: skip
+WORLD_ORDER = ["free space", "R12, 10 %", "R25, 10 %", "R50, 5 %", "R50, 10 %", "curved R1=5, 10 %", "curved R1=15, 10 %"]
 
 
 def _world(m) -> str:
@@ -381,30 +432,30 @@ def plot(cfg: DictConfig) -> None:
     out = Path(cfg.out_dir)
     metrics = pd.read_csv(out / "metrics.csv")
     if cfg.get("main_metrics"):
-        plot_variants(metrics, _world, ("success_fraction", "speed_ratio"),
-                      ("success (fraction of robots at the end)",
-                       "speed ratio (path speed / v_sp)"),
-                      "Fig. 3 variants on the figure maps",
-                      out / f"{cfg.figure_name}.png")  # fmt: skip
+        plot_variants(
+            metrics,
+            _world,
+            ("success_fraction", "speed_ratio"),
+            ("success (fraction of robots at the end)", "speed ratio (path speed / v_sp)"),
+            "Fig. 3 variants on the figure maps",
+            out / f"{cfg.figure_name}.png",
+        )
         return
     traj = read_plot_data(out, "trajectories")
     progress = read_plot_data(out, "progress")
     rbcs = read_plot_data(out, "rbcs")
     spec_of = {r.case: r for r in metrics.itertuples()}
     lattice = [c for c in traj.case.unique() if spec_of[c].kind == "lattice"]
-    paths = sorted((c for c in traj.case.unique() if spec_of[c].kind != "lattice"),
-                   key=lambda c: _order(_world(spec_of[c])))  # fmt: skip
+    paths = sorted((c for c in traj.case.unique() if spec_of[c].kind != "lattice"), key=lambda c: _order(_world(spec_of[c])))
     ncol = max(len(paths), 5)
     fig = plt.figure(figsize=(2.6 * ncol, 9.6), layout="constrained")
     top, bottom = fig.subfigures(2, 1, height_ratios=[1, 1.15])
     grid = top.add_gridspec(1, 4, width_ratios=[1, 1, 0.08, 3.0])
     for i, c in enumerate(lattice[:2]):
         ax = top.add_subplot(grid[0, i], projection="3d")
-        _draw_lattice(ax, traj[traj.case == c], rbcs[rbcs.case == c] if len(rbcs) else rbcs,
-                      spec_of[c])  # fmt: skip
+        _draw_lattice(ax, traj[traj.case == c], rbcs[rbcs.case == c] if len(rbcs) else rbcs, spec_of[c])
         start = "the vessel centre" if "centre" in c else "near the wall"
-        label_3d(ax, f"{'AB'[i]}  lattice targets from {start}\n"
-                     f"R50, 2 % RBCs; success {spec_of[c].success_fraction:.2f}")  # fmt: skip
+        label_3d(ax, f"{'AB'[i]}  lattice targets from {start}\nR50, 2 % RBCs; success {spec_of[c].success_fraction:.2f}")
     _draw_progress(top.add_subplot(grid[0, 3]), top, progress, spec_of)
     for i, c in enumerate(paths):
         ax = bottom.add_subplot(1, ncol, i + 1)
@@ -416,8 +467,7 @@ def plot(cfg: DictConfig) -> None:
             f"success {_mean_ci(m, 'success_fraction')}",
             f"speed {_mean_ci(m, 'speed_ratio')}, {m.n_maps} map{'s' * (m.n_maps > 1)}",
         ]
-        lines += [f"moving RBCs: success {r.success_fraction:.2f}, speed {r.speed_ratio:.2f}"
-                  for r in moving.itertuples()]  # fmt: skip
+        lines += [f"moving RBCs: success {r.success_fraction:.2f}, speed {r.speed_ratio:.2f}" for r in moving.itertuples()]
         ax.set_title("\n".join(lines), fontsize=7.5, loc="left")
     bottom.suptitle(
         "D-J  trajectories of 6 robots on the first map (projection; shaded: RBCs "
@@ -435,15 +485,13 @@ def _draw_lattice(ax, traj: pd.DataFrame, cells: pd.DataFrame, m) -> None:
     hi = traj[["x", "y", "z"]].max().to_numpy() + 5
     if len(cells):
         near = cells[((cells[["x", "y", "z"]] > lo) & (cells[["x", "y", "z"]] < hi)).all(axis=1)]
-        ax.scatter(near.x, near.y, near.z, s=6 * near.s**2, color=RBC_COLOUR, alpha=0.5,
-                   depthshade=False, label="RBC centres")  # fmt: skip
+        ax.scatter(near.x, near.y, near.z, s=6 * near.s**2, color=RBC_COLOUR, alpha=0.5, depthshade=False, label="RBC centres")
     if not np.isnan(m.R):
         phi = np.linspace(0, 2 * np.pi, 181)
         wall = np.column_stack([m.R * np.cos(phi), m.R * np.sin(phi)])
         inside = ((wall > lo[:2]) & (wall < hi[:2])).all(axis=1)
         for z in (lo[2] + 5, hi[2] - 5):
-            ax.plot(*np.where(inside[:, None], wall, np.nan).T, np.full(len(phi), z),
-                    color=WALL_COLOUR, lw=0.8)  # fmt: skip
+            ax.plot(*np.where(inside[:, None], wall, np.nan).T, np.full(len(phi), z), color=WALL_COLOUR, lw=0.8)
     ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]))
 
 
@@ -455,27 +503,35 @@ def _draw_progress(ax, fig, progress: pd.DataFrame, spec_of: dict) -> None:
     for c, g in progress.groupby("case", sort=False):
         m = spec_of[c]
         moving = bool(m.rbc_motion)
-        ax.plot(g.t, g.L, ls=line_style(m.controller, moving), lw=1.3 if moving else 1.1,
-                color=colour[_world(m)])  # fmt: skip
+        ax.plot(g.t, g.L, ls=line_style(m.controller, moving), lw=1.3 if moving else 1.1, color=colour[_world(m)])
         if m.controller == "learned" and not moving and "L_map_min" in g:
-            ax.fill_between(g.t, g.L_map_min, g.L_map_max, color=colour[_world(m)], alpha=0.1,
-                            lw=0)  # fmt: skip
+            ax.fill_between(g.t, g.L_map_min, g.L_map_max, color=colour[_world(m)], alpha=0.1, lw=0)
     tmax, lmax = progress.t.max(), progress.L.max()
     ax.plot([0, lmax / V_SP], [0, lmax], **OPTIMAL)
-    ax.set(xlim=(0, tmax), ylim=(0, 1.08 * lmax), xlabel="t (τ)",
-           ylabel="mean distance along the path ⟨L⟩ (a)",
-           title="C  progress along the path (mean over robots and maps; band: spread of the "
-                 "per-map means, learned)")  # fmt: skip
+    ax.set(
+        xlim=(0, tmax),
+        ylim=(0, 1.08 * lmax),
+        xlabel="t (τ)",
+        ylabel="mean distance along the path ⟨L⟩ (a)",
+        title="C  progress along the path (mean over robots and maps; band: spread of the per-map means, learned)",
+    )
     ax.title.set_fontsize(9)
     handles = [plt.Line2D([], [], color=colour[w], lw=2, label=w) for w in worlds]
     styles = [("learned", False), ("learned", True), ("direct", False), ("oracle", False)]
     names = {("learned", True): "learned, moving RBCs"}
     shown = {(spec_of[c].controller, bool(spec_of[c].rbc_motion)) for c in progress.case}
-    handles += [plt.Line2D([], [], color="0.2", ls=line_style(*k), lw=1.2,
-                           label=names.get(k, k[0])) for k in styles if k in shown]  # fmt: skip
+    handles += [
+        plt.Line2D([], [], color="0.2", ls=line_style(*k), lw=1.2, label=names.get(k, k[0])) for k in styles if k in shown
+    ]
     handles.append(plt.Line2D([], [], **OPTIMAL, label="optimal: v_sp t"))
-    fig.legend(handles=handles, loc="outside right upper", fontsize=7.5, frameon=False,
-               title="colour: vessel\nline: controller", title_fontsize=8)  # fmt: skip
+    fig.legend(
+        handles=handles,
+        loc="outside right upper",
+        fontsize=7.5,
+        frameon=False,
+        title="colour: vessel\nline: controller",
+        title_fontsize=8,
+    )
 
 
 def _draw_path_panel(ax, traj: pd.DataFrame, cells: pd.DataFrame, m) -> None:

@@ -91,8 +91,7 @@ CASE = Fig4Case
 
 
 def patrol_path(p: DictConfig | dict) -> PatrolPath:
-    return PatrolPath(p["length"] - 1.0, r0=p["r0"], k1=p["k1"], k2=p["k2"], k3=p["k3"],
-                      z_start=1.0)  # fmt: skip
+    return PatrolPath(p["length"] - 1.0, r0=p["r0"], k1=p["k1"], k2=p["k2"], k3=p["k3"], z_start=1.0)
 
 
 def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
@@ -109,17 +108,23 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
         policy_dir = spec.policy or cfg.policy_dir
         policy = policy_for(spec.controller, policy_dir)
         sensor = policy.sensor if policy else instantiate(cfg.sensor)
-        physics = dataclasses.replace(policy.physics if policy else instantiate(cfg.physics),
-                                      noise=True)  # fmt: skip
-        worlds = [WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction, s)
-                  for s in seeds]  # fmt: skip
+        physics = dataclasses.replace(policy.physics if policy else instantiate(cfg.physics), noise=True)
+        worlds = [WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction, s) for s in seeds]
         n = int(spec.n_robots or p.n_robots)
         d_s = float(spec.d_s or p.d_s)
         params = OmegaConf.to_container(p, resolve=True)
         motion = rbc_motion_for(spec, cfg)
-        record = case_record(spec, physics, sensor, policy_dir,
-                             worlds=[w.to_dict() for w in worlds], n_robots=n, d_s=d_s,
-                             params=params, rbc_motion=dataclasses.asdict(motion))  # fmt: skip
+        record = case_record(
+            spec,
+            physics,
+            sensor,
+            policy_dir,
+            worlds=[w.to_dict() for w in worlds],
+            n_robots=n,
+            d_s=d_s,
+            params=params,
+            rbc_motion=dataclasses.asdict(motion),
+        )
 
         def compute() -> dict[str, pd.DataFrame]:
             samples = patrol_path(p).sample(0.25)
@@ -132,13 +137,21 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
                 if scene.blocked(starts).any():
                     raise RuntimeError(f"map {world.name}: the path start is inside an obstacle")
                 rule = recovery_rule(spec.recovery, params["recovery"])
-                low, high = drivers(spec.controller, scene, physics, policy, samples, n, d_s,
-                                    oracle, rule)  # fmt: skip
+                low, high = drivers(spec.controller, scene, physics, policy, samples, n, d_s, oracle, rule)
                 rng = np.random.default_rng(int(p.seed) + k)
-                traj = rollout(low, scene, starts, random_axes(rng, n), physics, sensor,
-                               high.targets, int(p.max_steps), seed=int(p.seed) + k,
-                               done=lambda pos, h=high: h.at_end(pos, tol),
-                               rbc_motion=motion)  # fmt: skip
+                traj = rollout(
+                    low,
+                    scene,
+                    starts,
+                    random_axes(rng, n),
+                    physics,
+                    sensor,
+                    high.targets,
+                    int(p.max_steps),
+                    seed=int(p.seed) + k,
+                    done=lambda pos, h=high: h.at_end(pos, tol),
+                    rbc_motion=motion,
+                )
                 frames.append(trajectories_frame(traj, physics, map_seed=world.seed))
             return {"traj": pd.concat(frames, ignore_index=True)}
 
@@ -162,10 +175,14 @@ def per_map(traj: pd.DataFrame, record: dict) -> tuple[pd.DataFrame, pd.DataFram
             ratios.append(elevation_speed_ratio(xyz, samples, physics.t_c, physics.v_sp))
             d = dtw_deviation(xyz, reached_part(samples, xyz))
             deviation.append(d)
-            devs.append(pd.DataFrame({"map_seed": seed, "robot": robot, "z": xyz[:, 2],
-                                      "deviation_a": d}))  # fmt: skip
-        rows.append({"map_seed": seed, "elevation_speed_ratio": float(np.mean(ratios)),
-                     "mean_deviation_a": float(np.mean(np.concatenate(deviation)))})  # fmt: skip
+            devs.append(pd.DataFrame({"map_seed": seed, "robot": robot, "z": xyz[:, 2], "deviation_a": d}))
+        rows.append(
+            {
+                "map_seed": seed,
+                "elevation_speed_ratio": float(np.mean(ratios)),
+                "mean_deviation_a": float(np.mean(np.concatenate(deviation))),
+            }
+        )
     return pd.DataFrame(rows), pd.concat(devs, ignore_index=True)
 
 
@@ -182,19 +199,25 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         spec = specs[case] = Fig4Case(**rec["spec"])
         pm, dev = per_map(g, rec)
         maps[case] = pm
-        table = summarise_over_maps(pm.assign(case=case), ["case"],
-                                    ["elevation_speed_ratio", "mean_deviation_a"])  # fmt: skip
+        table = summarise_over_maps(pm.assign(case=case), ["case"], ["elevation_speed_ratio", "mean_deviation_a"])
         paper = PAPER.get(round(spec.rbc_fraction, 2), (np.nan, np.nan))
         learned = spec.controller == "learned"
-        rows.append({"case": case, "rbc_fraction": spec.rbc_fraction,
-                     "controller": spec.controller, "recovery": bool(spec.recovery),
-                     "policy": (rec["policy"] or {}).get("path"),
-                     "main": not spec.recovery and spec.policy is None,
-                     "rbc_motion": spec.rbc_motion,
-                     "n_robots": rec["n_robots"], "d_s": rec["d_s"],
-                     **table.iloc[0].drop("case").to_dict(),
-                     "paper_elevation_speed_ratio": paper[0] if learned else np.nan,
-                     "paper_mean_deviation_a": paper[1] if learned else np.nan})  # fmt: skip
+        rows.append(
+            {
+                "case": case,
+                "rbc_fraction": spec.rbc_fraction,
+                "controller": spec.controller,
+                "recovery": bool(spec.recovery),
+                "policy": (rec["policy"] or {}).get("path"),
+                "main": not spec.recovery and spec.policy is None,
+                "rbc_motion": spec.rbc_motion,
+                "n_robots": rec["n_robots"],
+                "d_s": rec["d_s"],
+                **table.iloc[0].drop("case").to_dict(),
+                "paper_elevation_speed_ratio": paper[0] if learned else np.nan,
+                "paper_mean_deviation_a": paper[1] if learned else np.nan,
+            }
+        )
         binned = dev.groupby(np.round(dev.z / 2) * 2)["deviation_a"].mean()
         devs.append(pd.DataFrame({"case": case, "z": binned.index, "deviation_a": binned.values}))
         # A map's rollout ends when all its robots are done: they stay where they ended.
@@ -209,8 +232,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
             world = map_of(rec, seed)
             if world.rbc_fraction > 0:
                 scene = placed_map(world, cfg.paths.scene_dir)
-                cells.append(cells_table(scene.centres, scene.axes, scene.scales)
-                             .assign(case=case, map_seed=seed))  # fmt: skip
+                cells.append(cells_table(scene.centres, scene.axes, scene.scales).assign(case=case, map_seed=seed))
     metrics = pd.DataFrame(rows)
     oracle = metrics[metrics.controller == "oracle"].set_index("rbc_fraction")
     ref = metrics.rbc_fraction.map(oracle["elevation_speed_ratio"]) if len(oracle) else np.nan
@@ -220,8 +242,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     moving = moving_vs_still(specs, maps, ["elevation_speed_ratio", "mean_deviation_a"])
     metrics = metrics.merge(moving, on="case", how="left")
     if cfg.get("main_metrics"):  # a table of variants: each row beside the figure's own
-        metrics = beside_main(metrics, cfg.main_metrics, ["rbc_fraction"],
-                              ["elevation_speed_ratio", "mean_deviation_a"])  # fmt: skip
+        metrics = beside_main(metrics, cfg.main_metrics, ["rbc_fraction"], ["elevation_speed_ratio", "mean_deviation_a"])
     else:
         write_plot_data(out, "deviation", pd.concat(devs, ignore_index=True))
         write_plot_data(out, "elevation", pd.concat(elevation, ignore_index=True))
@@ -248,10 +269,14 @@ def plot(cfg: DictConfig) -> None:
     out = Path(cfg.out_dir)
     metrics = pd.read_csv(out / "metrics.csv")
     if cfg.get("main_metrics"):
-        plot_variants(metrics, _fraction, ("elevation_speed_ratio", "mean_deviation_a"),
-                      ("elevation speed / optimal", "mean DTW deviation Δ (a)"),
-                      "Fig. 4 variants on the figure maps",
-                      out / f"{cfg.figure_name}.png")  # fmt: skip
+        plot_variants(
+            metrics,
+            _fraction,
+            ("elevation_speed_ratio", "mean_deviation_a"),
+            ("elevation speed / optimal", "mean DTW deviation Δ (a)"),
+            "Fig. 4 variants on the figure maps",
+            out / f"{cfg.figure_name}.png",
+        )
         return
     examples = read_plot_data(out, "trajectories")
     elevation = read_plot_data(out, "elevation")
@@ -277,8 +302,7 @@ def plot(cfg: DictConfig) -> None:
     top.plot(samples[:, 0], samples[:, 1], lw=0.4, color="k")
     _top_view(top, radius, "A′  preset path, top view")
     for i, f in enumerate(fracs):
-        case = [c for c in examples.case.unique()
-                if c in spec.index and spec.loc[c, "rbc_fraction"] == f]  # fmt: skip
+        case = [c for c in examples.case.unique() if c in spec.index and spec.loc[c, "rbc_fraction"] == f]
         if not case:
             continue
         r = examples[examples.case == case[0]]
@@ -287,8 +311,7 @@ def plot(cfg: DictConfig) -> None:
         ax = fig.add_subplot(grid[0, 2 * i + 2 : 2 * i + 4], projection="3d")
         draw_tube(ax, radius, (0.0, length / 2, length))
         if len(cells):
-            ax.scatter(cells.x, cells.y, cells.z, s=1.5 * cells.s**2, color=RBC_COLOUR,
-                       alpha=0.35, depthshade=False)  # fmt: skip
+            ax.scatter(cells.x, cells.y, cells.z, s=1.5 * cells.s**2, color=RBC_COLOUR, alpha=0.35, depthshade=False)
         ax.plot(r.x, r.y, r.z, lw=0.6, color=colour[f])
         label_3d(ax, f"{letter}  learned, {100 * f:.0f} % RBCs (one robot, first map)")
         t2 = fig.add_subplot(grid[1, 2 * i + 2 : 2 * i + 4])
@@ -303,16 +326,25 @@ def plot(cfg: DictConfig) -> None:
     ax_f = fig.add_subplot(grid[2, ncol:])
     for case, g in elevation.groupby("case"):
         m = next(metrics[metrics.case == case].itertuples())
-        ax_e.plot(g.t, g.z, ls=line_style(m.controller, m.rbc_motion), lw=1.1,
-                  color=colour[m.rbc_fraction], label=_label(m))  # fmt: skip
+        ax_e.plot(g.t, g.z, ls=line_style(m.controller, m.rbc_motion), lw=1.1, color=colour[m.rbc_fraction], label=_label(m))
     for case, d in dev.groupby("case"):
         m = next(metrics[metrics.case == case].itertuples())
         if m.controller == "learned":
-            ax_f.plot(d.z, d.deviation_a, ls=line_style(m.controller, m.rbc_motion), lw=0.9,
-                      color=colour[m.rbc_fraction], label=_label(m))  # fmt: skip
+            ax_f.plot(
+                d.z,
+                d.deviation_a,
+                ls=line_style(m.controller, m.rbc_motion),
+                lw=0.9,
+                color=colour[m.rbc_fraction],
+                label=_label(m),
+            )
     optimal = float(samples[-1, 2] - samples[0, 2])
-    ax_e.set(xlabel="t (τ)", ylabel="mean elevation z (a)", ylim=(0, 1.05 * length),
-             title="E  elevation against time (mean over robots and maps)")  # fmt: skip
+    ax_e.set(
+        xlabel="t (τ)",
+        ylabel="mean elevation z (a)",
+        ylim=(0, 1.05 * length),
+        title="E  elevation against time (mean over robots and maps)",
+    )
     ax_e.axhline(optimal + samples[0, 2], color="k", lw=0.5, label="end of the path")
     _sorted_legend(ax_e, ncol=2, loc="lower right", bbox_to_anchor=(1.0, 0.16))
     ax_f.set(
@@ -323,13 +355,19 @@ def plot(cfg: DictConfig) -> None:
     )
     _sorted_legend(ax_f, ncol=1)
     learned = main[(main.controller == "learned") & ~main.rbc_motion.astype(bool)]
-    ratios = [f"{_fraction(r)}: {r.elevation_speed_ratio:.2f}"
-              + ("" if np.isnan(r.elevation_speed_ratio_ci_low)
-                 else f" [{r.elevation_speed_ratio_ci_low:.2f}, "
-                      f"{r.elevation_speed_ratio_ci_high:.2f}]")
-              for r in learned.sort_values("rbc_fraction").itertuples()]  # fmt: skip
-    fig.suptitle("Fig. 4  patrol of an R50 vessel; learned elevation speed / optimal, mean "
-                 "[95 % CI] over maps: " + ", ".join(ratios), fontsize=11)  # fmt: skip
+    ratios = [
+        f"{_fraction(r)}: {r.elevation_speed_ratio:.2f}"
+        + (
+            ""
+            if np.isnan(r.elevation_speed_ratio_ci_low)
+            else f" [{r.elevation_speed_ratio_ci_low:.2f}, {r.elevation_speed_ratio_ci_high:.2f}]"
+        )
+        for r in learned.sort_values("rbc_fraction").itertuples()
+    ]
+    fig.suptitle(
+        "Fig. 4  patrol of an R50 vessel; learned elevation speed / optimal, mean [95 % CI] over maps: " + ", ".join(ratios),
+        fontsize=11,
+    )
     save_figure(fig, out / "fig4.png", also=("pdf",))
 
 
@@ -346,5 +384,4 @@ def _sorted_legend(ax, ncol: int, **where) -> None:
         range(len(labels)),
         key=lambda k: (float(labels[k].split(" %")[0]) if " %" in labels[k] else -1, labels[k]),
     )
-    ax.legend([handles[k] for k in order], [labels[k] for k in order], fontsize=7.5, ncol=ncol,
-              **where)  # fmt: skip
+    ax.legend([handles[k] for k in order], [labels[k] for k in order], fontsize=7.5, ncol=ncol, **where)

@@ -202,9 +202,7 @@ def compute_case(case: str, spec: Fig5Case, cfg: DictConfig) -> bool:
     return run_case(Path(cfg.out_dir), case, prepare)
 
 
-def _fields(
-    scene: Scene, target: np.ndarray, p: DictConfig
-) -> tuple[PathLengthField, PathLengthField]:
+def _fields(scene: Scene, target: np.ndarray, p: DictConfig) -> tuple[PathLengthField, PathLengthField]:
     """``l_s`` around ``target`` in ``scene``, and the same grid's lengths without the RBCs
     (the vessel alone): their difference is the detour the cells force, free of the grid's
     direction-dependent lengthening, which both share."""
@@ -217,9 +215,7 @@ def _fields(
     return PathLengthField.build(scene, *args), PathLengthField.build(Scene(scene.vessel), *args)
 
 
-def _sample(
-    scene: Scene, field: PathLengthField, p: DictConfig, rng: np.random.Generator
-) -> np.ndarray:
+def _sample(scene: Scene, field: PathLengthField, p: DictConfig, rng: np.random.Generator) -> np.ndarray:
     """``params.n_states`` free positions in the ball around the target, each with a free path
     to it (a pocket sealed off by cells has no ``l_s``)."""
     n = int(p.n_states)
@@ -250,9 +246,7 @@ def _states(
     k = int(p.n_orientations) - 1
     best = value
     if k > 0:
-        other, _ = state_values(
-            policy, scene, np.repeat(pos, k, axis=0), random_axes(rng, len(pos) * k), target
-        )
+        other, _ = state_values(policy, scene, np.repeat(pos, k, axis=0), random_axes(rng, len(pos) * k), target)
         best = np.maximum(value, other.reshape(len(pos), k).max(axis=1))
     l_s, l_free = field(pos), free_field(pos)
     step = policy.physics.step_length
@@ -355,8 +349,7 @@ CORRELATIONS = ("spearman", "pearson")
 DETOUR = ("slope_free", "slope_detour", "detour_ratio")
 
 
-def _summarise(g: pd.DataFrame, rec: dict, measure: Callable[..., dict], columns: list[str],
-               names: tuple[str, ...]) -> dict:  # fmt: skip
+def _summarise(g: pd.DataFrame, rec: dict, measure: Callable[..., dict], columns: list[str], names: tuple[str, ...]) -> dict:
     """``measure(*g[columns], n_resamples=, seed=)`` over a case: on one environment with its
     bootstrap intervals over states, or per map and then the mean over maps with the
     t-interval across maps (``names``: the measures to average; counts are summed)."""
@@ -404,8 +397,12 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         rec = records[case]
         for orientation, value in zip(ORIENTATIONS, ("V", "V_best"), strict=True):
             n_orientations = 1 if orientation == "sampled" else rec["params"]["n_orientations"]
-            key = {"case": case, "kind": rec["spec"]["kind"], "orientation": orientation,
-                   "n_orientations": int(n_orientations)}  # fmt: skip
+            key = {
+                "case": case,
+                "kind": rec["spec"]["kind"],
+                "orientation": orientation,
+                "n_orientations": int(n_orientations),
+            }
             for estimate, column in ESTIMATES.items():
                 corr = _summarise(g, rec, value_correlations, [value, column], CORRELATIONS)
                 rows.append({**key, "estimate": estimate, **corr})
@@ -414,8 +411,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     head = ["case", "kind", "orientation", "n_orientations"]
     metrics = pd.DataFrame(rows)
     if len(metrics):
-        metrics = metrics[[*head, "estimate", "n_maps", "n_states", *_columns(CORRELATIONS),
-                           "interval"]]  # fmt: skip
+        metrics = metrics[[*head, "estimate", "n_maps", "n_states", *_columns(CORRELATIONS), "interval"]]
         detour = pd.DataFrame(detours)
         detour = detour[[*head, "n_maps", "n_states", "n_detour", *_columns(DETOUR), "interval"]]
         atomic_write_csv(detour.round(4), out / "detour_cost.csv")
@@ -432,9 +428,9 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         summary = metrics[(metrics.case == case) & (metrics.estimate == "shortest_path")]
         summary = summary.merge(detour[detour.case == case][["orientation", *_columns(DETOUR)]])
         target = rec["params"]["toy"]["target"]
-        summary = summary.assign(gamma=float(rec["gamma"]),
-                                 detour_min=float(rec["params"]["detour_min"]),
-                                 target_x=target[0], target_y=target[1])  # fmt: skip
+        summary = summary.assign(
+            gamma=float(rec["gamma"]), detour_min=float(rec["params"]["detour_min"]), target_x=target[0], target_y=target[1]
+        )
         write_plot_data(out, "summary", summary, 4)
     return write_metrics(out, metrics, failed)
 
@@ -541,9 +537,7 @@ def _environment(ax, field: pd.DataFrame, configs: pd.DataFrame, target: np.ndar
     """The toy environment's plane through the target: ``l_s``, the RBCs, the configurations."""
     xs, ys = np.sort(field.x.unique()), np.sort(field.y.unique())
     l_s = field.pivot_table(index="y", columns="x", values="l_s").reindex(index=ys, columns=xs)
-    blocked = field.pivot_table(index="y", columns="x", values="blocked").reindex(
-        index=ys, columns=xs
-    )
+    blocked = field.pivot_table(index="y", columns="x", values="blocked").reindex(index=ys, columns=xs)
     shown = np.where(np.isfinite(l_s.values) & (blocked.values < 0.5), l_s.values, np.nan)
     im = ax.pcolormesh(xs, ys, shown, cmap="magma_r", shading="nearest")
     ax.contour(xs, ys, shown, levels=np.arange(5, 60, 5), colors="w", linewidths=0.5)

@@ -69,34 +69,37 @@ def compute_case(case: str, spec: FigS4Case, cfg: DictConfig) -> bool:
     p = cfg.params
 
     def prepare():
-        check_range(f"cases.{case}.turning_radius", spec.turning_radius, 0.0, 100.0,
-                    low_inclusive=False)  # fmt: skip
+        check_range(f"cases.{case}.turning_radius", spec.turning_radius, 0.0, 100.0, low_inclusive=False)
         repeats, steps, threshold = check_params(p)
         policy = load_policy(cfg.policy_dir)
         trained = policy.physics
-        physics = dataclasses.replace(trained, noise=True,
-                                      w_max=trained.v_sp / spec.turning_radius)  # fmt: skip
-        record = case_record(spec, physics, policy.sensor, cfg.policy_dir, seed=int(p.seed),
-                             repeats=repeats,
-                             trained_turning_radius=trained.turning_radius)  # fmt: skip
+        physics = dataclasses.replace(trained, noise=True, w_max=trained.v_sp / spec.turning_radius)
+        record = case_record(
+            spec,
+            physics,
+            policy.sensor,
+            cfg.policy_dir,
+            seed=int(p.seed),
+            repeats=repeats,
+            trained_turning_radius=trained.turning_radius,
+        )
 
         def compute() -> dict[str, pd.DataFrame]:
             controller = LearnedController(policy)
             if spec.rescale:
                 controller = TurningRescaled(controller, trained, physics)
-            traj, robots = run_lattice(controller, physics, policy.sensor, repeats, steps,
-                                       int(p.seed))  # fmt: skip
+            traj, robots = run_lattice(controller, physics, policy.sensor, repeats, steps, int(p.seed))
             targets = robots[["target_x", "target_y", "target_z"]].to_numpy()
             scaled = threshold * turning_scale(trained, physics)
             first, first_scaled = (first_arrival(traj, targets, t) for t in (threshold, scaled))
-            hover = [hovering_distance(traj[:, i], targets[i], a) if a > 0 else np.nan
-                     for i, a in enumerate(first_scaled)]  # fmt: skip
+            hover = [hovering_distance(traj[:, i], targets[i], a) if a > 0 else np.nan for i, a in enumerate(first_scaled)]
             robots = robots.assign(
-                arrived=first > 0, arrival_steps=np.where(first > 0, first, np.nan),
+                arrived=first > 0,
+                arrival_steps=np.where(first > 0, first, np.nan),
                 arrived_scaled=first_scaled > 0,
                 arrival_steps_scaled=np.where(first_scaled > 0, first_scaled, np.nan),
                 hover_distance=hover,
-            )  # fmt: skip
+            )
             return {"robots": robots, "traj": trajectories_frame(traj, physics)}
 
         return record, compute
@@ -127,14 +130,15 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         rescale=robots.case.map(lambda c: spec[c].rescale),
         w_max=robots.case.map(lambda c: records[c]["physics"]["w_max"]),
         steps_over_straight_line=robots.arrival_steps / robots.straight_line_steps,
-    )  # fmt: skip
+    )
     robots["hover_over_R"] = robots.hover_distance / robots.turning_radius
     by = ["case", "turning_radius", "rescale", "w_max"]
     table = over_repeats(robots, by, METRICS)
     straight = robots.groupby("case").straight_line_steps.mean()
     trained = {c: r["trained_turning_radius"] for c, r in records.items()}
-    table = table.assign(n_targets=len(LATTICE), straight_line_steps=table.case.map(straight),
-                         trained_turning_radius=table.case.map(trained))  # fmt: skip
+    table = table.assign(
+        n_targets=len(LATTICE), straight_line_steps=table.case.map(straight), trained_turning_radius=table.case.map(trained)
+    )
     table = table.sort_values(["rescale", "turning_radius"], ascending=[False, True])
     write_plot_data(out, "trajectories", lattice_plot_data(traj), 2)
     loc = traj[traj.robot % len(LATTICE) == 0]  # LATTICE[0] = (-30, -30, -30), each repeat
@@ -162,13 +166,18 @@ def plot(cfg: DictConfig) -> None:
     for k, m in enumerate(rows):
         g = loc[loc.case == m.case]
         for j, (_, r) in enumerate(g.groupby("robot")):
-            ax.plot(r.t, r.distance, lw=0.7, color=f"C{k}", ls="-" if m.rescale else "--",
-                    label=_label(m) if j == 0 else None)  # fmt: skip
-    ax.set(yscale="log", xlabel="t (τ)", ylabel="distance to the target (a)",
-           title="F  localisation at (-30, -30, -30) a\n(every repeat)")  # fmt: skip
+            ax.plot(r.t, r.distance, lw=0.7, color=f"C{k}", ls="-" if m.rescale else "--", label=_label(m) if j == 0 else None)
+    ax.set(
+        yscale="log",
+        xlabel="t (τ)",
+        ylabel="distance to the target (a)",
+        title="F  localisation at (-30, -30, -30) a\n(every repeat)",
+    )
     ax.legend(fontsize=7)
-    panels = [(7, "G", "steps_over_straight_line", "first arrival (2 a) / straight-line steps"),
-              (8, "H", "hover_over_R", "mean distance after arrival / R")]  # fmt: skip
+    panels = [
+        (7, "G", "steps_over_straight_line", "first arrival (2 a) / straight-line steps"),
+        (8, "H", "hover_over_R", "mean distance after arrival / R"),
+    ]
     radii = sorted(metrics.turning_radius.unique())
     for slot, letter, col, what in panels:
         ax = fig.add_subplot(2, 4, slot)
@@ -177,11 +186,21 @@ def plot(cfg: DictConfig) -> None:
             g = metrics[(metrics.rescale == rescale) | same]
             g = g.sort_values("turning_radius")
             err = np.abs(np.stack([g[col] - g[f"{col}_ci_low"], g[f"{col}_ci_high"] - g[col]]))
-            ax.errorbar(g.turning_radius, g[col], yerr=np.nan_to_num(err), marker="o",
-                        capsize=3, ls="-" if rescale else "--",
-                        label="rescaled policy" if rescale else "plain policy")  # fmt: skip
-        ax.set(xscale="log", xlabel="turning radius R = v_sp / w_max (a)", ylabel=what,
-               title=f"{letter}  {what}\n(mean over repeats, 95 % CI)")  # fmt: skip
+            ax.errorbar(
+                g.turning_radius,
+                g[col],
+                yerr=np.nan_to_num(err),
+                marker="o",
+                capsize=3,
+                ls="-" if rescale else "--",
+                label="rescaled policy" if rescale else "plain policy",
+            )
+        ax.set(
+            xscale="log",
+            xlabel="turning radius R = v_sp / w_max (a)",
+            ylabel=what,
+            title=f"{letter}  {what}\n(mean over repeats, 95 % CI)",
+        )
         ax.set_xticks(radii, [f"{r:g}" for r in radii])
         ax.minorticks_off()
         ax.legend(fontsize=7)

@@ -64,8 +64,7 @@ class FigS5Case:
         check_range(f"cases.{case}.flow", self.flow, 0.0, 1.0, high_inclusive=False)
         d = np.asarray(self.direction, dtype=np.float64)
         if d.shape != (3,) or not np.all(np.isfinite(d)) or np.linalg.norm(d) == 0:
-            raise ConfigError(f"cases.{case}.direction", self.direction, "three finite numbers, "
-                              "not all zero")  # fmt: skip
+            raise ConfigError(f"cases.{case}.direction", self.direction, "three finite numbers, not all zero")
         return tuple(float(v) for v in self.flow * v_sp * d / np.linalg.norm(d))
 
 
@@ -80,23 +79,21 @@ def compute_case(case: str, spec: FigS5Case, cfg: DictConfig) -> bool:
         policy = load_policy(cfg.policy_dir)
         flow = spec.flow_vector(case, policy.physics.v_sp)
         physics = dataclasses.replace(policy.physics, noise=True, flow=flow)
-        record = case_record(spec, physics, policy.sensor, cfg.policy_dir, seed=int(p.seed),
-                             repeats=repeats)  # fmt: skip
+        record = case_record(spec, physics, policy.sensor, cfg.policy_dir, seed=int(p.seed), repeats=repeats)
 
         def compute() -> dict[str, pd.DataFrame]:
             controller = LearnedController(policy)
             if spec.remap:
                 controller = FlowRemapped(controller, physics)
-            traj, robots = run_lattice(controller, physics, policy.sensor, repeats, steps,
-                                       int(p.seed), stop_within=threshold)  # fmt: skip
+            traj, robots = run_lattice(controller, physics, policy.sensor, repeats, steps, int(p.seed), stop_within=threshold)
             targets = robots[["target_x", "target_y", "target_z"]].to_numpy()
             first = first_arrival(traj, targets, threshold)
             g = ground_speed(targets, np.asarray(flow), physics.v_sp)
             with np.errstate(divide="ignore"):
                 optimal = np.linalg.norm(targets, axis=1) / (g * physics.t_c)
-            robots = robots.assign(arrived=first > 0,
-                                   arrival_steps=np.where(first > 0, first, np.nan),
-                                   flow_optimal_steps=optimal)  # fmt: skip
+            robots = robots.assign(
+                arrived=first > 0, arrival_steps=np.where(first > 0, first, np.nan), flow_optimal_steps=optimal
+            )
             return {"robots": robots, "traj": trajectories_frame(traj, physics)}
 
         return record, compute
@@ -133,7 +130,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         direction=robots.case.map(lambda c: _direction_name(spec[c])),
         remap=robots.case.map(lambda c: spec[c].remap),
         steps_over_optimal=robots.arrival_steps / robots.flow_optimal_steps,
-    )  # fmt: skip
+    )
     table = over_repeats(robots, ["case", "direction", "flow", "remap"], METRICS)
     means = robots.groupby("case")[["straight_line_steps", "flow_optimal_steps"]].mean()
     table = table.join(means, on="case").sort_values(["direction", "flow", "remap"])
@@ -153,25 +150,31 @@ def plot(cfg: DictConfig) -> None:
             break
         ax = fig.add_subplot(2, 4, [1, 2, 5, 6][k], projection="3d")
         how = "remapped" if m.remap else "plain policy"
-        draw_lattice(ax, traj[traj.case == m.case],
-                     f"{'ABCD'[k]}  flow {m.flow:g} v_sp along {m.direction}, {how}")  # fmt: skip
+        draw_lattice(ax, traj[traj.case == m.case], f"{'ABCD'[k]}  flow {m.flow:g} v_sp along {m.direction}, {how}")
     still = metrics[metrics.flow == 0]
-    panels = [(3, "E", "arrived_fraction", "arrived within 2 a (fraction of 26 targets)"),
-              (4, "F", "steps_over_optimal", "first-arrival steps / optimal steps in the flow"),
-              ((7, 8), "G", "arrival_steps", "first-arrival steps (mean over arrivals)")
-              ]  # fmt: skip
+    panels = [
+        (3, "E", "arrived_fraction", "arrived within 2 a (fraction of 26 targets)"),
+        (4, "F", "steps_over_optimal", "first-arrival steps / optimal steps in the flow"),
+        ((7, 8), "G", "arrival_steps", "first-arrival steps (mean over arrivals)"),
+    ]
     for slot, letter, col, what in panels:
         ax = fig.add_subplot(2, 4, slot)
         k = 0
         for (direction, remap), g in metrics[metrics.flow > 0].groupby(["direction", "remap"]):
             g = pd.concat([still, g]).sort_values("flow")
             err = np.abs(np.stack([g[col] - g[f"{col}_ci_low"], g[f"{col}_ci_high"] - g[col]]))
-            ax.errorbar(g.flow, g[col], yerr=np.nan_to_num(err), marker="o", capsize=3,
-                        ls="-" if remap else "--", color=f"C{k // 2}",
-                        label=f"along {direction}, {'remapped' if remap else 'plain'}")  # fmt: skip
+            ax.errorbar(
+                g.flow,
+                g[col],
+                yerr=np.nan_to_num(err),
+                marker="o",
+                capsize=3,
+                ls="-" if remap else "--",
+                color=f"C{k // 2}",
+                label=f"along {direction}, {'remapped' if remap else 'plain'}",
+            )
             k += 1
-        ax.set(xlabel="flow speed v_f / v_sp", ylabel=what,
-               title=f"{letter}  {what}\n(mean over repeats, 95 % CI)")  # fmt: skip
+        ax.set(xlabel="flow speed v_f / v_sp", ylabel=what, title=f"{letter}  {what}\n(mean over repeats, 95 % CI)")
         if col == "arrived_fraction":
             ax.set_ylim(0, 1.05)
         ax.legend(fontsize=7)

@@ -95,20 +95,27 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         metrics = ["success_fraction", "speed_ratio", "mean_time"]
         table = summarise_over_maps(pm.assign(case=case), ["case"], metrics)
         # the drift is a signed offset: its interval is not clipped at 0
-        drift = dict(zip(["drift", "drift_ci_low", "drift_ci_high"], mean_ci(pm.drift),
-                         strict=True))  # fmt: skip
+        drift = dict(zip(["drift", "drift_ci_low", "drift_ci_high"], mean_ci(pm.drift), strict=True))
         flow = np.asarray(spec.flow, dtype=np.float64)
         direction, speed = _flow_name(flow)
         cross = _cross(flow)
-        rows.append({
-            "case": case, "R": spec.radius, "rbc_fraction": spec.rbc_fraction,
-            "flow_direction": direction, "flow": speed, "remap": spec.remap,
-            "n_robots": rec["n_robots"], "d_s": rec["d_s"], **table.iloc[0].drop("case"), **drift,
-            "optimal_speed_ratio": float(ground_speed(AXIS, flow, 1.0)),
-            "predicted_drift_plain": np.nan if cross is None else rec["d_s"] * float(flow @ cross),
-        })  # fmt: skip
-        if direction == "across" and speed == max(np.linalg.norm(np.asarray(r["spec"]["flow"]))
-                                                 for r in records.values()):  # fmt: skip
+        rows.append(
+            {
+                "case": case,
+                "R": spec.radius,
+                "rbc_fraction": spec.rbc_fraction,
+                "flow_direction": direction,
+                "flow": speed,
+                "remap": spec.remap,
+                "n_robots": rec["n_robots"],
+                "d_s": rec["d_s"],
+                **table.iloc[0].drop("case"),
+                **drift,
+                "optimal_speed_ratio": float(ground_speed(AXIS, flow, 1.0)),
+                "predicted_drift_plain": np.nan if cross is None else rec["d_s"] * float(flow @ cross),
+            }
+        )
+        if direction == "across" and speed == max(np.linalg.norm(np.asarray(r["spec"]["flow"])) for r in records.values()):
             first = g[g.map_seed == g.map_seed.min()]
             first = first[first.robot.isin(first.robot.unique()[:6]) & (first.step % 2 == 0)]
             keep.append(first[["case", "robot", "x", "y", "z"]])
@@ -124,9 +131,11 @@ def plot(cfg: DictConfig) -> None:
     traj = read_plot_data(out, "trajectories")
     metrics = pd.read_csv(out / "metrics.csv")
     fig = plt.figure(figsize=(17, 8.5), layout="constrained")
-    panels = [(1, "A", "success_fraction", "success fraction"),
-              (2, "B", "speed_ratio", "speed along the path / v_sp"),
-              (3, "C", "drift", "drift across the axis, along the cross flow (a)")]  # fmt: skip
+    panels = [
+        (1, "A", "success_fraction", "success fraction"),
+        (2, "B", "speed_ratio", "speed along the path / v_sp"),
+        (3, "C", "drift", "drift across the axis, along the cross flow (a)"),
+    ]
     for slot, letter, col, what in panels:
         ax = fig.add_subplot(2, 4, slot)
         groups = metrics[metrics.flow > 0].groupby(["rbc_fraction", "flow_direction", "remap"])
@@ -136,10 +145,17 @@ def plot(cfg: DictConfig) -> None:
             still = metrics[(metrics.flow == 0) & (metrics.rbc_fraction == frac)]
             g = (g if col == "drift" else pd.concat([still, g])).sort_values("flow")
             err = np.abs(np.stack([g[col] - g[f"{col}_ci_low"], g[f"{col}_ci_high"] - g[col]]))
-            ax.errorbar(g.flow + 0.006 * (k - 3.5), g[col], yerr=np.nan_to_num(err), marker="o",
-                        ms=4, capsize=2, ls="-" if remap else "--", color=f"C{k // 2}",
-                        label=f"{100 * frac:g} %, {direction}, "
-                              f"{'remapped' if remap else 'plain'}")  # fmt: skip
+            ax.errorbar(
+                g.flow + 0.006 * (k - 3.5),
+                g[col],
+                yerr=np.nan_to_num(err),
+                marker="o",
+                ms=4,
+                capsize=2,
+                ls="-" if remap else "--",
+                color=f"C{k // 2}",
+                label=f"{100 * frac:g} %, {direction}, {'remapped' if remap else 'plain'}",
+            )
         if col == "success_fraction":
             ax.set_ylim(0, 1.05)
         if col == "speed_ratio":
@@ -147,25 +163,34 @@ def plot(cfg: DictConfig) -> None:
             still = metrics[metrics.flow == 0].head(1)
             for direction, g in metrics[metrics.flow > 0].groupby("flow_direction"):
                 g = pd.concat([still, g.drop_duplicates("flow")]).sort_values("flow")
-                ax.plot(g.flow, g.optimal_speed_ratio, ":", color="k" if direction == "axis"
-                        else "0.5", lw=1, label=f"best possible, flow {direction}")  # fmt: skip
+                ax.plot(
+                    g.flow,
+                    g.optimal_speed_ratio,
+                    ":",
+                    color="k" if direction == "axis" else "0.5",
+                    lw=1,
+                    label=f"best possible, flow {direction}",
+                )
         if col == "drift":
             g = metrics[metrics.flow_direction == "across"].drop_duplicates("flow")
-            ax.plot(g.flow, g.predicted_drift_plain, "k:", lw=1,
-                    label="plain pursuit, predicted d_s v_x / v_sp")  # fmt: skip
-        ax.set(xlabel="flow speed v_f / v_sp", ylabel=what,
-               title=f"{letter}  {what}\n(mean over maps, 95 % CI)")  # fmt: skip
+            ax.plot(g.flow, g.predicted_drift_plain, "k:", lw=1, label="plain pursuit, predicted d_s v_x / v_sp")
+        ax.set(xlabel="flow speed v_f / v_sp", ylabel=what, title=f"{letter}  {what}\n(mean over maps, 95 % CI)")
         ax.title.set_fontsize(9)
         ax.legend(fontsize=6)
     ax = fig.add_subplot(2, 4, 4)
     ax.axis("off")
-    ax.text(0, 0.5, "Flow along the axis is against the path (−z, upstream);\n"
-            "across it is +x. RBCs are still (they drift with the blood).\n\n"
-            "B, dotted: the best speed along the axis in the flow,\n"
-            "sqrt(v_sp² − v_x²) + v_z, which the remapped robot on the\n"
-            "axis and the plain pursuer at its offset both reach.\n\n"
-            "C, dotted: Algorithm 1 keeps the target d_s away, so a plain\n"
-            "pursuer settles at x* = d_s v_x / v_sp off the axis.", fontsize=9)  # fmt: skip
+    ax.text(
+        0,
+        0.5,
+        "Flow along the axis is against the path (−z, upstream);\n"
+        "across it is +x. RBCs are still (they drift with the blood).\n\n"
+        "B, dotted: the best speed along the axis in the flow,\n"
+        "sqrt(v_sp² − v_x²) + v_z, which the remapped robot on the\n"
+        "axis and the plain pursuer at its offset both reach.\n\n"
+        "C, dotted: Algorithm 1 keeps the target d_s away, so a plain\n"
+        "pursuer settles at x* = d_s v_x / v_sp off the axis.",
+        fontsize=9,
+    )
     shown = [c for c in metrics.case if c in set(traj.case)] if len(traj) else []
     spec = metrics.set_index("case")
     for k, case in enumerate(shown[:4]):
@@ -176,9 +201,12 @@ def plot(cfg: DictConfig) -> None:
         for s in (-1, 1):
             ax.axvline(s * m.R, color="0.3", lw=0.8)
         ax.axvline(0, color="0.6", lw=0.5, ls=":")
-        ax.set(xlabel="x (a)", ylabel="z (a)",
-               title=f"{'DEFG'[k]}  R{m.R:g}, {100 * m.rbc_fraction:g} %, flow {m.flow:g} v_sp "
-                     f"across (+x), {'remapped' if m.remap else 'plain'}\nsuccess "
-                     f"{m.success_fraction:.2f} ({m.n_maps} maps; map 1, 6 robots)")  # fmt: skip
+        ax.set(
+            xlabel="x (a)",
+            ylabel="z (a)",
+            title=f"{'DEFG'[k]}  R{m.R:g}, {100 * m.rbc_fraction:g} %, flow {m.flow:g} v_sp "
+            f"across (+x), {'remapped' if m.remap else 'plain'}\nsuccess "
+            f"{m.success_fraction:.2f} ({m.n_maps} maps; map 1, 6 robots)",
+        )
         ax.title.set_fontsize(8)
     save_figure(fig, out / "figS6.png", also=("pdf",))

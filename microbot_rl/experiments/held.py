@@ -74,8 +74,9 @@ def reward_threshold(policy_dir: str | Path) -> float:
     return float(value)
 
 
-def held_states(traj: np.ndarray, targets: np.ndarray, arrival: np.ndarray, window: int,
-                min_progress: float, stride: int) -> pd.DataFrame:  # fmt: skip
+def held_states(
+    traj: np.ndarray, targets: np.ndarray, arrival: np.ndarray, window: int, min_progress: float, stride: int
+) -> pd.DataFrame:
     """The sampled states of ``traj`` (``(T + 1, N, 3)``) before each robot's ``arrival``
     (first step within the reward's threshold, ``-1``: never): ``robot``, ``step``,
     ``penalised_steps`` (the -1 rewards still to come: ``arrival - step - 1``, the transition
@@ -90,13 +91,18 @@ def held_states(traj: np.ndarray, targets: np.ndarray, arrival: np.ndarray, wind
         # The step that arrives is rewarded 0: k - 1 penalties remain before it. A robot that
         # never arrives is penalised on every remaining step (censored).
         left = np.where(arrival[robots] > 0, arrival[robots] - t - 1, n_steps - t)
-        rows.append(pd.DataFrame({
-            "robot": robots, "step": t, "penalised_steps": left,
-            "censored": arrival[robots] < 0,
-            "held": (t >= window)
-            & (dist[max(t - window, 0), robots] - dist[t, robots] < min_progress),
-            "distance": dist[t, robots],
-        }))  # fmt: skip
+        rows.append(
+            pd.DataFrame(
+                {
+                    "robot": robots,
+                    "step": t,
+                    "penalised_steps": left,
+                    "censored": arrival[robots] < 0,
+                    "held": (t >= window) & (dist[max(t - window, 0), robots] - dist[t, robots] < min_progress),
+                    "distance": dist[t, robots],
+                }
+            )
+        )
     return pd.concat(rows, ignore_index=True)
 
 
@@ -126,31 +132,41 @@ def compute_case(case: str, spec: HeldCase, cfg: DictConfig) -> bool:
         physics = dataclasses.replace(policy.physics, noise=True)
         world = WorldSpec(StraightVessel(spec.radius, spec.length), spec.rbc_fraction)
         worlds = [world.replace(seed=int(s)) for s in spec.map_seeds]
-        record = case_record(spec, physics, policy.sensor, spec.policy, seed=int(p.seed),
-                             worlds=[w.to_dict() for w in worlds], gamma=gamma,
-                             reward_threshold=threshold)  # fmt: skip
+        record = case_record(
+            spec,
+            physics,
+            policy.sensor,
+            spec.policy,
+            seed=int(p.seed),
+            worlds=[w.to_dict() for w in worlds],
+            gamma=gamma,
+            reward_threshold=threshold,
+        )
 
         def compute() -> dict[str, pd.DataFrame]:
             tables = []
             for k, w in enumerate(worlds):
                 scene = placed_map(w, cfg.paths.scene_dir)
                 seed = int(p.seed) + k  # the low-level table's seed of map k
-                starts, targets, start_ori = lowlevel_episodes(scene, int(p.n_episodes),
-                                                               tuple(p.distance), seed)  # fmt: skip
+                starts, targets, start_ori = lowlevel_episodes(scene, int(p.n_episodes), tuple(p.distance), seed)
                 oris = []
-                traj = rollout(LearnedController(policy), scene, starts, start_ori, physics,
-                               policy.sensor, lambda pos, t=targets: t, int(p.max_steps),
-                               seed=seed, record_orientations=oris)  # fmt: skip
+                traj = rollout(
+                    LearnedController(policy),
+                    scene,
+                    starts,
+                    start_ori,
+                    physics,
+                    policy.sensor,
+                    lambda pos, t=targets: t,
+                    int(p.max_steps),
+                    seed=seed,
+                    record_orientations=oris,
+                )
                 arrival = first_arrival(traj, targets, threshold)
-                states = held_states(traj, targets, arrival, int(p.window),
-                                     float(p.min_progress), int(p.stride))  # fmt: skip
+                states = held_states(traj, targets, arrival, int(p.window), float(p.min_progress), int(p.stride))
                 r, t = states.robot.to_numpy(), states.step.to_numpy()
                 v, _ = state_values(policy, scene, traj[t, r], np.array(oris)[t, r], targets[r])
-                tables.append(
-                    states.assign(
-                        map_seed=w.seed, V=v, G=discounted_return(states.penalised_steps, gamma)
-                    )
-                )
+                tables.append(states.assign(map_seed=w.seed, V=v, G=discounted_return(states.penalised_steps, gamma)))
             return {"states": pd.concat(tables, ignore_index=True)}
 
         return record, compute
@@ -173,8 +189,17 @@ def per_map(states: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-METRICS = ("held_fraction", "V_held", "G_held", "optimism_held", "censored_held_fraction",
-           "V_moving", "G_moving", "optimism_moving", "censored_moving_fraction")  # fmt: skip
+METRICS = (
+    "held_fraction",
+    "V_held",
+    "G_held",
+    "optimism_held",
+    "censored_held_fraction",
+    "V_moving",
+    "G_moving",
+    "optimism_moving",
+    "censored_moving_fraction",
+)
 
 
 def aggregate(cfg: DictConfig) -> pd.DataFrame:
@@ -187,9 +212,14 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         g = states[states.case == case]
         pm = per_map(g)
         spec = records[case]["spec"]
-        row = {"case": case, "policy": Path(spec["policy"]).name, "radius": spec["radius"],
-               "rbc_fraction": spec["rbc_fraction"], "n_maps": len(pm),
-               "n_states": int(pm.n_states.sum())}  # fmt: skip
+        row = {
+            "case": case,
+            "policy": Path(spec["policy"]).name,
+            "radius": spec["radius"],
+            "rbc_fraction": spec["rbc_fraction"],
+            "n_maps": len(pm),
+            "n_states": int(pm.n_states.sum()),
+        }
         for m in METRICS:
             bounds = (0.0, 1.0) if m.endswith("_fraction") else None
             row[m], row[f"{m}_ci_low"], row[f"{m}_ci_high"] = mean_ci(pm[m], bounds=bounds)
@@ -222,21 +252,24 @@ def plot(cfg: DictConfig) -> None:
             ax.scatter(s.G, s.V, s=4, color=colour, alpha=0.5, label=f"{label} ({len(s)})")
         ax.plot([lo, 2], [lo, 2], "k--", lw=0.8, label="V = G")
         where = f"R{m.radius:g} {100 * m.rbc_fraction:g} %, map {int(g.map_seed.iloc[0])}"
-        ax.set(xlabel="return that followed, G", ylabel="critic's value V = Q(s, μ(s))",
-               title=f"{ascii_uppercase[k]}  {m.policy}, {where}")  # fmt: skip
+        ax.set(
+            xlabel="return that followed, G",
+            ylabel="critic's value V = Q(s, μ(s))",
+            title=f"{ascii_uppercase[k]}  {m.policy}, {where}",
+        )
         ax.legend(fontsize=7, loc="lower right")
     ax = axes[len(cases)]
     x = np.arange(len(cases))
     for j, (name, colour) in enumerate((("moving", "0.6"), ("held", "C3"))):
         m = metrics[f"optimism_{name}"]
-        err = np.abs(np.stack([m - metrics[f"optimism_{name}_ci_low"],
-                               metrics[f"optimism_{name}_ci_high"] - m]))  # fmt: skip
-        ax.bar(x + (j - 0.5) * 0.38, m, 0.38, yerr=np.nan_to_num(err), capsize=3,
-               color=colour, label=name)  # fmt: skip
+        err = np.abs(np.stack([m - metrics[f"optimism_{name}_ci_low"], metrics[f"optimism_{name}_ci_high"] - m]))
+        ax.bar(x + (j - 0.5) * 0.38, m, 0.38, yerr=np.nan_to_num(err), capsize=3, color=colour, label=name)
     ax.axhline(0.0, color="k", lw=0.8)
     labels = [f"{m.policy.removeprefix('vessels_')}\nR{m.radius:g}" for m in metrics.itertuples()]
     ax.set_xticks(x, labels, fontsize=7)
-    ax.set(ylabel="optimism V − G (return units ≈ steps)",
-           title=f"{ascii_uppercase[len(cases)]}  optimism over maps (mean, 95 % CI)")  # fmt: skip
+    ax.set(
+        ylabel="optimism V − G (return units ≈ steps)",
+        title=f"{ascii_uppercase[len(cases)]}  optimism over maps (mean, 95 % CI)",
+    )
     ax.legend(fontsize=7)
     save_figure(fig, out / "held.png")

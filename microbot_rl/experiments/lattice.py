@@ -26,14 +26,22 @@ from microbot_rl.world.voxel_sensor import VoxelSensor
 def check_params(p) -> tuple[int, int, float]:
     """``params.repeats`` (>= 2, for an interval), ``params.steps`` (>= 1) and
     ``params.arrival_threshold`` (a, > 0)."""
-    return (check_int("params.repeats", p.repeats, 2), check_int("params.steps", p.steps, 1),
-            check_range("params.arrival_threshold", p.arrival_threshold, 0.0,
-                        low_inclusive=False))  # fmt: skip
+    return (
+        check_int("params.repeats", p.repeats, 2),
+        check_int("params.steps", p.steps, 1),
+        check_range("params.arrival_threshold", p.arrival_threshold, 0.0, low_inclusive=False),
+    )
 
 
-def run_lattice(controller: Controller, physics: RobotParams, sensor: VoxelSensor, repeats: int,
-                steps: int, seed: int, stop_within: float | None = None
-                ) -> tuple[np.ndarray, pd.DataFrame]:  # fmt: skip
+def run_lattice(
+    controller: Controller,
+    physics: RobotParams,
+    sensor: VoxelSensor,
+    repeats: int,
+    steps: int,
+    seed: int,
+    stop_within: float | None = None,
+) -> tuple[np.ndarray, pd.DataFrame]:
     """Trajectories ``(T + 1, 26 repeats, 3)`` and a table a row per robot: ``robot``,
     ``repeat``, ``target_x/y/z``, ``straight_line_steps`` (distance over the step length).
 
@@ -49,14 +57,28 @@ def run_lattice(controller: Controller, physics: RobotParams, sensor: VoxelSenso
         reached[np.max(np.abs(pos - targets), axis=1) < stop_within] = True
         return reached
 
-    traj = rollout(controller, Scene(FreeSpace()), np.zeros((n, 3)),
-                   np.tile([1.0, 0.0, 0.0], (n, 1)), physics, sensor, lambda pos: targets, steps,
-                   seed=seed, done=None if stop_within is None else all_arrived)  # fmt: skip
-    table = pd.DataFrame({
-        "robot": np.arange(n), "repeat": np.repeat(np.arange(repeats), len(LATTICE)),
-        "target_x": targets[:, 0], "target_y": targets[:, 1], "target_z": targets[:, 2],
-        "straight_line_steps": np.linalg.norm(targets, axis=1) / physics.step_length,
-    })  # fmt: skip
+    traj = rollout(
+        controller,
+        Scene(FreeSpace()),
+        np.zeros((n, 3)),
+        np.tile([1.0, 0.0, 0.0], (n, 1)),
+        physics,
+        sensor,
+        lambda pos: targets,
+        steps,
+        seed=seed,
+        done=None if stop_within is None else all_arrived,
+    )
+    table = pd.DataFrame(
+        {
+            "robot": np.arange(n),
+            "repeat": np.repeat(np.arange(repeats), len(LATTICE)),
+            "target_x": targets[:, 0],
+            "target_y": targets[:, 1],
+            "target_z": targets[:, 2],
+            "straight_line_steps": np.linalg.norm(targets, axis=1) / physics.step_length,
+        }
+    )
     return traj, table
 
 
@@ -64,9 +86,7 @@ def over_repeats(robots: pd.DataFrame, by: Sequence[str], metrics: dict[str, str
     """Per group of ``by``: each metric ``name: column`` first per repeat (the mean over the
     repeat's robots; of a bool column, the fraction), then its mean over repeats with a 95 %
     interval (``<name>_ci_low/high``; a ``*_fraction`` clipped to [0, 1]), and ``n_repeats``."""
-    per_repeat = robots.groupby([*by, "repeat"], sort=False).agg(
-        **{name: (col, "mean") for name, col in metrics.items()}
-    )
+    per_repeat = robots.groupby([*by, "repeat"], sort=False).agg(**{name: (col, "mean") for name, col in metrics.items()})
     table = summarise_over_maps(per_repeat.reset_index(), by, list(metrics))
     return table.rename(columns={"n_maps": "n_repeats"})
 

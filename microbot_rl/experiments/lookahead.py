@@ -27,8 +27,10 @@ METRICS = ["success_fraction", "speed_ratio"]
 __all__ = ["CASE", "METRICS", "aggregate", "compute_case", "plot", "validation_table"]
 
 
-def validation_table(out: Path, labels: Callable[[str, dict], dict[str, Any]],
-                     ) -> tuple[pd.DataFrame, list[str]]:  # fmt: skip
+def validation_table(
+    out: Path,
+    labels: Callable[[str, dict], dict[str, Any]],
+) -> tuple[pd.DataFrame, list[str]]:
     """Success and speed ratio per case of a validation study (mean over maps, 95 % interval),
     keyed by the columns ``labels(case, record)`` gives; and the failed cases."""
     traj, failed = finished_cases(out, "traj")
@@ -43,9 +45,7 @@ def validation_table(out: Path, labels: Callable[[str, dict], dict[str, Any]],
 
 def aggregate(cfg: DictConfig) -> pd.DataFrame:
     out = Path(cfg.out_dir)
-    table, failed = validation_table(
-        out, lambda case, rec: {"vessel": case.rsplit("_ds", 1)[0], "d_s": rec["d_s"]}
-    )
+    table, failed = validation_table(out, lambda case, rec: {"vessel": case.rsplit("_ds", 1)[0], "d_s": rec["d_s"]})
     table["chosen"] = False
     for _, g in table.groupby("vessel"):
         best = g.success_fraction.max()
@@ -61,13 +61,14 @@ def plot(cfg: DictConfig) -> None:
     for k, (vessel, g) in enumerate(table.groupby("vessel")):
         for ax, m in zip(axes, METRICS, strict=True):
             err = np.abs(np.stack([g[m] - g[f"{m}_ci_low"], g[f"{m}_ci_high"] - g[m]]))
-            ax.errorbar(g.d_s, g[m], yerr=np.nan_to_num(err), marker="o", ms=3, capsize=2,
-                        color=f"C{k}", label=vessel)  # fmt: skip
+            ax.errorbar(g.d_s, g[m], yerr=np.nan_to_num(err), marker="o", ms=3, capsize=2, color=f"C{k}", label=vessel)
             chosen = g[g.chosen]
             ax.plot(chosen.d_s, chosen[m], "*", ms=12, color=f"C{k}")
-    axes[0].set(xlabel="look-ahead d_s (a)", ylabel="success fraction",
-                title="success on validation maps (mean, 95 % CI; ★ chosen)")  # fmt: skip
-    axes[1].set(xlabel="look-ahead d_s (a)", ylabel="speed along the path / v_sp",
-                title="speed along the path on validation maps")  # fmt: skip
+    axes[0].set(
+        xlabel="look-ahead d_s (a)", ylabel="success fraction", title="success on validation maps (mean, 95 % CI; ★ chosen)"
+    )
+    axes[1].set(
+        xlabel="look-ahead d_s (a)", ylabel="speed along the path / v_sp", title="speed along the path on validation maps"
+    )
     axes[0].legend(fontsize=7)
     save_figure(fig, out / "lookahead.png")

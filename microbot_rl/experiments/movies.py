@@ -166,8 +166,7 @@ def _world(source: str, spec, params: DictConfig, rows: pd.DataFrame) -> WorldSp
     return WorldSpec(vessel, spec.rbc_fraction, seed)
 
 
-def _tracks(df: pd.DataFrame, stride: int | None, t_c: float,
-            robots: int | None) -> tuple[list[np.ndarray], list[np.ndarray]]:  # fmt: skip
+def _tracks(df: pd.DataFrame, stride: int | None, t_c: float, robots: int | None) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """Per-robot times and positions of one case's saved rows (in their saved order)."""
     if "robot" not in df:
         df = df.assign(robot=0)  # Fig. 4 keeps one robot per case
@@ -187,12 +186,12 @@ def build_panels(case: str, spec: MovieCase, cfg: DictConfig) -> list[Panel]:
     if spec.source not in SOURCES:
         raise ConfigError(f"cases.{case}.source", spec.source, f"one of {list(SOURCES)}")
     if len(spec.titles) != len(spec.panels) or not spec.panels:
-        raise ConfigError(f"cases.{case}.titles", spec.titles,
-                          f"one title for each of the {len(spec.panels)} panels")  # fmt: skip
+        raise ConfigError(f"cases.{case}.titles", spec.titles, f"one title for each of the {len(spec.panels)} panels")
     data = read_plot_data(Path(p.data_dir) / spec.source, "trajectories")
     if data.empty:
-        raise FileNotFoundError(f"no {spec.source} plot data under {p.data_dir}/{spec.source}/"
-                                f"plot_data: run `make {spec.source}` first")  # fmt: skip
+        raise FileNotFoundError(
+            f"no {spec.source} plot data under {p.data_dir}/{spec.source}/plot_data: run `make {spec.source}` first"
+        )
     if "t" not in data and spec.step_stride is None:
         what = f"control steps between saved rows ({spec.source} saves no t)"
         raise ConfigError(f"cases.{case}.step_stride", None, what)
@@ -210,15 +209,16 @@ def build_panels(case: str, spec: MovieCase, cfg: DictConfig) -> list[Panel]:
         rows = data[data.case == name]
         world = _world(spec.source, source_case, fig_params, rows)
         scene = Scene(FreeSpace()) if world is None else make_scene(world, cfg.paths.scene_dir)
-        times, tracks = _tracks(rows, spec.step_stride,
-                                float(cfg.physics.t_c), spec.robots)  # fmt: skip
+        times, tracks = _tracks(rows, spec.step_stride, float(cfg.physics.t_c), spec.robots)
         points = np.concatenate(tracks)
         blocked = inside_obstacles(scene, points, float(p.position_tolerance))
         if blocked > float(p.max_blocked):
-            raise ValueError(f"{spec.source} case {name}: {100 * blocked:.1f} % of its saved "
-                             f"positions lie inside obstacles of the rebuilt map {world.name} "
-                             f"(over params.max_blocked = {p.max_blocked}): the trajectories "
-                             "were made on another map; recompute the figure")  # fmt: skip
+            raise ValueError(
+                f"{spec.source} case {name}: {100 * blocked:.1f} % of its saved "
+                f"positions lie inside obstacles of the rebuilt map {world.name} "
+                f"(over params.max_blocked = {p.max_blocked}): the trajectories "
+                "were made on another map; recompute the figure"
+            )
         panel = Panel(title, scene, world, times, tracks, _cells_near(scene, points, spec))
         if spec.source == "fig2":
             panel.targets, panel.flow = LATTICE, source_case.flow
@@ -278,23 +278,27 @@ class PanelView:
         if len(panel.cells):
             draw_rbcs(ax, panel.scene, panel.cells, clip=clip)
         if panel.path is not None:
-            ax.plot(*panel.path.T, color="0.5", lw=0.4, ls="--", alpha=0.7, zorder=3,
-                    axlim_clip=clip)  # fmt: skip
+            ax.plot(*panel.path.T, color="0.5", lw=0.4, ls="--", alpha=0.7, zorder=3, axlim_clip=clip)
         if panel.targets is not None:
             draw_targets(ax, panel.targets, marker="^", size=3.5)
         if panel.flow:
             span = high - low
             start = low + np.array([0.1, 0.9, 0.95]) * span
             ax.quiver(*start, 0.25 * span[0], 0, 0, color="tab:blue", lw=1.2, zorder=4)
-            ax.text(*(start + np.array([0, 0, 0.03 * span[2]])), f"flow {panel.flow:g} v_sp",
-                    color="tab:blue", fontsize=6, zorder=4)  # fmt: skip
+            ax.text(
+                *(start + np.array([0, 0, 0.03 * span[2]])),
+                f"flow {panel.flow:g} v_sp",
+                color="tab:blue",
+                fontsize=6,
+                zorder=4,
+            )
         colours = _colours(len(panel.tracks))
-        self.trails = Line3DCollection([tr[:1] for tr in panel.tracks], colors=colours,
-                                       linewidths=0.7, zorder=4, axlim_clip=clip)  # fmt: skip
+        self.trails = Line3DCollection(
+            [tr[:1] for tr in panel.tracks], colors=colours, linewidths=0.7, zorder=4, axlim_clip=clip
+        )
         ax.add_collection3d(self.trails)
         size = 30.0 if len(panel.tracks) <= 6 else 12.0
-        self.robots = draw_robots(ax, [tr[0] for tr in panel.tracks], colours=colours,
-                                  size=size, clip=clip)[0]  # fmt: skip
+        self.robots = draw_robots(ax, [tr[0] for tr in panel.tracks], colours=colours, size=size, clip=clip)[0]
 
     def update(self, t: float, window: np.ndarray | None) -> None:
         """Move the robots and their trails to time ``t``; follow them with ``window``."""
@@ -310,8 +314,7 @@ class PanelView:
 
 def _legend(panels: list[Panel], spec: MovieCase) -> str:
     """A line under the panels that says what is drawn."""
-    parts = ["dots: robots, lines: their paths" + (f" over the last {spec.trail:g} τ"
-                                                   if spec.trail else "")]  # fmt: skip
+    parts = ["dots: robots, lines: their paths" + (f" over the last {spec.trail:g} τ" if spec.trail else "")]
     if any(len(pl.cells) for pl in panels):
         parts.append(f"red: the RBCs within {spec.rbc_near:g} a of the paths (rims)")
     if any(not isinstance(pl.scene.vessel, FreeSpace) for pl in panels):
@@ -349,10 +352,15 @@ def render_movie(path: Path, panels: list[Panel], spec: MovieCase, p: DictConfig
 
     def write(tmp: Path) -> None:
         writer = imageio_ffmpeg.write_frames(
-            str(tmp), (width, height), fps=float(p.fps), codec="libx264",
-            quality=float(p.quality), macro_block_size=16, ffmpeg_log_level="error",
+            str(tmp),
+            (width, height),
+            fps=float(p.fps),
+            codec="libx264",
+            quality=float(p.quality),
+            macro_block_size=16,
+            ffmpeg_log_level="error",
             output_params=["-f", "mp4", "-movflags", "+faststart"],
-        )  # fmt: skip
+        )
         writer.send(None)  # start the generator
         views = [PanelView(ax, pl, spec) for ax, pl in zip(canvas.panels, panels, strict=True)]
         canvas.fig.text(0.005, 0.005, _legend(panels, spec), fontsize=6, color="0.3")
@@ -366,9 +374,11 @@ def render_movie(path: Path, panels: list[Panel], spec: MovieCase, p: DictConfig
         writer.close()
         megabytes = os.path.getsize(tmp) / 2**20
         if megabytes > float(p.max_megabytes):  # checked before the movie replaces the old one
-            raise ValueError(f"{path.name} would be {megabytes:.2f} MB, over "
-                             f"params.max_megabytes = {p.max_megabytes}: lower params.quality, "
-                             "params.frames or the frame size")  # fmt: skip
+            raise ValueError(
+                f"{path.name} would be {megabytes:.2f} MB, over "
+                f"params.max_megabytes = {p.max_megabytes}: lower params.quality, "
+                "params.frames or the frame size"
+            )
 
     atomic_write(path, write)
     return {"frames": n_frames + hold, "t_end": t_end}
@@ -404,9 +414,12 @@ def compute_case(case: str, spec: MovieCase, cfg: DictConfig) -> bool:
         check_settings(case, spec, p)
         panels = build_panels(case, spec, cfg)
         worlds = [pl.world.to_dict() if pl.world else None for pl in panels]
-        record = {"spec": dataclasses.asdict(spec), "worlds": worlds,
-                  "params": OmegaConf.to_container(p, resolve=True),
-                  "provenance": provenance()}  # fmt: skip
+        record = {
+            "spec": dataclasses.asdict(spec),
+            "worlds": worlds,
+            "params": OmegaConf.to_container(p, resolve=True),
+            "provenance": provenance(),
+        }
         for k in ("data_dir", "figure_dir"):
             record["params"][k] = relative_to_repo(record["params"][k])
 
@@ -415,15 +428,23 @@ def compute_case(case: str, spec: MovieCase, cfg: DictConfig) -> bool:
             path = out / f"{case}.mp4"
             made = render_movie(path, panels, spec, p)
             megabytes = os.path.getsize(path) / 2**20
-            row = {"movie": case, "file": path.name, "source": spec.source,
-                   "panels": " | ".join(spec.panels),
-                   "maps": " | ".join(pl.world.name if pl.world else "free" for pl in panels),
-                   "robots": sum(len(pl.tracks) for pl in panels),
-                   "rbcs_drawn": sum(len(pl.cells) for pl in panels),
-                   "frames": made["frames"], "fps": float(p.fps),
-                   "seconds": made["frames"] / float(p.fps), "t_end_tau": made["t_end"],
-                   "width": frame_size(spec, p)[0], "height": frame_size(spec, p)[1],
-                   "megabytes": megabytes, "render_cpu_s": time.process_time() - cpu}  # fmt: skip
+            row = {
+                "movie": case,
+                "file": path.name,
+                "source": spec.source,
+                "panels": " | ".join(spec.panels),
+                "maps": " | ".join(pl.world.name if pl.world else "free" for pl in panels),
+                "robots": sum(len(pl.tracks) for pl in panels),
+                "rbcs_drawn": sum(len(pl.cells) for pl in panels),
+                "frames": made["frames"],
+                "fps": float(p.fps),
+                "seconds": made["frames"] / float(p.fps),
+                "t_end_tau": made["t_end"],
+                "width": frame_size(spec, p)[0],
+                "height": frame_size(spec, p)[1],
+                "megabytes": megabytes,
+                "render_cpu_s": time.process_time() - cpu,
+            }
             return {"movie": pd.DataFrame([row])}
 
         return record, compute
@@ -453,8 +474,9 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     for r in table.itertuples():
         shape = movie_shape(out / r.file)
         if shape != (r.frames, r.height, r.width):
-            raise ValueError(f"{r.file} reads back as {shape} (frames, height, width), written "
-                             f"as {(r.frames, r.height, r.width)}")  # fmt: skip
+            raise ValueError(
+                f"{r.file} reads back as {shape} (frames, height, width), written as {(r.frames, r.height, r.width)}"
+            )
         rows.append(r._asdict())
     metrics = pd.DataFrame(rows).drop(columns=["Index", "case"], errors="ignore")
     return write_metrics(out, metrics, failed)
@@ -467,9 +489,14 @@ def plot(cfg: DictConfig) -> None:
     metrics = pd.read_csv(out / "metrics.csv")
     hold = int(round(float(cfg.params.hold_s) * float(cfg.params.fps)))
     aspect = (metrics.height / metrics.width).to_numpy()
-    fig, axes = plt.subplots(len(metrics), 2, figsize=(14, 7 * aspect.sum() + 0.5 * len(metrics)),
-                             gridspec_kw={"height_ratios": aspect}, layout="constrained",
-                             squeeze=False)  # fmt: skip
+    fig, axes = plt.subplots(
+        len(metrics),
+        2,
+        figsize=(14, 7 * aspect.sum() + 0.5 * len(metrics)),
+        gridspec_kw={"height_ratios": aspect},
+        layout="constrained",
+        squeeze=False,
+    )
     for row, r in zip(axes, metrics.itertuples(), strict=True):
         frames = read_movie(out / r.file)
         last = len(frames) - 1 - hold

@@ -36,8 +36,7 @@ def cells_table(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray) -> pd
     return pd.DataFrame(np.column_stack([centres, axes, scales]), columns=CELL_COLUMNS)
 
 
-def draw_cells(ax, cells: pd.DataFrame, horizontal: str = "x", vertical: str = "z",
-               **style) -> EllipseCollection:  # fmt: skip
+def draw_cells(ax, cells: pd.DataFrame, horizontal: str = "x", vertical: str = "z", **style) -> EllipseCollection:
     """The cells' outlines projected on the ``(horizontal, vertical)`` plane of a 2-D axes: a
     cell (disc of radius ``4 s``, rim thickness ``2.6 s``) seen along the third axis is an
     ellipse ``4 s`` wide across its axis' projection and ``4 s |n_view| + 1.3 s |n_plane|``
@@ -47,15 +46,20 @@ def draw_cells(ax, cells: pd.DataFrame, horizontal: str = "x", vertical: str = "
     s = cells["s"].to_numpy()
     along = 2 * (4 * s * np.abs(n_w) + 1.3 * s * np.hypot(n_h, n_v))
     kw = {"facecolors": RBC_COLOUR, "edgecolors": "none", "alpha": 0.35, "zorder": 0} | style
-    coll = EllipseCollection(along, 8 * s, np.degrees(np.arctan2(n_v, n_h)), units="xy",
-                             offsets=cells[[horizontal, vertical]].to_numpy(),
-                             offset_transform=ax.transData, **kw)  # fmt: skip
+    coll = EllipseCollection(
+        along,
+        8 * s,
+        np.degrees(np.arctan2(n_v, n_h)),
+        units="xy",
+        offsets=cells[[horizontal, vertical]].to_numpy(),
+        offset_transform=ax.transData,
+        **kw,
+    )
     ax.add_collection(coll)
     return coll
 
 
-def draw_tube(ax, radius: float, z: Sequence[float], centre: tuple[float, float] = (0.0, 0.0),
-              **style) -> None:  # fmt: skip
+def draw_tube(ax, radius: float, z: Sequence[float], centre: tuple[float, float] = (0.0, 0.0), **style) -> None:
     """A straight vessel's wall on a 3-D axes: circles at heights ``z`` and four axial lines."""
     kw = {"color": WALL_COLOUR, "lw": 0.6, "alpha": 0.6} | style
     phi = np.linspace(0, 2 * np.pi, 73)
@@ -63,8 +67,7 @@ def draw_tube(ax, radius: float, z: Sequence[float], centre: tuple[float, float]
     for h in z:
         ax.plot(cx + radius * np.cos(phi), cy + radius * np.sin(phi), np.full_like(phi, h), **kw)
     for p in np.linspace(0, 2 * np.pi, 4, endpoint=False):
-        ax.plot([cx + radius * np.cos(p)] * 2, [cy + radius * np.sin(p)] * 2,
-                [min(z), max(z)], **kw)  # fmt: skip
+        ax.plot([cx + radius * np.cos(p)] * 2, [cy + radius * np.sin(p)] * 2, [min(z), max(z)], **kw)
 
 
 def label_3d(ax, title: str) -> None:
@@ -85,18 +88,17 @@ def variant_name(row) -> str:
     return f"policy {str(row.policy).rstrip('/').split('/')[-1]}"
 
 
-def plot_variants(table: pd.DataFrame, world_name, columns: Sequence[str],
-                  ylabels: Sequence[str], title: str, path) -> None:  # fmt: skip
+def plot_variants(table: pd.DataFrame, world_name, columns: Sequence[str], ylabels: Sequence[str], title: str, path) -> None:
     """A variants figure: per world, each variant's mean over maps with its 95 % interval, beside
     the figure's own learned row (``<column>_main``, black)."""
-    table = table.assign(world=[world_name(r) for r in table.itertuples()],
-                         variant=[variant_name(r) for r in table.itertuples()])  # fmt: skip
+    table = table.assign(
+        world=[world_name(r) for r in table.itertuples()], variant=[variant_name(r) for r in table.itertuples()]
+    )
     worlds = list(dict.fromkeys(table.world))
     variants = list(dict.fromkeys(table.variant))
     x = {w: i for i, w in enumerate(worlds)}
     colour = colours(variants)
-    fig, axes = plt.subplots(1, len(columns), figsize=(5.2 * len(columns), 3.8),
-                             layout="constrained", squeeze=False)  # fmt: skip
+    fig, axes = plt.subplots(1, len(columns), figsize=(5.2 * len(columns), 3.8), layout="constrained", squeeze=False)
     width = 0.6 / (len(variants) + 1)
     for ax, col, ylabel in zip(axes[0], columns, ylabels, strict=True):
         own = "figure's own (learned, plain Algorithm 1)"
@@ -108,15 +110,13 @@ def plot_variants(table: pd.DataFrame, world_name, columns: Sequence[str],
             xs = np.array([x[w] for w in rows.world]) + (k - len(variants) / 2) * width
             mean = rows[c].to_numpy()
             err = np.abs(np.vstack([rows[f"{c}_ci_low"], rows[f"{c}_ci_high"]]) - mean)
-            ax.errorbar(xs, mean, yerr=np.nan_to_num(err), fmt="o", ms=4, capsize=2,
-                        color=colr, label=label)  # fmt: skip
+            ax.errorbar(xs, mean, yerr=np.nan_to_num(err), fmt="o", ms=4, capsize=2, color=colr, label=label)
         ax.set_xticks(range(len(worlds)), worlds, rotation=20, ha="right", fontsize=8)
         ax.set(ylabel=ylabel)
         ax.set_ylim(bottom=0)
         ax.grid(axis="y", lw=0.3)
     handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8,
-               frameon=False)  # fmt: skip
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8, frameon=False)
     fig.suptitle(f"{title} (mean over maps, 95 % t-interval)", fontsize=10)
     save_figure(fig, path)
 

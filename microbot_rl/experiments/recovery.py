@@ -27,9 +27,7 @@ __all__ = ["CASE", "aggregate", "compute_case", "plot"]
 
 def aggregate(cfg: DictConfig) -> pd.DataFrame:
     out = Path(cfg.out_dir)
-    table, failed = validation_table(
-        out, lambda case, rec: dict(zip(("vessel", "rule"), case.split("_", 1), strict=True))
-    )
+    table, failed = validation_table(out, lambda case, rec: dict(zip(("vessel", "rule"), case.split("_", 1), strict=True)))
     overall = table.groupby("rule")[METRICS].mean()
     near = overall[overall.success_fraction >= overall.success_fraction.max() - 0.01]
     table["chosen"] = table.rule == near.speed_ratio.idxmax()
@@ -49,13 +47,20 @@ def plot(cfg: DictConfig) -> None:
         label = rule + (" (chosen)" if g.chosen.any() else "")
         for ax, m in zip(axes, METRICS, strict=True):
             err = np.abs(np.stack([g[m] - g[f"{m}_ci_low"], g[f"{m}_ci_high"] - g[m]]))
-            ax.bar(x, g[m], width, yerr=np.nan_to_num(err), capsize=2, color=f"C{k}",
-                   edgecolor="black" if g.chosen.any() else None, label=label)  # fmt: skip
+            ax.bar(
+                x,
+                g[m],
+                width,
+                yerr=np.nan_to_num(err),
+                capsize=2,
+                color=f"C{k}",
+                edgecolor="black" if g.chosen.any() else None,
+                label=label,
+            )
     for ax in axes:
         ax.set_xticks(np.arange(len(vessels)), vessels)
         ax.set_xlabel("vessel (10 % RBCs)")
-    axes[0].set(ylabel="success fraction", ylim=(0, 1.05),
-                title="success on validation maps (mean, 95 % CI)")  # fmt: skip
+    axes[0].set(ylabel="success fraction", ylim=(0, 1.05), title="success on validation maps (mean, 95 % CI)")
     axes[1].set(ylabel="speed along the path / v_sp", title="speed along the path")
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside right center", fontsize=8, title="rule")

@@ -42,8 +42,7 @@ def run(cfg: DictConfig) -> None:
         if unknown:
             raise ConfigError("case", unknown[0], f"one of {list(cfg.cases)}")
         schema = get_object(f"{module}.CASE")
-        specs = {n: parse_case(n, OmegaConf.to_container(cfg.cases[n], resolve=True), schema)
-                 for n in names}  # fmt: skip
+        specs = {n: parse_case(n, OmegaConf.to_container(cfg.cases[n], resolve=True), schema) for n in names}
         compute = get_method(f"{module}.compute_case")
         failed = [n for n in names if not compute(n, specs[n], cfg)]
         # In a sweep, a failed case must not stop the other jobs: the aggregate stage that

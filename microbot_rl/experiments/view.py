@@ -100,8 +100,7 @@ def rbc_surface(
     p, a = np.meshgrid(np.arange(n_p - 1), np.arange(n_angles), indexing="ij")
     p, a = p.ravel(), a.ravel()
     a1 = (a + 1) % n_angles
-    quad = np.stack([p * n_angles + a, p * n_angles + a1, (p + 1) * n_angles + a1,
-                     (p + 1) * n_angles + a], axis=1)  # fmt: skip
+    quad = np.stack([p * n_angles + a, p * n_angles + a1, (p + 1) * n_angles + a1, (p + 1) * n_angles + a], axis=1)
     tri = np.concatenate([quad[:, [0, 1, 2]], quad[:, [0, 2, 3]]])
     offsets = (np.arange(m) * n_p * n_angles)[:, None, None]
     return verts, (tri[None] + offsets).reshape(-1, 3)
@@ -145,8 +144,7 @@ def _lattice_targets(scene: Scene, start: np.ndarray) -> np.ndarray:
 def _fig4(case: str, spec: fig4.Fig4Case, cfg: DictConfig):
     p = cfg.params
     seeds = [int(s) for s in (spec.map_seeds or p.map_seeds)]
-    world = WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction,
-                      _first_map(seeds, spec.rbc_fraction == 0))  # fmt: skip
+    world = WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction, _first_map(seeds, spec.rbc_fraction == 0))
     return world, fig4.patrol_path(p).sample(1.0), None
 
 
@@ -179,8 +177,7 @@ def case_view(cfg: DictConfig) -> tuple[CaseView, Scene | None]:
     traj = saved[saved.case == case] if len(saved) else saved
     if traj.empty:
         held = sorted(set(saved.case)) if len(saved) else []
-        raise ConfigError("case", case, f"a case whose trajectories {figure}'s plot data holds: "
-                                        f"{held}")  # fmt: skip
+        raise ConfigError("case", case, f"a case whose trajectories {figure}'s plot data holds: {held}")
     if "robot" not in traj:
         traj = traj.assign(robot=0)
     recorded = _recorded_world(Path(cfg.out_dir), case) if world is not None else None
@@ -204,42 +201,86 @@ def case_figure(view: CaseView, scene: Scene | None) -> go.Figure:
         z_low, z_high = scene.vessel.bounds()[0][2], scene.vessel.bounds()[1][2]
         wall = wall_surface(scene.vessel, z_low, z_high, n_theta=48, n_z=80)
         if wall is not None:
-            fig.add_trace(go.Surface(x=wall[0], y=wall[1], z=wall[2], opacity=0.15,
-                                     colorscale=[[0, "#8c99bf"], [1, "#8c99bf"]],
-                                     showscale=False, name="vessel wall", showlegend=True,
-                                     hoverinfo="skip"))  # fmt: skip
+            fig.add_trace(
+                go.Surface(
+                    x=wall[0],
+                    y=wall[1],
+                    z=wall[2],
+                    opacity=0.15,
+                    colorscale=[[0, "#8c99bf"], [1, "#8c99bf"]],
+                    showscale=False,
+                    name="vessel wall",
+                    showlegend=True,
+                    hoverinfo="skip",
+                )
+            )
         if scene.n_rbc:
             verts, tri = rbc_surface(scene.centres, scene.axes, scene.scales)
-            fig.add_trace(go.Mesh3d(x=verts[:, 0], y=verts[:, 1], z=verts[:, 2], i=tri[:, 0],
-                                    j=tri[:, 1], k=tri[:, 2], color="#c62828", opacity=0.3,
-                                    flatshading=True, name=f"RBCs ({scene.n_rbc})",
-                                    showlegend=True, hoverinfo="skip"))  # fmt: skip
+            fig.add_trace(
+                go.Mesh3d(
+                    x=verts[:, 0],
+                    y=verts[:, 1],
+                    z=verts[:, 2],
+                    i=tri[:, 0],
+                    j=tri[:, 1],
+                    k=tri[:, 2],
+                    color="#c62828",
+                    opacity=0.3,
+                    flatshading=True,
+                    name=f"RBCs ({scene.n_rbc})",
+                    showlegend=True,
+                    hoverinfo="skip",
+                )
+            )
     if view.path is not None:
-        fig.add_trace(go.Scatter3d(x=view.path[:, 0], y=view.path[:, 1], z=view.path[:, 2],
-                                   mode="lines", line={"color": "black", "width": 3,
-                                                       "dash": "dash"},
-                                   name="path"))  # fmt: skip
+        fig.add_trace(
+            go.Scatter3d(
+                x=view.path[:, 0],
+                y=view.path[:, 1],
+                z=view.path[:, 2],
+                mode="lines",
+                line={"color": "black", "width": 3, "dash": "dash"},
+                name="path",
+            )
+        )
     for i, (robot, r) in enumerate(view.trajectories.groupby("robot")):
-        fig.add_trace(go.Scatter3d(x=r.x, y=r.y, z=r.z, mode="lines",
-                                   line={"width": 3}, name=f"robot {robot}",
-                                   legendgroup="robots", showlegend=i < 8))  # fmt: skip
+        fig.add_trace(
+            go.Scatter3d(
+                x=r.x,
+                y=r.y,
+                z=r.z,
+                mode="lines",
+                line={"width": 3},
+                name=f"robot {robot}",
+                legendgroup="robots",
+                showlegend=i < 8,
+            )
+        )
     t = view.targets
-    fig.add_trace(go.Scatter3d(x=t[:, 0], y=t[:, 1], z=t[:, 2], mode="markers",
-                               marker={"symbol": "diamond", "size": 5, "color": "gold",
-                                       "line": {"color": "black", "width": 1}},
-                               name="targets" if len(t) > 1 else "target"))  # fmt: skip
+    fig.add_trace(
+        go.Scatter3d(
+            x=t[:, 0],
+            y=t[:, 1],
+            z=t[:, 2],
+            mode="markers",
+            marker={"symbol": "diamond", "size": 5, "color": "gold", "line": {"color": "black", "width": 1}},
+            name="targets" if len(t) > 1 else "target",
+        )
+    )
     axis, n = {"showbackground": False}, view.trajectories.robot.nunique()
     where = "free space, no map" if view.world is None else f"map from the {view.source}"
-    fig.add_annotation(text=where, xref="paper", yref="paper", x=0,
-                       y=0, showarrow=False, font={"size": 11, "color": "#555"})  # fmt: skip
+    fig.add_annotation(text=where, xref="paper", yref="paper", x=0, y=0, showarrow=False, font={"size": 11, "color": "#555"})
     fig.update_layout(
-        title={"text": f"{view.title}: {n} robot{'s' * (n != 1)}",
-               "font": {"size": 15}},
-        scene={"xaxis": {**axis, "title": {"text": "x (a)"}},
-               "yaxis": {**axis, "title": {"text": "y (a)"}},
-               "zaxis": {**axis, "title": {"text": "z (a)"}}, "aspectmode": "data"},
-        legend={"itemsizing": "constant"}, margin={"l": 0, "r": 0, "t": 40, "b": 0},
-    )  # fmt: skip
+        title={"text": f"{view.title}: {n} robot{'s' * (n != 1)}", "font": {"size": 15}},
+        scene={
+            "xaxis": {**axis, "title": {"text": "x (a)"}},
+            "yaxis": {**axis, "title": {"text": "y (a)"}},
+            "zaxis": {**axis, "title": {"text": "z (a)"}},
+            "aspectmode": "data",
+        },
+        legend={"itemsizing": "constant"},
+        margin={"l": 0, "r": 0, "t": 40, "b": 0},
+    )
     return fig
 
 

@@ -57,9 +57,7 @@ class CurriculumCallback(BaseCallback):
         if density_start is not None:
             check_range("curriculum.density_start", density_start, 0.0, 0.25)
         self.density_end = check_range("curriculum.density_end", density_end, 0.0, 0.25)
-        self.density_t_d = check_range(
-            "curriculum.density_t_d", density_t_d, 0.0, low_inclusive=False
-        )
+        self.density_t_d = check_range("curriculum.density_t_d", density_t_d, 0.0, low_inclusive=False)
         self.episodes = 0
 
     @property
@@ -70,9 +68,7 @@ class CurriculumCallback(BaseCallback):
     def density_cap(self) -> float | None:
         if self.density_start is None:
             return None
-        return curriculum_fraction(
-            self.episodes, self.density_start, self.density_end, self.density_t_d
-        )
+        return curriculum_fraction(self.episodes, self.density_start, self.density_end, self.density_t_d)
 
     def _apply(self) -> None:
         self.training_env.env_method("set_curriculum", self.fraction)

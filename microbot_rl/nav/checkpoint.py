@@ -26,8 +26,7 @@ FILES = ("model.zip", "replay_buffer.pkl", "state.json")
 _STEP = re.compile(r"^step_(\d+)$")
 
 
-def write_checkpoint(root: Path, model: OffPolicyAlgorithm, state: dict[str, Any],
-                     keep: int = 2) -> Path:  # fmt: skip
+def write_checkpoint(root: Path, model: OffPolicyAlgorithm, state: dict[str, Any], keep: int = 2) -> Path:
     """Write ``model``, its replay buffer and ``state`` as ``root/step_<n>``; keep the newest
     ``keep`` checkpoints."""
     root = Path(root)

@@ -275,9 +275,7 @@ TRAINING: Table = {
 }
 
 
-def check_node(
-    prefix: str, node: Any, table: Table, *, closed: bool = True, label: str | None = None
-) -> None:
+def check_node(prefix: str, node: Any, table: Table, *, closed: bool = True, label: str | None = None) -> None:
     """Check the mapping ``node`` (config path ``prefix``) against ``table``.
 
     :param closed: refuse keys ``table`` does not list

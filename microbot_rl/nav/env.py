@@ -91,8 +91,7 @@ class MicrobotNavEnv(gym.Env):
     ) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ConfigError("env.render_mode", render_mode,
-                              f"null or one of {self.metadata['render_modes']}")  # fmt: skip
+            raise ConfigError("env.render_mode", render_mode, f"null or one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
         self._canvas: FrameCanvas | None = None
         if len(scenes) == 0:
@@ -100,13 +99,9 @@ class MicrobotNavEnv(gym.Env):
         self.scenes = list(scenes)
         w = np.ones(len(scenes)) if weights is None else np.asarray(weights, dtype=np.float64)
         if w.shape != (len(scenes),) or np.any(w < 0) or w.sum() <= 0:
-            raise ConfigError(
-                "env.weights", list(w), f"{len(scenes)} non-negative numbers, not all 0"
-            )
+            raise ConfigError("env.weights", list(w), f"{len(scenes)} non-negative numbers, not all 0")
         self.weights = w / w.sum()
-        self._fractions = np.array([
-            s.spec.rbc_fraction if s.spec is not None else s.rbc_fraction() for s in self.scenes
-        ])  # fmt: skip
+        self._fractions = np.array([s.spec.rbc_fraction if s.spec is not None else s.rbc_fraction() for s in self.scenes])
         self._draw = self.weights
         self.physics = physics or RobotParams(noise=False)
         self.sensor = sensor or VoxelSensor()
@@ -142,9 +137,7 @@ class MicrobotNavEnv(gym.Env):
     def _obs(self) -> dict[str, np.ndarray]:
         sim = self._sim
         voxels = self.sensor.sense(sim.scene.arrays, sim.pos, sim.ori)
-        return {
-            k: v[0] for k, v in build_observation(sim.pos, sim.ori, voxels, self._target).items()
-        }
+        return {k: v[0] for k, v in build_observation(sim.pos, sim.ori, voxels, self._target).items()}
 
     def _info(self, collided: bool = False) -> dict[str, Any]:
         d = float(self.task.distance(self._sim.pos[0], self._target[0]))
@@ -185,13 +178,13 @@ class MicrobotNavEnv(gym.Env):
     def render(self) -> np.ndarray | None:
         """The current state as an ``(H, W, 3)`` ``uint8`` frame (see Render)."""
         if self.render_mode is None:
-            gym.logger.warn("MicrobotNavEnv.render() was called without a render mode: make the "
-                            'env with render_mode="rgb_array"')  # fmt: skip
+            gym.logger.warn(
+                'MicrobotNavEnv.render() was called without a render mode: make the env with render_mode="rgb_array"'
+            )
             return None
         if self._canvas is None:
             self._canvas = FrameCanvas(*self.render_size)
         sim = self._sim
         d = float(self.task.distance(sim.pos[0], self._target[0]))
         title = f"step {self._steps}, target {d:.1f} a away"
-        return render_state(self._canvas, sim.scene, sim.pos[0], sim.ori[0], self._target[0],
-                            self.sensor, title)  # fmt: skip
+        return render_state(self._canvas, sim.scene, sim.pos[0], sim.ori[0], self._target[0], self.sensor, title)

@@ -26,15 +26,11 @@ def steering_frame_torch(p: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     a = torch.stack([-py, px, zero], -1)
     b = torch.stack([zero, -pz, py], -1)
     na = a.norm(dim=-1, keepdim=True)
-    q1 = torch.where(
-        na > 1e-9, a / na.clamp_min(1e-12), b / b.norm(dim=-1, keepdim=True).clamp_min(1e-12)
-    )
+    q1 = torch.where(na > 1e-9, a / na.clamp_min(1e-12), b / b.norm(dim=-1, keepdim=True).clamp_min(1e-12))
     return q1, torch.linalg.cross(p, q1)
 
 
-def robot_frame_target(
-    achieved: torch.Tensor, desired: torch.Tensor, p: torch.Tensor
-) -> torch.Tensor:
+def robot_frame_target(achieved: torch.Tensor, desired: torch.Tensor, p: torch.Tensor) -> torch.Tensor:
     """Target relative to the robot in its frame ``(p, q1, q2)``, clipped and scaled."""
     p = p / p.norm(dim=-1, keepdim=True).clamp_min(1e-12)
     q1, q2 = steering_frame_torch(p)
@@ -58,17 +54,25 @@ def conv_trunk(arch: str, size: int) -> nn.Sequential:
     ``cpu``: two strided Conv3d(k3) layers (8, 16 channels), ~50x fewer multiply-adds."""
     if arch == "paper":
         return nn.Sequential(
-            nn.Conv3d(1, 32, 2, padding=1), nn.BatchNorm3d(32), nn.ReLU(), nn.MaxPool3d(2),
-            nn.Conv3d(32, 64, 2, padding=1), nn.BatchNorm3d(64), nn.ReLU(), nn.MaxPool3d(2),
+            nn.Conv3d(1, 32, 2, padding=1),
+            nn.BatchNorm3d(32),
+            nn.ReLU(),
+            nn.MaxPool3d(2),
+            nn.Conv3d(32, 64, 2, padding=1),
+            nn.BatchNorm3d(64),
+            nn.ReLU(),
+            nn.MaxPool3d(2),
             nn.Flatten(),
-        )  # fmt: skip
+        )
     if arch == "cpu":
         stride = 2 if size >= 9 else 1
         return nn.Sequential(
-            nn.Conv3d(1, 8, 3, stride=stride), nn.ReLU(),
-            nn.Conv3d(8, 16, 3, stride=2 if size >= 20 else 1), nn.ReLU(),
+            nn.Conv3d(1, 8, 3, stride=stride),
+            nn.ReLU(),
+            nn.Conv3d(8, 16, 3, stride=2 if size >= 20 else 1),
+            nn.ReLU(),
             nn.Flatten(),
-        )  # fmt: skip
+        )
     raise ValueError(f"policy.arch = {arch!r}; allowed: {', '.join(map(repr, ARCHS))}")
 
 

@@ -44,9 +44,7 @@ class DecayingOUNoise(ActionNoise):
 
     def __call__(self) -> np.ndarray:
         self._x = (
-            self._x
-            - self.theta * self._x * self.dt
-            + self.sigma * np.sqrt(self.dt) * self._rng.standard_normal(self._x.shape)
+            self._x - self.theta * self._x * self.dt + self.sigma * np.sqrt(self.dt) * self._rng.standard_normal(self._x.shape)
         )
         self.calls += 1
         return self._x.astype(np.float32)

@@ -44,9 +44,7 @@ def unpack_voxels(packed: np.ndarray, size: int) -> np.ndarray:
     return flat.reshape(len(packed), size, size, size)
 
 
-def build_observation(
-    pos: np.ndarray, ori: np.ndarray, voxels: np.ndarray, targets: np.ndarray
-) -> dict[str, np.ndarray]:
+def build_observation(pos: np.ndarray, ori: np.ndarray, voxels: np.ndarray, targets: np.ndarray) -> dict[str, np.ndarray]:
     """Batched observation dict from simulator state, sensed voxels and targets."""
     return {
         "observation": ori.astype(np.float32),

@@ -119,5 +119,4 @@ def export_model_zip(path: str | Path, out: str | Path | None = None) -> Path:
     return atomic_write(out, lambda tmp: model.save(tmp))
 
 
-__all__ = ["DEVICES", "LoadedPolicy", "check_device", "export_model_zip", "is_device",
-           "load_policy"]  # fmt: skip
+__all__ = ["DEVICES", "LoadedPolicy", "check_device", "export_model_zip", "is_device", "load_policy"]

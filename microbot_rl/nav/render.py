@@ -40,8 +40,7 @@ TARGET_COLOUR = "gold"
 RIM_VERTICES = 18
 
 
-def rbc_rims(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray,
-             n: int = RIM_VERTICES) -> np.ndarray:  # fmt: skip
+def rbc_rims(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray, n: int = RIM_VERTICES) -> np.ndarray:
     """Rim polygons ``(M, n, 3)``: circles of radius ``4 s`` about the centres, normal to the
     axes (the outline of each cell's disc)."""
     centres = np.asarray(centres, float).reshape(-1, 3)
@@ -56,8 +55,9 @@ def rbc_rims(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray,
     return centres[:, None, :] + radius * ring
 
 
-def wall_surface(vessel: Vessel, z_low: float, z_high: float, n_theta: int = 40,
-                 n_z: int = 60) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:  # fmt: skip
+def wall_surface(
+    vessel: Vessel, z_low: float, z_high: float, n_theta: int = 40, n_z: int = 60
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Grid ``X, Y, Z`` of the lumen's wall between ``z_low`` and ``z_high`` (clipped to the
     vessel); ``None`` in free space."""
     if not isinstance(vessel, StraightVessel | CurvedVessel):
@@ -80,15 +80,12 @@ def cube_edges(centre: np.ndarray, ori: np.ndarray, edge: float) -> np.ndarray:
     p = p / np.linalg.norm(p)
     q1, q2 = frames(np.ascontiguousarray(p))
     basis = np.concatenate([p, q1, q2]) * (edge / 2)
-    corners = {s: np.asarray(centre, float) + np.asarray(s) @ basis
-               for s in itertools.product((-1, 1), repeat=3)}  # fmt: skip
-    pairs = [(a, b) for a, b in itertools.combinations(corners, 2)
-             if sum(x != y for x, y in zip(a, b, strict=True)) == 1]  # fmt: skip
+    corners = {s: np.asarray(centre, float) + np.asarray(s) @ basis for s in itertools.product((-1, 1), repeat=3)}
+    pairs = [(a, b) for a, b in itertools.combinations(corners, 2) if sum(x != y for x, y in zip(a, b, strict=True)) == 1]
     return np.array([[corners[a], corners[b]] for a, b in pairs])
 
 
-def cells_in_box(scene: Scene, low: np.ndarray, high: np.ndarray,
-                 margin: float = 8.0) -> np.ndarray:  # fmt: skip
+def cells_in_box(scene: Scene, low: np.ndarray, high: np.ndarray, margin: float = 8.0) -> np.ndarray:
     """Indices of the scene's RBCs whose centres lie in the box grown by ``margin``."""
     c = scene.centres
     inside = np.all((c >= np.asarray(low) - margin) & (c <= np.asarray(high) + margin), axis=1)
@@ -107,13 +104,11 @@ class FrameCanvas:
 
     DPI = 100
 
-    def __init__(self, width: int = 480, height: int = 480, n_panels: int = 1,
-                 title: float = 0.08) -> None:  # fmt: skip
+    def __init__(self, width: int = 480, height: int = 480, n_panels: int = 1, title: float = 0.08) -> None:
         self.fig = Figure(figsize=(width / self.DPI, height / self.DPI), dpi=self.DPI)
         FigureCanvasAgg(self.fig)
         self.fig.subplots_adjust(left=0.0, right=1.0, bottom=0.02, top=1.0 - title, wspace=0.0)
-        self.panels = [self.fig.add_subplot(1, n_panels, i + 1, projection="3d")
-                       for i in range(n_panels)]  # fmt: skip
+        self.panels = [self.fig.add_subplot(1, n_panels, i + 1, projection="3d") for i in range(n_panels)]
         self.size = (height, width)
 
     def array(self) -> np.ndarray:
@@ -157,54 +152,51 @@ def draw_wall(ax, vessel: Vessel, z_low: float, z_high: float, clip: bool = Fals
     grid = wall_surface(vessel, z_low, z_high)
     if grid is None:
         return []
-    surface = ax.plot_surface(*grid, color=WALL_COLOUR, alpha=0.12, linewidth=0, shade=False,
-                              rstride=1, cstride=1, axlim_clip=clip, zorder=1)  # fmt: skip
-    rings = [ax.plot(grid[0][i], grid[1][i], grid[2][i], color=WALL_COLOUR, lw=0.5, alpha=0.6,
-                     axlim_clip=clip, zorder=1)[0] for i in (0, -1)]  # fmt: skip
+    surface = ax.plot_surface(
+        *grid, color=WALL_COLOUR, alpha=0.12, linewidth=0, shade=False, rstride=1, cstride=1, axlim_clip=clip, zorder=1
+    )
+    rings = [
+        ax.plot(grid[0][i], grid[1][i], grid[2][i], color=WALL_COLOUR, lw=0.5, alpha=0.6, axlim_clip=clip, zorder=1)[0]
+        for i in (0, -1)
+    ]
     return [surface, *rings]
 
 
-def draw_rbcs(ax, scene: Scene, index: np.ndarray | None = None,
-              clip: bool = False) -> Poly3DCollection:  # fmt: skip
+def draw_rbcs(ax, scene: Scene, index: np.ndarray | None = None, clip: bool = False) -> Poly3DCollection:
     """The scene's RBCs (those of ``index``; all if None) as translucent rim discs."""
     idx = np.arange(scene.n_rbc) if index is None else np.asarray(index, int)
     rims = rbc_rims(scene.centres[idx], scene.axes[idx], scene.scales[idx])
-    discs = Poly3DCollection(list(rims), facecolor=RBC_FACE, edgecolor=RBC_EDGE, linewidth=0.3,
-                             axlim_clip=clip, zorder=2)  # fmt: skip
+    discs = Poly3DCollection(list(rims), facecolor=RBC_FACE, edgecolor=RBC_EDGE, linewidth=0.3, axlim_clip=clip, zorder=2)
     ax.add_collection3d(discs)
     return discs
 
 
-def draw_sensor(ax, pos: np.ndarray, ori: np.ndarray, sensor: VoxelSensor,
-                voxels: np.ndarray | None = None) -> list:  # fmt: skip
+def draw_sensor(ax, pos: np.ndarray, ori: np.ndarray, sensor: VoxelSensor, voxels: np.ndarray | None = None) -> list:
     """The sensor cube about ``pos`` (aligned with the robot's frame) and, given ``voxels``
     (the ``(n, n, n)`` reading), the centres of its blocked voxels as points."""
-    edges = Line3DCollection(cube_edges(pos, ori, sensor.range), colors=SENSOR_COLOUR,
-                             linewidths=0.7, alpha=0.8, zorder=3)  # fmt: skip
+    edges = Line3DCollection(cube_edges(pos, ori, sensor.range), colors=SENSOR_COLOUR, linewidths=0.7, alpha=0.8, zorder=3)
     ax.add_collection3d(edges)
     out = [edges]
     if voxels is not None:
         centres = sensor.voxel_centres(pos, ori)[0][np.asarray(voxels, bool)]
         if len(centres):
-            out.append(ax.scatter(*centres.T, s=1.0, color=SENSOR_COLOUR, alpha=0.35,
-                                  depthshade=False, zorder=3))  # fmt: skip
+            out.append(ax.scatter(*centres.T, s=1.0, color=SENSOR_COLOUR, alpha=0.35, depthshade=False, zorder=3))
     return out
 
 
-def draw_robots(ax, pos: np.ndarray, ori: np.ndarray | None = None, colours="k",
-                tick: float = 4.0, size: float = 12.0, clip: bool = False) -> list:  # fmt: skip
+def draw_robots(
+    ax, pos: np.ndarray, ori: np.ndarray | None = None, colours="k", tick: float = 4.0, size: float = 12.0, clip: bool = False
+) -> list:
     """Robots as dots at ``pos`` ``(N, 3)`` (one colour, or one per robot) with, given ``ori``,
     a tick ``tick`` a long along their orientation. The dots are the first artist returned;
     :func:`move_points` moves them."""
     pos = np.asarray(pos, float).reshape(-1, 3)
-    dots = ax.scatter(*pos.T, s=size, c=colours, edgecolors="k", linewidths=0.5,
-                      depthshade=False, zorder=5, axlim_clip=clip)  # fmt: skip
+    dots = ax.scatter(*pos.T, s=size, c=colours, edgecolors="k", linewidths=0.5, depthshade=False, zorder=5, axlim_clip=clip)
     out = [dots]
     if ori is not None:
         ori = np.asarray(ori, float).reshape(-1, 3)
         ticks = np.stack([pos, pos + tick * ori / np.linalg.norm(ori, axis=1, keepdims=True)], 1)
-        out.append(ax.add_collection3d(Line3DCollection(ticks, colors=colours, linewidths=1.2,
-                                                        zorder=5)))  # fmt: skip
+        out.append(ax.add_collection3d(Line3DCollection(ticks, colors=colours, linewidths=1.2, zorder=5)))
     return out
 
 
@@ -218,8 +210,7 @@ def move_points(dots, pos: np.ndarray, clip: bool = False) -> None:
 def draw_targets(ax, targets: np.ndarray, marker: str = "*", size: float = 9.0) -> list:
     """Targets ``(N, 3)`` as markers."""
     t = np.asarray(targets, float).reshape(-1, 3)
-    return [ax.plot(*t.T, marker, color=TARGET_COLOUR, mec="k", mew=0.4, ms=size, ls="none",
-                    zorder=4)[0]]  # fmt: skip
+    return [ax.plot(*t.T, marker, color=TARGET_COLOUR, mec="k", mew=0.4, ms=size, ls="none", zorder=4)[0]]
 
 
 def render_state(

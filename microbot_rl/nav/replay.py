@@ -44,23 +44,25 @@ class NStepHerReplayBuffer(HerReplayBuffer):
     :param held_step: a transition is held if the robot moved less than this (a)
     """
 
-    def __init__(self, *args: Any, n_steps: int = 1, gamma: float | None = None,
-                 held_share: float = 0.0, held_step: float = 1.0,
-                 **kwargs: Any) -> None:  # fmt: skip
+    def __init__(
+        self,
+        *args: Any,
+        n_steps: int = 1,
+        gamma: float | None = None,
+        held_share: float = 0.0,
+        held_step: float = 1.0,
+        **kwargs: Any,
+    ) -> None:
         super().__init__(*args, **kwargs)
         self.held_share = check_range("algo.her.held_share", held_share, 0.0, 1.0)
         self.held_step = check_range("algo.her.held_step", held_step, 0.0, low_inclusive=False)
         self.held = np.zeros((self.buffer_size, self.n_envs), dtype=bool)
         self.n_steps = int(check_range("algo.her.n_steps", n_steps, 1))
         if self.n_steps > 1 and gamma is None:
-            raise ConfigError(
-                "algo.gamma", None, "the algorithm's gamma, with algo.her.n_steps > 1"
-            )
-        self.gamma = float(check_range("algo.gamma", 0.99 if gamma is None else gamma, 0.0, 1.0,
-                                       high_inclusive=False))  # fmt: skip
+            raise ConfigError("algo.gamma", None, "the algorithm's gamma, with algo.her.n_steps > 1")
+        self.gamma = float(check_range("algo.gamma", 0.99 if gamma is None else gamma, 0.0, 1.0, high_inclusive=False))
 
-    def add(self, obs: dict[str, np.ndarray], next_obs: dict[str, np.ndarray], *args: Any,
-            **kwargs: Any) -> None:  # fmt: skip
+    def add(self, obs: dict[str, np.ndarray], next_obs: dict[str, np.ndarray], *args: Any, **kwargs: Any) -> None:
         step = next_obs["achieved_goal"] - obs["achieved_goal"]
         self.held[self.pos] = np.linalg.norm(step, axis=-1) < self.held_step
         super().add(obs, next_obs, *args, **kwargs)
@@ -85,16 +87,18 @@ class NStepHerReplayBuffer(HerReplayBuffer):
         goals[:n_virtual] = self._sample_goals(batch_indices[:n_virtual], env_indices[:n_virtual])
         return self.n_step_samples(batch_indices, env_indices, goals, env)
 
-    def n_step_samples(self, batch_indices: np.ndarray, env_indices: np.ndarray,
-                       goals: np.ndarray, env: VecNormalize | None = None,
-                       ) -> DictReplayBufferSamples:  # fmt: skip
+    def n_step_samples(
+        self,
+        batch_indices: np.ndarray,
+        env_indices: np.ndarray,
+        goals: np.ndarray,
+        env: VecNormalize | None = None,
+    ) -> DictReplayBufferSamples:
         """The transitions at ``(batch_indices, env_indices)`` with desired goal ``goals``,
         their ``n_steps``-step returns and the bootstrap state ``m <= n_steps`` steps on (cut
         at the episode's last stored step or its first true termination)."""
         n = self.n_steps
-        ep_end = (
-            self.ep_start[batch_indices, env_indices] + self.ep_length[batch_indices, env_indices]
-        )
+        ep_end = self.ep_start[batch_indices, env_indices] + self.ep_length[batch_indices, env_indices]
         in_episode = (ep_end - batch_indices) % self.buffer_size  # steps left, >= 1
         in_episode[in_episode == 0] = self.buffer_size
         ks = np.arange(n)[None, :]
@@ -112,9 +116,7 @@ class NStepHerReplayBuffer(HerReplayBuffer):
             "compute_reward",
             achieved.reshape(batch * n, goal_dim),
             np.repeat(goals, n, axis=0),
-            list(copy.deepcopy(self.infos[idx, envs].reshape(-1)))
-            if self.copy_info_dict
-            else [{} for _ in range(batch * n)],
+            list(copy.deepcopy(self.infos[idx, envs].reshape(-1))) if self.copy_info_dict else [{} for _ in range(batch * n)],
             indices=[0],
         )[0]
         rewards = self._normalize_reward(rewards.astype(np.float32).reshape(batch, n), env)
@@ -128,9 +130,7 @@ class NStepHerReplayBuffer(HerReplayBuffer):
         return DictReplayBufferSamples(
             observations={k: self.to_torch(v) for k, v in self._normalize_obs(obs, env).items()},
             actions=self.to_torch(self.actions[batch_indices, env_indices]),
-            next_observations={
-                k: self.to_torch(v) for k, v in self._normalize_obs(next_obs, env).items()
-            },
+            next_observations={k: self.to_torch(v) for k, v in self._normalize_obs(next_obs, env).items()},
             dones=self.to_torch(dones).reshape(-1, 1),
             rewards=self.to_torch(returns.astype(np.float32)),
             discounts=self.to_torch((self.gamma ** (last + 1)).astype(np.float32).reshape(-1, 1)),

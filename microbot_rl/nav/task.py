@@ -50,13 +50,9 @@ class ReachTarget:
         lookahead: tuple[float, float] = (13.0, 30.0),
         blocked_fraction: float = 0.0,
     ) -> None:
-        self.arrival_threshold = check_range(
-            "env.task.arrival_threshold", arrival_threshold, 0.0, low_inclusive=False
-        )
+        self.arrival_threshold = check_range("env.task.arrival_threshold", arrival_threshold, 0.0, low_inclusive=False)
         self.min_distance = check_range("env.task.min_distance", min_distance, 0.0)
-        self.max_distance = check_range(
-            "env.task.max_distance", max_distance, self.min_distance, low_inclusive=False
-        )
+        self.max_distance = check_range("env.task.max_distance", max_distance, self.min_distance, low_inclusive=False)
         self.path_fraction = check_range("env.task.path_fraction", path_fraction, 0.0, 1.0)
         if len(lookahead) != 2:
             raise ConfigError("env.task.lookahead", list(lookahead), "[low, high], 0 < low <= high")
@@ -67,17 +63,16 @@ class ReachTarget:
         self.blocked_fraction = check_range("env.task.blocked_fraction", blocked_fraction, 0.0, 1.0)
         if self.path_fraction + self.blocked_fraction > 1.0:
             raise ConfigError(
-                "env.task.blocked_fraction", blocked_fraction,
+                "env.task.blocked_fraction",
+                blocked_fraction,
                 f"[0, 1 - env.task.path_fraction] = [0, {1.0 - self.path_fraction:g}]",
-            )  # fmt: skip
+            )
         self.curriculum_fraction = 1.0
         self.set_curriculum(curriculum_fraction)
 
     def set_curriculum(self, fraction: float) -> None:
         """Curriculum hook: draw distances up to ``fraction * max_distance`` from now on."""
-        self.curriculum_fraction = check_range(
-            "ReachTarget.set_curriculum: fraction", fraction, 0.0, 1.0, argument=True
-        )
+        self.curriculum_fraction = check_range("ReachTarget.set_curriculum: fraction", fraction, 0.0, 1.0, argument=True)
 
     @property
     def distance_cap(self) -> float:
@@ -94,9 +89,7 @@ class ReachTarget:
         """``0`` if arrived, else ``-1``; float32, any batch shape."""
         return -(~self.is_success(achieved, desired)).astype(np.float32)
 
-    def sample_target(
-        self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 1000
-    ) -> np.ndarray:
+    def sample_target(self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 1000) -> np.ndarray:
         """A free point whose inf-norm distance from ``start`` is uniform in
         ``[min_distance, distance_cap]`` (direction uniform over the cube's surface), or, in a
         share ``path_fraction`` of the calls, a path target, and in a share
@@ -115,9 +108,7 @@ class ReachTarget:
                 return target
         return self._uniform_target(rng, scene, start, tries)
 
-    def _uniform_target(
-        self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 1000
-    ) -> np.ndarray:
+    def _uniform_target(self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 1000) -> np.ndarray:
         for _ in range(tries):
             d = rng.uniform(self.min_distance, self.distance_cap)
             offset = rng.uniform(-d, d, 3)
@@ -125,28 +116,19 @@ class ReachTarget:
             target = start + offset
             if not scene.blocked(target[None])[0]:
                 return target
-        raise RuntimeError(
-            f"no free target within {self.distance_cap} a of {start.tolist()} after {tries} tries"
-        )
+        raise RuntimeError(f"no free target within {self.distance_cap} a of {start.tolist()} after {tries} tries")
 
-    def _path_target(
-        self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 20
-    ) -> np.ndarray | None:
+    def _path_target(self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 20) -> np.ndarray | None:
         lo, hi = self.lookahead
         hi = max(min(hi, self.distance_cap), self.min_distance)
         for _ in range(tries):
             path = random_path_through(scene.vessel, start, rng, length=2.0 * self.lookahead[1])
             target = point_ahead(path.points, start, rng.uniform(min(lo, hi), hi))
-            if (
-                self.distance(start, target) >= self.min_distance
-                and not scene.blocked(target[None])[0]
-            ):
+            if self.distance(start, target) >= self.min_distance and not scene.blocked(target[None])[0]:
                 return target
         return None
 
-    def _blocked_target(
-        self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 20
-    ) -> np.ndarray | None:
+    def _blocked_target(self, rng: np.random.Generator, scene: Scene, start: np.ndarray, tries: int = 20) -> np.ndarray | None:
         for _ in range(tries):
             target = self._uniform_target(rng, scene, start)
             if segment_blocked(scene, start, target):

@@ -62,8 +62,16 @@ from microbot_rl.provenance import (
 )
 
 #: What a shipped policy directory holds.
-SHIPPED_FILES = ("policy.pt", "model.zip", "config.yaml", "command.txt", "provenance.json",
-                 "summary.json", "learning_curve.csv", "learning_curve.png")  # fmt: skip
+SHIPPED_FILES = (
+    "policy.pt",
+    "model.zip",
+    "config.yaml",
+    "command.txt",
+    "provenance.json",
+    "summary.json",
+    "learning_curve.csv",
+    "learning_curve.png",
+)
 
 
 def policy_kwargs(cfg: DictConfig) -> dict:
@@ -211,9 +219,11 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
     total = cfg.total_timesteps
     algo_name = cfg.algo.get("name", "ddpg")
     env = make_vec_env(
-        lambda: instantiate(cfg.env), n_envs=cfg.n_envs,
-        seed=cfg.seed, vec_env_cls=DummyVecEnv,
-    )  # fmt: skip
+        lambda: instantiate(cfg.env),
+        n_envs=cfg.n_envs,
+        seed=cfg.seed,
+        vec_env_cls=DummyVecEnv,
+    )
     curriculum = CurriculumCallback(**cfg.curriculum)
     wall_before = 0.0
     resumed_from = None
@@ -223,8 +233,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         old_curve = resumed_from.parent.parent / "learning_curve.csv"
         if old_curve.is_file() and not (run_dir / "learning_curve.csv").exists():
             curve = pd.read_csv(old_curve)  # rows past the checkpoint were lost with the run
-            atomic_write_csv(curve[curve.timesteps <= model.num_timesteps],
-                             run_dir / "learning_curve.csv")  # fmt: skip
+            atomic_write_csv(curve[curve.timesteps <= model.num_timesteps], run_dir / "learning_curve.csv")
         wall_before = state.get("wall_clock_s", 0.0)
         curriculum.episodes = state["curriculum_episodes"]
         noise = model.action_noise
@@ -244,13 +253,10 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         sensor=instantiate(cfg.sensor),
         physics=dataclasses.replace(instantiate(cfg.physics), noise=True),
     )
-    eval_cb = LowLevelEvalCallback(evaluator, run_dir / "learning_curve.csv", ev.eval_freq,
-                                   curriculum)  # fmt: skip
+    eval_cb = LowLevelEvalCallback(evaluator, run_dir / "learning_curve.csv", ev.eval_freq, curriculum)
     eval_cb.wall_offset = wall_before
     eval_cb._last = model.num_timesteps  # a resumed run does not re-evaluate at once
-    ckpt = CheckpointCallback(
-        run_dir / "checkpoint", cfg.callbacks.checkpoint.save_freq, curriculum, wall_before
-    )
+    ckpt = CheckpointCallback(run_dir / "checkpoint", cfg.callbacks.checkpoint.save_freq, curriculum, wall_before)
     callbacks = [curriculum, eval_cb, ckpt]
     if cfg.get("max_wall_clock_s"):
         callbacks.append(WallClockLimit(cfg.max_wall_clock_s, wall_before))
@@ -297,10 +303,9 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         "command": prov["command"],
         "git_commit": prov["git_commit"],
         "parent": prov["parent"],
-        "final_eval": {k: (None if isinstance(v, float) and np.isnan(v) else v)
-                       for k, v in final.items()},
+        "final_eval": {k: (None if isinstance(v, float) and np.isnan(v) else v) for k, v in final.items()},
         "torch": torch.__version__,
-    }  # fmt: skip
+    }
     atomic_write(run_dir / "summary.json", lambda t: t.write_text(json.dumps(summary, indent=2)))
     export_model_zip(run_dir)  # the same weights as an SB3 model file (DDPG.load, the RL Zoo)
     plot_learning_curve(run_dir / "learning_curve.csv", run_dir / "learning_curve.png")
@@ -310,8 +315,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         where.mkdir(parents=True, exist_ok=True)
         for name in SHIPPED_FILES:
             shutil.copy2(run_dir / name, where / name)
-    scores = ", ".join(f"{k} {v:.3f}" for k, v in final.items()
-                       if k.endswith("/success") and v is not None)  # fmt: skip
+    scores = ", ".join(f"{k} {v:.3f}" for k, v in final.items() if k.endswith("/success") and v is not None)
     print(f"policy: {relative_to_repo(where / 'policy.pt')} | final evaluation: {scores}")
     return summary
 

@@ -62,9 +62,8 @@ def zoo_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
             "replay_buffer_kwargs": dict(a["her"]),
             "policy_kwargs": policy_kwargs(cfg),
             **algorithm_kwargs(a),
-            "callback": [{f"{CurriculumCallback.__module__}.CurriculumCallback":
-                          OmegaConf.to_container(cfg.curriculum)}],
-        }  # fmt: skip
+            "callback": [{f"{CurriculumCallback.__module__}.CurriculumCallback": OmegaConf.to_container(cfg.curriculum)}],
+        }
         if uses_action_noise(a["name"]) and a.get("noise"):
             params["action_noise"] = instantiate(cfg.algo.noise, seed=int(cfg.seed))
         out[env_id] = params

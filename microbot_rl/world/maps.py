@@ -30,8 +30,7 @@ def make_scene(spec: WorldSpec, scene_dir: str | Path | None = None) -> Scene:
                 scene = None
             if scene is not None and scene.spec == spec:
                 return scene
-    scene = place_rbcs(spec.vessel, spec.rbc_fraction, spec.seed, voxel=spec.placement_voxel,
-                       grid_fine=spec.grid_fine)  # fmt: skip
+    scene = place_rbcs(spec.vessel, spec.rbc_fraction, spec.seed, voxel=spec.placement_voxel, grid_fine=spec.grid_fine)
     if scene_dir is not None:
         scene.save(scene_dir)
     return scene

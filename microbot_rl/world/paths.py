@@ -68,20 +68,17 @@ class PatrolPath(Path):
     vessel; ``z_end`` (a) sets ``q_end = z_end / k1``.
     """
 
-    def __init__(self, z_end: float, r0: float = 45.0, k1: float = 5.0, k2: float = 5.0,
-                 k3: float = 7.0, z_start: float = 0.0) -> None:  # fmt: skip
+    def __init__(
+        self, z_end: float, r0: float = 45.0, k1: float = 5.0, k2: float = 5.0, k3: float = 7.0, z_start: float = 0.0
+    ) -> None:
         self.r0, self.k1, self.k2, self.k3 = r0, k1, k2, k3
         self.z_start = z_start
-        self.q_end = (
-            check_range("PatrolPath: z_end", z_end, z_start, low_inclusive=False, argument=True)
-            / k1
-        )
+        self.q_end = check_range("PatrolPath: z_end", z_end, z_start, low_inclusive=False, argument=True) / k1
 
     def point(self, q):
         q = np.asarray(q, dtype=np.float64)
         r = self.r0 * np.cos(self.k2 * q)
-        return np.stack([r * np.cos(self.k3 * q), r * np.sin(self.k3 * q),
-                         self.z_start + self.k1 * q], axis=-1)  # fmt: skip
+        return np.stack([r * np.cos(self.k3 * q), r * np.sin(self.k3 * q), self.z_start + self.k1 * q], axis=-1)
 
 
 class PolylinePath(Path):
@@ -142,9 +139,7 @@ def random_path_through(
         raise TypeError(f"random_path_through: no axis known for {type(vessel).__name__}")
     if isinstance(vessel, FreeSpace):
         d = rng.normal(size=3)
-        return PolylinePath(
-            point + np.outer(np.arange(0.0, length, spacing), d / np.linalg.norm(d))
-        )
+        return PolylinePath(point + np.outer(np.arange(0.0, length, spacing), d / np.linalg.norm(d)))
     sign = rng.choice((-1.0, 1.0))
     z0 = point[2]
     c0 = _axis_point(vessel, z0)

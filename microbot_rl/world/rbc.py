@@ -24,9 +24,7 @@ VOLUME_COEFF = 4.0 * math.pi * (4.0 + 12.8 / 3.0)
 
 
 @njit(cache=True, _nrt=False)
-def rbc_contains(
-    cells: np.ndarray, j: int, x: float, y: float, z: float, pad_rho: float, pad_h: float
-) -> bool:
+def rbc_contains(cells: np.ndarray, j: int, x: float, y: float, z: float, pad_rho: float, pad_h: float) -> bool:
     """True if the point lies in cell ``j`` padded by ``pad_rho`` radially and ``pad_h`` in ``h``.
 
     ``cells`` is the ``(M, 7)`` array of rows ``(centre, axis, scale)``.

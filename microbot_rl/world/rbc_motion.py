@@ -142,17 +142,11 @@ class RBCMotion:
         self.scene = scene
         self.step = check_range("RBCMotion: step", step, 0.0, argument=True)
         self.tilt = check_range("RBCMotion: tilt", tilt, 0.0, argument=True)
-        self.moves_per_step = check_int(
-            "RBCMotion: moves_per_step", moves_per_step, 0, argument=True
-        )
-        self.move_rate = (
-            None if move_rate is None
-            else check_range("RBCMotion: move_rate", move_rate, 0.0, argument=True)
-        )  # fmt: skip
+        self.moves_per_step = check_int("RBCMotion: moves_per_step", moves_per_step, 0, argument=True)
+        self.move_rate = None if move_rate is None else check_range("RBCMotion: move_rate", move_rate, 0.0, argument=True)
         self.active_radius = (
-            None if active_radius is None
-            else check_range("RBCMotion: active_radius", active_radius, 0.0, argument=True)
-        )  # fmt: skip
+            None if active_radius is None else check_range("RBCMotion: active_radius", active_radius, 0.0, argument=True)
+        )
         self.grid = OccupancyGrid(scene.vessel, voxel)
         for c, a, s in zip(scene.centres, scene.axes, scene.scales, strict=True):
             self.grid.mark(c, a, s)
@@ -170,9 +164,17 @@ class RBCMotion:
         side = 2 * math.ceil(math.hypot(4 * scale + g.delta, 1.3 * scale + 1.2 * g.delta) / g.voxel)
         if len(self._box) < (side + 3) ** 3:
             self._box = np.empty((side + 3) ** 3, dtype=np.int64)
-        n, inside = _raster(np.array(g.occ.shape, dtype=np.int64), g.origin, g.voxel,
-                            g.vessel.kind, g.vessel.params, g.wall_pad,
-                            pack_cells(centre, axis, scale), g.delta, self._box)  # fmt: skip
+        n, inside = _raster(
+            np.array(g.occ.shape, dtype=np.int64),
+            g.origin,
+            g.voxel,
+            g.vessel.kind,
+            g.vessel.params,
+            g.wall_pad,
+            pack_cells(centre, axis, scale),
+            g.delta,
+            self._box,
+        )
         return self._box[:n].copy(), bool(inside)
 
     def _relist(self) -> None:
@@ -181,8 +183,7 @@ class RBCMotion:
         sc = self.scene
         sa = sc.arrays
         cell = sc.grid_fine * sa.ratio
-        radius = (bounding_radius(sc.scales, ROBOT_RADIUS) + LIST_SKIN
-                  + 0.5 * math.sqrt(3.0) * cell)  # fmt: skip
+        radius = bounding_radius(sc.scales, ROBOT_RADIUS) + LIST_SKIN + 0.5 * math.sqrt(3.0) * cell
         centres = np.ascontiguousarray(sc.centres)
         start = np.zeros_like(sa.cell_start)
         _sphere_lists(centres, radius, sa.origin, cell, sa.dims, True, start, sa.cell_items[:0])
@@ -210,8 +211,7 @@ class RBCMotion:
         eligible = self._eligible(robots)
         if len(eligible) == 0:
             return 0
-        n_moves = (self.moves_per_step if self.move_rate is None
-                   else int(rng.poisson(self.move_rate * len(eligible))))  # fmt: skip
+        n_moves = self.moves_per_step if self.move_rate is None else int(rng.poisson(self.move_rate * len(eligible)))
         if n_moves == 0:
             return 0
         first_pose: dict[int, tuple] = {}  # where each moved cell was before the sweep
@@ -242,8 +242,7 @@ class RBCMotion:
             self._update_grids(moved, np.array([c for c, _ in old]), np.array([a for _, a in old]))
         return accepted
 
-    def _update_grids(self, moved: np.ndarray, old_centres: np.ndarray, old_axes: np.ndarray
-                      ) -> None:  # fmt: skip
+    def _update_grids(self, moved: np.ndarray, old_centres: np.ndarray, old_axes: np.ndarray) -> None:
         sc = self.scene
         sa = sc.arrays
         h = sc.grid_fine
@@ -251,13 +250,11 @@ class RBCMotion:
         boxes = []
         for c, a in ((old_centres, old_axes), (sc.centres[moved], sc.axes[moved])):
             # the padded cell's extent per axis (its bounding box), as the coarse grid's test
-            reach = ((4 * s + ROBOT_RADIUS) * np.sqrt(np.maximum(0.0, 1.0 - a**2))
-                     + (1.3 * s + 1.2 * ROBOT_RADIUS) * np.abs(a))  # fmt: skip
+            reach = (4 * s + ROBOT_RADIUS) * np.sqrt(np.maximum(0.0, 1.0 - a**2)) + (1.3 * s + 1.2 * ROBOT_RADIUS) * np.abs(a)
             lo = np.floor((c - reach - sa.origin) / h).astype(np.int64) - 1
             hi = np.ceil((c + reach - sa.origin) / h).astype(np.int64) + 2
             boxes.append((lo, hi))
-        if sc.vessel.kind == FREE and any(np.any(lo < 0) or np.any(hi > sa.fine_dims)
-                                          for lo, hi in boxes):  # fmt: skip
+        if sc.vessel.kind == FREE and any(np.any(lo < 0) or np.any(hi > sa.fine_dims) for lo, hi in boxes):
             # A cell reaches beyond the grids, where points are only tested against the wall.
             # In a vessel they are outside the lumen (the grids hold its box), so blocked
             # anyway; in free space the grids must grow around the cell.
@@ -266,8 +263,7 @@ class RBCMotion:
             return
         state = sa.fine_state.reshape(tuple(sa.fine_dims))  # a view: marks the scene's grid
         for lo_all, hi_all in boxes:
-            for lo, hi in zip(np.maximum(lo_all, 0), np.minimum(hi_all, sa.fine_dims),
-                              strict=True):  # fmt: skip
+            for lo, hi in zip(np.maximum(lo_all, 0), np.minimum(hi_all, sa.fine_dims), strict=True):
                 state[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]] = CELL_MIXED
         drift = np.linalg.norm(sc.centres[moved] - self._listed_at[moved], axis=1)
         if np.any(drift > LIST_SKIN):
@@ -313,15 +309,17 @@ class RBCMotionParams:
             return scene, None
         rate = self.move_rate(t_c)
         if rate > 1.0:
-            raise ConfigError("world.rbc_motion.step", self.step,
-                              f"at least sqrt(2 diffusion t_c) = "
-                              f"{math.sqrt(2 * self.diffusion * t_c):.3g} a (one move per cell "
-                              "and control step at most)")  # fmt: skip
+            raise ConfigError(
+                "world.rbc_motion.step",
+                self.step,
+                f"at least sqrt(2 diffusion t_c) = "
+                f"{math.sqrt(2 * self.diffusion * t_c):.3g} a (one move per cell "
+                "and control step at most)",
+            )
         run = fresh_copy(scene)
         voxel = scene.spec.placement_voxel if scene.spec is not None else 0.4
         tilt = self.step * math.sqrt(self.rotational_diffusion / self.diffusion) if rate else 0.0
-        motion = RBCMotion(run, self.step, tilt, voxel=voxel, move_rate=rate,
-                           active_radius=self.active_radius)  # fmt: skip
+        motion = RBCMotion(run, self.step, tilt, voxel=voxel, move_rate=rate, active_radius=self.active_radius)
         return run, motion
 
 

@@ -190,9 +190,7 @@ def build_arrays(
     boxes = [] if vessel.kind == FREE else [np.stack(vessel.bounds())]
     if len(cells):
         reach = bounding_radius(cells[:, 6], ROBOT_RADIUS)[:, None]
-        boxes.append(
-            np.stack([(cells[:, :3] - reach).min(axis=0), (cells[:, :3] + reach).max(axis=0)])
-        )
+        boxes.append(np.stack([(cells[:, :3] - reach).min(axis=0), (cells[:, :3] + reach).max(axis=0)]))
     if boxes:
         low = np.min([b[0] for b in boxes], axis=0) - cell
         high = np.max([b[1] for b in boxes], axis=0) + cell
@@ -288,9 +286,7 @@ class Scene:
 
     def refresh(self) -> None:
         """Rebuild both grids from scratch (after cells were added, removed or moved)."""
-        self.arrays = build_arrays(
-            self.vessel, self.centres, self.axes, self.scales, self.grid_fine, self.grid_ratio
-        )
+        self.arrays = build_arrays(self.vessel, self.centres, self.axes, self.scales, self.grid_fine, self.grid_ratio)
 
     def cells_moved(self, moved: np.ndarray, old_centres: np.ndarray) -> None:
         """Update the grids after cells ``moved`` left ``old_centres`` (``centres``/``axes``
@@ -348,8 +344,9 @@ class Scene:
         scene without a spec is named by its vessel and a hash of its cells."""
         if self.spec is not None:
             return self.spec.name
-        cells = hashlib.sha256(np.concatenate([self.centres.ravel(), self.axes.ravel(),
-                                               self.scales]).tobytes()).hexdigest()[:8]  # fmt: skip
+        cells = hashlib.sha256(np.concatenate([self.centres.ravel(), self.axes.ravel(), self.scales]).tobytes()).hexdigest()[
+            :8
+        ]
         return f"{self.vessel.label()}_cells{self.n_rbc}_{cells}"
 
     def save(self, directory: str | os.PathLike) -> Path:
@@ -389,5 +386,4 @@ class Scene:
             spec = WorldSpec.from_dict(meta["spec"]) if meta.get("spec") else None
         except Exception as e:
             raise CheckpointError(f"scene file {path} is corrupt or not a scene: {e}") from e
-        return cls(vessel, centres, axes, scales, meta["seed"], meta["grid_fine"],
-                   meta["grid_ratio"], spec=spec)  # fmt: skip
+        return cls(vessel, centres, axes, scales, meta["seed"], meta["grid_fine"], meta["grid_ratio"], spec=spec)

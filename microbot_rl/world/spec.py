@@ -71,18 +71,18 @@ class WorldSpec:
         return hash(self.digest)
 
     def __repr__(self) -> str:
-        return (f"WorldSpec({self.vessel!r}, rbc_fraction={self.rbc_fraction!r}, "
-                f"seed={self.seed!r}, grid_fine={self.grid_fine!r}, "
-                f"placement_voxel={self.placement_voxel!r})")  # fmt: skip
+        return (
+            f"WorldSpec({self.vessel!r}, rbc_fraction={self.rbc_fraction!r}, "
+            f"seed={self.seed!r}, grid_fine={self.grid_fine!r}, "
+            f"placement_voxel={self.placement_voxel!r})"
+        )
 
     def __reduce__(self):
-        return (WorldSpec, (self.vessel, self.rbc_fraction, self.seed, self.grid_fine,
-                            self.placement_voxel))  # fmt: skip
+        return (WorldSpec, (self.vessel, self.rbc_fraction, self.seed, self.grid_fine, self.placement_voxel))
 
     def replace(self, **changes: Any) -> WorldSpec:
         """A copy with some fields changed (validated again)."""
-        fields = {k: getattr(self, k) for k in
-                  ("vessel", "rbc_fraction", "seed", "grid_fine", "placement_voxel")}  # fmt: skip
+        fields = {k: getattr(self, k) for k in ("vessel", "rbc_fraction", "seed", "grid_fine", "placement_voxel")}
         unknown = set(changes) - set(fields)
         if unknown:
             raise TypeError(f"WorldSpec has no field {sorted(unknown)[0]!r}")

@@ -30,9 +30,7 @@ def curved_axis(vp: np.ndarray, z: float) -> tuple[float, float]:
 
 
 @njit(cache=True, _nrt=False)
-def lumen_outside(
-    kind: int, vp: np.ndarray, x: float, y: float, z: float, wall_pad: float, end_pad: float
-) -> bool:
+def lumen_outside(kind: int, vp: np.ndarray, x: float, y: float, z: float, wall_pad: float, end_pad: float) -> bool:
     """True if ``(x, y, z)`` lies outside the lumen shrunk by ``wall_pad`` (side) and ``end_pad``
     (closed ends)."""
     if kind == FREE:
@@ -94,9 +92,7 @@ class Vessel(ABC):
         padded-by-``p`` test point is inside the lumen padded by ``p - d * (1 + slope)``."""
         return 0.0
 
-    def outside(
-        self, points: np.ndarray, wall_pad: float = 1.0, end_pad: float = 0.0
-    ) -> np.ndarray:
+    def outside(self, points: np.ndarray, wall_pad: float = 1.0, end_pad: float = 0.0) -> np.ndarray:
         """Boolean array: which of ``points`` (shape ``(..., 3)``) are outside the padded lumen."""
         pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
         out = np.empty(pts.shape[0], dtype=np.bool_)
@@ -217,9 +213,7 @@ class CurvedVessel(Vessel):
         self.k_axis = check_range("world.vessel.k_axis", k_axis, 0.0)
         self.radius_amplitude = check_range("world.vessel.radius_amplitude", radius_amplitude, 0.0)
         self.k_radius = check_range("world.vessel.k_radius", k_radius, 0.0)
-        self.mean_radius = check_range(
-            "world.vessel.mean_radius", mean_radius, 0.0, low_inclusive=False
-        )
+        self.mean_radius = check_range("world.vessel.mean_radius", mean_radius, 0.0, low_inclusive=False)
         self.length = check_range("world.vessel.length", length, 0.0, low_inclusive=False)
         if self.mean_radius - self.radius_amplitude <= 1.0:
             raise ConfigError(

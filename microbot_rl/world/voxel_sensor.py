@@ -58,9 +58,7 @@ class VoxelSensor:
 
     def __init__(self, size: int = 11, voxel_width: float = 2.5) -> None:
         self.size = check_int("sensor.size", size, 1, 64)
-        self.voxel_width = check_range(
-            "sensor.voxel_width", voxel_width, 0.0, 10.0, low_inclusive=False
-        )
+        self.voxel_width = check_range("sensor.voxel_width", voxel_width, 0.0, 10.0, low_inclusive=False)
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -71,9 +69,7 @@ class VoxelSensor:
         """Edge of the sensed cube, ``size * voxel_width`` (a)."""
         return self.size * self.voxel_width
 
-    def sense(
-        self, arrays: SceneArrays, pos: np.ndarray, ori: np.ndarray, out: np.ndarray | None = None
-    ) -> np.ndarray:
+    def sense(self, arrays: SceneArrays, pos: np.ndarray, ori: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Voxel cubes of a batch: ``uint8`` array ``(N, size, size, size)`` of 0/1.
 
         ``ori`` need not be normalised.
