@@ -5,7 +5,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from microbot_rl import CurvedVessel, RobotParams, Simulator, StraightVessel, place_rbcs
-from microbot_rl.world.rbc import cells_contain
+from microbot_rl.world.rbc import rbcs_contain
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -23,7 +23,7 @@ def test_no_state_ever_inside_an_obstacle(radius, fraction, curved, seed, noise,
     )
     rng = np.random.default_rng(seed)
     try:
-        scene = place_rbcs(vessel, fraction, seed=seed, max_attempts_per_cell=300)
+        scene = place_rbcs(vessel, fraction, seed=seed, max_attempts_per_rbc=300)
     except Exception:
         scene = place_rbcs(vessel, 0.0, seed=seed)
     starts = vessel.sample_inside(rng, 256, 1.0)
@@ -33,7 +33,7 @@ def test_no_state_ever_inside_an_obstacle(radius, fraction, curved, seed, noise,
     any_collision = False
     for _ in range(40):
         any_collision |= sim.step(rng.uniform(-1.0, 1.0, (len(starts), 2))).any()
-        inside_rbc = cells_contain(scene.centres, scene.axes, scene.scales, sim.pos, pad=1.0)
+        inside_rbc = rbcs_contain(scene.centres, scene.axes, scene.scales, sim.pos, pad=1.0)
         outside = vessel.outside(sim.pos, wall_pad=1.0, end_pad=0.0)
         assert not (inside_rbc | outside).any()
     if np.linalg.norm(flow) > 60:  # a strong flow always pushes someone into a wall

@@ -311,7 +311,7 @@ def test_own_map_over_several_seeds_gives_an_interval(tmp_path):
 # --- the 3-D view -----------------------------------------------------------------------------
 
 
-def test_rbc_surface_encloses_the_cell_volume_and_lies_on_its_boundary():
+def test_rbc_surface_encloses_the_rbc_volume_and_lies_on_its_boundary():
     from microbot_rl.experiments.view import rbc_surface
 
     rng = np.random.default_rng(0)
@@ -321,11 +321,11 @@ def test_rbc_surface_encloses_the_cell_volume_and_lies_on_its_boundary():
     a, b, c = verts[tri[:, 0]], verts[tri[:, 1]], verts[tri[:, 2]]
     volume = np.abs(np.einsum("ij,ij->i", a, np.cross(b, c)).reshape(5, -1).sum(1)) / 6
     np.testing.assert_allclose(volume, rbc_volume(scales), rtol=0.005)  # a 48-gon's area
-    cell = np.repeat(np.arange(5), len(verts) // 5)
-    d = verts - centres[cell]
-    h = np.abs(np.einsum("ij,ij->i", d, axes[cell]))
+    owner = np.repeat(np.arange(5), len(verts) // 5)
+    d = verts - centres[owner]
+    h = np.abs(np.einsum("ij,ij->i", d, axes[owner]))
     rho = np.sqrt(np.maximum((d**2).sum(1) - h**2, 0.0))
-    s = scales[cell]
+    s = scales[owner]
     on_face = np.isclose(h, 0.5 * s + 0.2 * rho, atol=1e-9)
     on_rim = np.isclose(rho, 4 * s, atol=1e-9) & (h <= 1.3 * s + 1e-9)
     assert np.all(on_face | on_rim)
@@ -342,7 +342,7 @@ def view_cfg(tmp_path: Path, figure: str, case: str, out_dir: Path | None = None
 
 def test_view_rebuilds_the_map_the_trajectories_ran_on(tmp_path):
     """Fig. 4 f5: the saved trajectories avoid the RBCs of the rebuilt map (robot centres never
-    enter a padded cell), but not those of the next seed's map."""
+    enter a padded RBC), but not those of the next seed's map."""
     from microbot_rl.experiments.view import case_view
 
     view, scene = case_view(view_cfg(tmp_path, "fig4", "f5_learned"))

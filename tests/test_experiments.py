@@ -97,7 +97,7 @@ def test_every_figure_runs_in_a_smoke_multirun_then_plots_from_saved_data(tmp_pa
         records = [json.loads((out / fig / "cases" / f"{c}.json").read_text()) for c in (case, still)]
         assert records[0]["worlds"] == records[1]["worlds"]
         assert records[0]["rbc_motion"]["enabled"] and not records[1]["rbc_motion"]["enabled"]
-    # The drawn trajectories and cells name the map they belong to: the first of the case's.
+    # The drawn trajectories and RBCs name the map they belong to: the first of the case's.
     for fig in ("fig3", "fig4"):
         for name in ("trajectories", "rbcs"):
             drawn = pd.read_csv(out / fig / "plot_data" / f"{name}.csv")

@@ -146,7 +146,7 @@ def test_state_value_is_the_critic_at_the_actor_s_action_on_the_env_s_observatio
     assert discount_factor(POLICY) == 0.99
 
 
-def test_toy_environment_rejects_overlapping_cells_and_misplaced_configurations():
+def test_toy_environment_rejects_overlapping_rbcs_and_misplaced_configurations():
     toy = OmegaConf.load(ROOT / "conf" / "figure" / "fig5.yaml").params.toy
     scene = fig5.toy_scene(toy)
     assert scene.n_rbc == len(toy.rbcs)

@@ -1,4 +1,4 @@
-"""The held-states study: the critic's value where robots are held behind cells."""
+"""The held-states study: the critic's value where robots are held behind RBCs."""
 
 from __future__ import annotations
 

@@ -67,24 +67,24 @@ def test_oracle_finds_the_way_around_an_rbc_direct_steering_cannot():
     start, target = np.array([[0.0, 0.0, 10.0]]), np.array([[0.0, 0.0, 50.0]])
     ori = np.array([[0.0, 0.0, 1.0]])
     direct = rollout(DirectSteering(physics), scene, start, ori, physics, VoxelSensor(), lambda p: target, 150)
-    assert first_arrival(direct, target, 2.0)[0] < 0  # stuck behind the wall of cells
+    assert first_arrival(direct, target, 2.0)[0] < 0  # stuck behind the wall of RBCs
     oracle = OracleRoute(scene, np.concatenate([start, target]), 1, waypoint_spacing=None, resolution=0.5)
     assert not scene.blocked(oracle.route.samples).any()
     traj = rollout(DirectSteering(physics), scene, start, ori, physics, VoxelSensor(), oracle.targets, 150, done=oracle.at_end)
     assert oracle.at_end(traj[-1])[0]
-    # Through the gap (7 < y < 13 at the wall's height), not through the cells.
+    # Through the gap (7 < y < 13 at the wall's height), not through the RBCs.
     at_wall = traj[np.argmin(np.abs(traj[:, 0, 2] - 30.0)), 0]
     assert abs(at_wall[1]) > 6.0 or abs(at_wall[0]) > 9.0
 
 
-def test_a_route_skips_a_waypoint_inside_a_cell_instead_of_a_straight_line_through_it():
-    # One cell sits on the axis at z = 30; the preset path's waypoint there is inside it.
+def test_a_route_skips_a_waypoint_inside_an_rbc_instead_of_a_straight_line_through_it():
+    # One RBC sits on the axis at z = 30; the preset path's waypoint there is inside it.
     scene = Scene(StraightVessel(14.0, 60.0), [[0.0, 0.0, 30.0]], [[0.0, 0.0, 1.0]], [1.5])
     waypoints = np.array([[0.0, 0.0, z] for z in (5.0, 15.0, 30.0, 45.0, 55.0)])
     assert scene.blocked(waypoints[2:3]).all()
     route = plan_route(scene, waypoints, resolution=1.0, margin=3.0)
     segments = np.concatenate([np.linspace(a, b, 25) for a, b in itertools.pairwise(route)])
-    assert not scene.blocked(segments).any()  # no straight fallback through the cell
+    assert not scene.blocked(segments).any()  # no straight fallback through the RBC
     np.testing.assert_allclose(route[[0, -1]], waypoints[[0, -1]], atol=1.0)
     assert np.all(np.linalg.norm(np.diff(route, axis=0), axis=1) < 2.0)  # one connected route
 
@@ -196,7 +196,7 @@ def test_a_sensed_recovery_routes_stuck_robots_through_the_gap_they_can_sense():
         arrived[mode] = int(follower.at_end(traj[-1]).sum())
         if mode == "sensed":
             assert follower.planned_detours >= n  # every robot was routed, none sent at random
-    assert arrived == {None: 0, "sensed": n}  # direct steering alone presses on the cells
+    assert arrived == {None: 0, "sensed": n}  # direct steering alone presses on the RBCs
     # The route: free, within the sensing range, and through the gap.
     follower = PathFollower(StraightPath([0, 0, 1.0], [0, 0, 59.0]), 15.0, 1, recovery=Recovery(mode="sensed"), scene=scene)
     here = np.array([0.0, 0.0, 22.0])

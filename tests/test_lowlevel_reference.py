@@ -25,7 +25,7 @@ def wall_of_cells() -> Scene:
     return Scene(StraightVessel(14.0, 60.0), centres, [[0, 0, 1.0]] * 6, [1.5] * 6)
 
 
-def test_the_point_route_oracle_takes_each_robot_around_the_cells_direct_steering_hits():
+def test_the_point_route_oracle_takes_each_robot_around_the_rbcs_direct_steering_hits():
     scene, physics = wall_of_cells(), RobotParams(noise=False)
     starts = np.array([[0.0, 0.0, 10.0], [3.0, -2.0, 12.0]])
     goals = np.array([[0.0, 0.0, 50.0], [-2.0, 1.0, 48.0]])

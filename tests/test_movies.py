@@ -64,13 +64,13 @@ def test_record_video_writes_one_frame_per_step_of_a_short_episode(tmp_path: Pat
     assert all(np.abs(frames[k + 1].astype(int) - frames[k]).max() > 60 for k in range(steps))
 
 
-def test_render_draws_robot_target_cells_and_sensor_into_an_rgb_frame(tmp_path: Path):
+def test_render_draws_robot_target_rbcs_and_sensor_into_an_rgb_frame(tmp_path: Path):
     env = vessel_env(small_vessel(), scene_dir=str(tmp_path / "scenes"), render_mode="rgb_array")
     env.reset(seed=3001)
     frame = env.render()
     assert frame.dtype == np.uint8 and frame.shape == (*env.render_size[::-1], 3)
     assert colour_pixels(frame, GOLD).sum() > 5  # the target
-    assert reddish(frame).sum() > 50  # R12 at 8 %: cells lie around any robot
+    assert reddish(frame).sum() > 50  # R12 at 8 %: RBCs lie around any robot
     sensor_blue = colour_pixels(frame, np.array([31, 119, 180]), tol=50)
     assert sensor_blue.sum() > 100  # the cube's wireframe and its blocked voxels
     env.step(np.zeros(2, np.float32))
@@ -125,7 +125,7 @@ def test_a_tiny_movie_is_a_valid_mp4_in_which_the_robot_moves(tmp_path: Path):
     assert all(np.abs(panel[k + 1] - panel[k]).max() > 60 for k in range(5))
     robot = [np.argwhere(colour_pixels(f, np.array([31, 119, 180]))).mean(axis=0) for f in panel]
     assert np.linalg.norm(robot[-1] - robot[0]) > 5  # pixels: the robot went elsewhere
-    assert reddish(frames[0]).sum() > 100  # the cells near the path
+    assert reddish(frames[0]).sum() > 100  # the RBCs near the path
     movies.plot(cfg)
     assert (Path(cfg.out_dir) / "movies.png").stat().st_size > 10_000
 
@@ -159,7 +159,7 @@ def test_the_rebuilt_map_holds_no_saved_position_inside_an_obstacle(tmp_path: Pa
     (panel,) = movies.build_panels("S4", movie_case(cfg), cfg)
     points = np.concatenate(panel.tracks)
     assert movies.inside_obstacles(panel.scene, points, 0.05) == 0.0
-    shifted = panel.scene.centres[:50] + 0.5 * panel.scene.axes[:50]  # inside the first cells
+    shifted = panel.scene.centres[:50] + 0.5 * panel.scene.axes[:50]  # inside the first RBCs
     assert movies.inside_obstacles(panel.scene, shifted, 0.05) == 1.0
 
 

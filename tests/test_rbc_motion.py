@@ -1,5 +1,5 @@
 """Moving red blood cells (``world.rbc_motion``): the no-overlap invariant holds while they move,
-every episode and rollout starts from the placed map, and still cells change nothing."""
+every episode and rollout starts from the placed map, and still RBCs change nothing."""
 
 import importlib
 from pathlib import Path
@@ -14,16 +14,16 @@ from microbot_rl.control.baselines import DirectSteering
 from microbot_rl.control.rollout import rollout
 from microbot_rl.nav.env import MicrobotNavEnv
 from microbot_rl.nav.task import ReachTarget
-from microbot_rl.world.rbc import cells_contain
+from microbot_rl.world.rbc import rbcs_contain
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.rbc_placement import OccupancyGrid
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.simulator import Simulator
 from microbot_rl.world.voxel_sensor import VoxelSensor
 from tests.helpers import compose_cfg
-from tests.test_world import exact_blocked, points_in_cells
+from tests.test_world import exact_blocked, points_in_rbcs
 
-#: Cells that move a lot (about one trial move per cell every two control steps), so a short
+#: RBCs that move a lot (about one trial move per RBC every two control steps), so a short
 #: rollout tests many accepted moves.
 FAST = RBCMotionParams(enabled=True, diffusion=2.0, rotational_diffusion=0.05, step=0.4, active_radius=1e6)
 PHYSICS = RobotParams(noise=True)
@@ -31,27 +31,27 @@ PHYSICS = RobotParams(noise=True)
 
 @pytest.fixture(scope="module")
 def crowded():
-    """R15 H60 at 12 %: cells close to each other and to the wall."""
+    """R15 H60 at 12 %: RBCs close to each other and to the wall."""
     return place_rbcs(StraightVessel(15, 60), 0.12, seed=7)
 
 
 def assert_apart_and_inside(scene) -> None:
     """The placement invariant (:mod:`microbot_rl.world.rbc_placement`): rasterised
-    conservatively, no cell overlaps another and every cell lies in the lumen; checked on a fresh
-    grid, then on points sampled in every cell."""
+    conservatively, no RBC overlaps another and every RBC lies in the lumen; checked on a fresh
+    grid, then on points sampled in every RBC."""
     grid = OccupancyGrid(scene.vessel, scene.spec.placement_voxel)
-    cells = list(zip(scene.centres, scene.axes, scene.scales, strict=True))
-    for c, a, s in cells:
+    rbcs = list(zip(scene.centres, scene.axes, scene.scales, strict=True))
+    for c, a, s in rbcs:
         grid.mark(c, a, s)
-    for j, (c, a, s) in enumerate(cells):
+    for j, (c, a, s) in enumerate(rbcs):
         grid.clear(c, a, s)
-        assert grid.fits(c, a, s), f"cell {j} overlaps another cell or the wall"
+        assert grid.fits(c, a, s), f"RBC {j} overlaps another RBC or the wall"
         grid.mark(c, a, s)
     rng = np.random.default_rng(0)
-    pts, owner = points_in_cells(scene, 100, rng)
+    pts, owner = points_in_rbcs(scene, 100, rng)
     for j in range(scene.n_rbc):
         others = np.delete(np.arange(scene.n_rbc), j)
-        assert not cells_contain(
+        assert not rbcs_contain(
             scene.centres[others], scene.axes[others], scene.scales[others], pts[owner == j], pad=0.0
         ).any()
     assert not scene.vessel.outside(pts, wall_pad=0.0, end_pad=0.0).any()
@@ -92,7 +92,7 @@ def axis_rollout(scene, motion=STILL, seed=3, steps=60):
     )
 
 
-def test_moving_cells_stay_apart_inside_the_lumen_and_off_the_robots_over_a_rollout(crowded, monkeypatch):
+def test_moving_rbcs_stay_apart_inside_the_lumen_and_off_the_robots_over_a_rollout(crowded, monkeypatch):
     placed_centres = crowded.centres.copy()
     placed_state = crowded.arrays.fine_state.copy()
     CheckedSimulator.seen = []
@@ -102,7 +102,7 @@ def test_moving_cells_stay_apart_inside_the_lumen_and_off_the_robots_over_a_roll
     moving = CheckedSimulator.seen[-1].scene
     assert moving is not crowded
     moved = np.linalg.norm(moving.centres - placed_centres, axis=1)
-    assert (moved > 0.3).mean() > 0.5, "the cells barely moved"
+    assert (moved > 0.3).mean() > 0.5, "the RBCs barely moved"
     assert_apart_and_inside(moving)
     # The grids, updated in place move by move, answer like the exact test.
     probe = moving.vessel.sample_inside(np.random.default_rng(1), 60_000, -2.0)
@@ -118,8 +118,8 @@ def test_each_rollout_starts_from_the_placed_map(crowded):
     assert not np.array_equal(first, axis_rollout(crowded, STILL))
 
 
-def test_still_cells_give_the_trajectories_of_the_rollout_without_motion(crowded):
-    """Default off is bit for bit the lockstep loop as it was before cells could move."""
+def test_still_rbcs_give_the_trajectories_of_the_rollout_without_motion(crowded):
+    """Default off is bit for bit the lockstep loop as it was before RBCs could move."""
     n, seed, steps = 6, 3, 60
     rng = np.random.default_rng(seed)
     starts = crowded.vessel.sample_inside(rng, 400, 2.0)
@@ -158,7 +158,7 @@ def test_every_episode_starts_from_the_placed_map(crowded):
     np.testing.assert_array_equal(episode(env, seed=5), first)  # the same episode again
 
 
-def test_still_cells_leave_the_env_as_it_was(crowded):
+def test_still_rbcs_leave_the_env_as_it_was(crowded):
     """Default off: the env steps the placed scene itself, with no motion and no copy."""
     still = MicrobotNavEnv([crowded], physics=PHYSICS, task=ReachTarget(3.0, 2.0, 20.0))
     off = MicrobotNavEnv(
@@ -169,9 +169,9 @@ def test_still_cells_leave_the_env_as_it_was(crowded):
     np.testing.assert_array_equal(a, episode(off, 4))
 
 
-def test_moving_cells_diffuse_at_the_configured_rate():
+def test_moving_rbcs_diffuse_at_the_configured_rate():
     """Cells spread with <|dr|^2> = 6 D t times the fraction of trial moves accepted (the wall
-    and the neighbours reject some): 16 cells, 20 independent runs from the placed map."""
+    and the neighbours reject some): 16 RBCs, 20 independent runs from the placed map."""
     scene = place_rbcs(StraightVessel(30, 150), 0.02, seed=3)
     motion = RBCMotionParams(enabled=True, diffusion=1.0, step=1.0, active_radius=1e6)
     far = np.array([[0.0, 0.0, -500.0]])  # a robot that touches nothing
@@ -188,7 +188,7 @@ def test_moving_cells_diffuse_at_the_configured_rate():
     assert acceptance > 0.5 and 0.8 * expected < msd < 1.2 * expected, (msd, expected)
 
 
-def test_cells_beyond_the_active_radius_stay_put(crowded):
+def test_rbcs_beyond_the_active_radius_stay_put(crowded):
     motion = RBCMotionParams(enabled=True, diffusion=2.0, step=0.4, active_radius=10.0)
     moving, mc = motion.start(crowded, PHYSICS.t_c)
     robot = np.array([[0.0, 0.0, 8.0]])

@@ -1,4 +1,4 @@
-"""The training distributions of issue 8: Algorithm-1 path targets, targets behind cells, the
+"""The training distributions of issue 8: Algorithm-1 path targets, targets behind RBCs, the
 density curriculum; and the critic-guided action choice."""
 
 from __future__ import annotations
@@ -87,7 +87,7 @@ def test_path_targets_lie_d_s_ahead_on_free_points(r25_scene, rng):
     assert np.mean(ahead) > 0.8
 
 
-def test_blocked_targets_lie_behind_cells(r25_scene, rng):
+def test_blocked_targets_lie_behind_rbcs(r25_scene, rng):
     def blocked_share(task: ReachTarget) -> float:
         hits = []
         for _ in range(100):

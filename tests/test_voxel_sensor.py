@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from microbot_rl import ConfigError, FreeSpace, Scene, StraightVessel, VoxelSensor, place_rbcs
-from microbot_rl.world.rbc import cells_contain
+from microbot_rl.world.rbc import rbcs_contain
 
 
 def reference(sensor: VoxelSensor, scene: Scene, pos, ori) -> np.ndarray:
     pts = sensor.voxel_centres(pos, ori)
-    blocked = cells_contain(scene.centres, scene.axes, scene.scales, pts, pad=1.0)
+    blocked = rbcs_contain(scene.centres, scene.axes, scene.scales, pts, pad=1.0)
     return (blocked | scene.vessel.outside(pts, 1.0, 0.0)).astype(np.uint8)
 
 
@@ -28,7 +28,7 @@ def test_rbc_straight_ahead_and_to_the_q1_side():
     sensor = VoxelSensor(11, 2.5)
     out = sensor.sense(scene.arrays, [[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]])[0]
     np.testing.assert_array_equal(np.flatnonzero(out[:, 5, 5]), [9])
-    # Turn the robot to face -y: q1 = e_z x (-e_y) = +e_x, so the cell is now on axis 1.
+    # Turn the robot to face -y: q1 = e_z x (-e_y) = +e_x, so the RBC is now on axis 1.
     out = sensor.sense(scene.arrays, [[0.0, 0.0, 0.0]], [[0.0, -1.0, 0.0]])[0]
     assert out[5, 9, 5] == 1 and out[:, 5, 5].sum() == 0
 

@@ -20,22 +20,22 @@ from microbot_rl import (
     make_scene,
     place_rbcs,
 )
-from microbot_rl.world.rbc import VOLUME_COEFF, cells_contain, rbc_volume
+from microbot_rl.world.rbc import VOLUME_COEFF, rbc_volume, rbcs_contain
 
 
 def exact_blocked(scene: Scene, pts: np.ndarray) -> np.ndarray:
-    """Brute-force reference: every cell, padded by 1 a, and the padded wall."""
-    return cells_contain(scene.centres, scene.axes, scene.scales, pts, pad=1.0) | (
+    """Brute-force reference: every RBC, padded by 1 a, and the padded wall."""
+    return rbcs_contain(scene.centres, scene.axes, scene.scales, pts, pad=1.0) | (
         scene.vessel.outside(pts, wall_pad=1.0, end_pad=0.0)
     )
 
 
-def points_in_cells(scene: Scene, per_cell: int, rng) -> tuple[np.ndarray, np.ndarray]:
-    """Uniform points inside each (unpadded) cell, with the index of their cell."""
+def points_in_rbcs(scene: Scene, per_rbc: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Uniform points inside each (unpadded) RBC, with the index of their RBC."""
     pts, owner = [], []
     for j, (c, a, s) in enumerate(zip(scene.centres, scene.axes, scene.scales, strict=True)):
-        cand = c + rng.uniform(-4 * s, 4 * s, size=(per_cell * 8, 3))
-        cand = cand[cells_contain(c, a, [s], cand, pad=0.0)][:per_cell]
+        cand = c + rng.uniform(-4 * s, 4 * s, size=(per_rbc * 8, 3))
+        cand = cand[rbcs_contain(c, a, [s], cand, pad=0.0)][:per_rbc]
         pts.append(cand)
         owner.append(np.full(len(cand), j))
     return np.concatenate(pts), np.concatenate(owner)
@@ -86,7 +86,7 @@ def test_rbc_volume_matches_monte_carlo(rng):
     n = 400_000
     box = np.array([4 * s, 4 * s, 1.3 * s])  # axis along z: |h| <= 1.3 s, rho <= 4 s
     pts = rng.uniform(-box, box, size=(n, 3))
-    inside = cells_contain(np.zeros((1, 3)), [[0, 0, 1.0]], [s], pts, pad=0.0)
+    inside = rbcs_contain(np.zeros((1, 3)), [[0, 0, 1.0]], [s], pts, pad=0.0)
     frac = inside.mean()
     mc = frac * np.prod(2 * box)
     err = math.sqrt(frac * (1 - frac) / n) * np.prod(2 * box)
@@ -98,10 +98,10 @@ def test_rbc_volume_matches_monte_carlo(rng):
 def test_rbc_is_biconcave_thin_centre_thick_rim():
     c, a = np.zeros((1, 3)), [[0, 0, 1.0]]
     s = 2.0
-    assert cells_contain(c, a, [s], [[0, 0, 0.99 * 0.5 * s]], pad=0)[0]
-    assert not cells_contain(c, a, [s], [[0, 0, 1.01 * 0.5 * s]], pad=0)[0]
-    assert cells_contain(c, a, [s], [[3.9 * s, 0, 1.2 * s]], pad=0)[0]  # rim: 0.5 s + 0.78 s
-    assert not cells_contain(c, a, [s], [[4.01 * s, 0, 0]], pad=0)[0]
+    assert rbcs_contain(c, a, [s], [[0, 0, 0.99 * 0.5 * s]], pad=0)[0]
+    assert not rbcs_contain(c, a, [s], [[0, 0, 1.01 * 0.5 * s]], pad=0)[0]
+    assert rbcs_contain(c, a, [s], [[3.9 * s, 0, 1.2 * s]], pad=0)[0]  # rim: 0.5 s + 0.78 s
+    assert not rbcs_contain(c, a, [s], [[4.01 * s, 0, 0]], pad=0)[0]
 
 
 @pytest.mark.parametrize(
@@ -112,12 +112,12 @@ def test_placement_reaches_the_fraction_without_overlap(radius, length, fraction
     scene = place_rbcs(StraightVessel(radius, length), fraction, seed=1)
     assert abs(scene.rbc_fraction() - fraction) < 0.005
     assert np.all((scene.scales >= 1.5) & (scene.scales <= 2.0))
-    pts, owner = points_in_cells(scene, 300, rng)
-    # No point of a cell is in another cell ...
+    pts, owner = points_in_rbcs(scene, 300, rng)
+    # No point of an RBC is in another RBC ...
     for j in range(scene.n_rbc):
         others = np.delete(np.arange(scene.n_rbc), j)
         mine = pts[owner == j]
-        assert not cells_contain(scene.centres[others], scene.axes[others], scene.scales[others], mine, pad=0.0).any()
+        assert not rbcs_contain(scene.centres[others], scene.axes[others], scene.scales[others], mine, pad=0.0).any()
     # ... nor outside the lumen.
     assert not scene.vessel.outside(pts, wall_pad=0.0, end_pad=0.0).any()
 
@@ -130,13 +130,13 @@ def test_large_test_map_places_in_seconds():
 
 def test_curved_vessel_placement_stays_inside(rng):
     scene = place_rbcs(CurvedVessel(amplitude=15.0, length=150.0), 0.1, seed=4)
-    pts, _ = points_in_cells(scene, 200, rng)
+    pts, _ = points_in_rbcs(scene, 200, rng)
     assert not scene.vessel.outside(pts, wall_pad=0.0, end_pad=0.0).any()
 
 
 def test_unreachable_fraction_raises_a_clear_error():
     with pytest.raises(PlacementError, match=r"world\.rbc_fraction = 0\.24.*cannot be reached"):
-        place_rbcs(StraightVessel(12.0, 60.0), 0.24, seed=0, max_attempts_per_cell=500)
+        place_rbcs(StraightVessel(12.0, 60.0), 0.24, seed=0, max_attempts_per_rbc=500)
 
 
 @pytest.mark.parametrize("length", [100.0, 500.0])
@@ -264,10 +264,10 @@ def test_moving_rbcs_never_overlap_each_other_or_the_robots(rng):
     accepted = sum(motion.sweep(rng, robots) for _ in range(15))
     assert accepted > 50 and not np.allclose(start, scene.centres)
     assert not scene.blocked(robots).any()
-    pts, owner = points_in_cells(scene, 200, rng)
+    pts, owner = points_in_rbcs(scene, 200, rng)
     for j in range(scene.n_rbc):
         others = np.delete(np.arange(scene.n_rbc), j)
-        assert not cells_contain(scene.centres[others], scene.axes[others], scene.scales[others], pts[owner == j], 0.0).any()
+        assert not rbcs_contain(scene.centres[others], scene.axes[others], scene.scales[others], pts[owner == j], 0.0).any()
     # The incrementally updated grids answer like freshly built ones.
     probe = scene.vessel.sample_inside(rng, 100_000, -2.0)
     np.testing.assert_array_equal(scene.blocked(probe), exact_blocked(scene, probe))

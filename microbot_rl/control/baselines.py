@@ -121,7 +121,7 @@ class OracleRoute:
         if waypoint_spacing is None:  # only the end matters: plan through the whole lumen
             low, high = scene.vessel.bounds()
             # A whole wide vessel at a fine resolution is 10^7-10^8 voxels: coarsen to a
-            # budget (R50 H500: 0.86 a), which still resolves the gaps between cells there.
+            # budget (R50 H500: 0.86 a), which still resolves the gaps between RBCs there.
             resolution = max(resolution, float(np.prod(high - low) / max_voxels) ** (1 / 3))
             route = plan_route(
                 scene,

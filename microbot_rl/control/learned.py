@@ -28,7 +28,7 @@ class CriticSearchController(LearnedController):
     """The trained policy, its action picked by its own critic: among the actor's action and
     a ``grid x grid`` lattice over the action square, the one of highest ``Q(s, a)`` (the
     smallest over the critics for TD3 and SAC). The actor of DDPG follows the gradient of
-    ``Q`` and can settle where a robot pushes against a cell that a turn would clear; the
+    ``Q`` and can settle where a robot pushes against an RBC that a turn would clear; the
     search reads the same critic globally. Deterministic: the lattice is fixed.
 
     :param policy: a :class:`LoadedPolicy` (or an SB3 actor-critic policy) with a ``critic``

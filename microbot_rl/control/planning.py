@@ -134,7 +134,7 @@ def plan_route(
     target): consecutive waypoints are joined by shortest free paths planned in a box around
     each leg (or in ``box`` for every leg), each leg starting where the last one ended.
 
-    A waypoint inside a cell, or in a pocket the leg cannot reach, is skipped: the leg goes on
+    A waypoint inside an RBC, or in a pocket the leg cannot reach, is skipped: the leg goes on
     to one of the next ``max_skip`` waypoints instead, in a box twice as wide. Only where none
     of those is reachable is the leg a straight segment (the robot will try).
     """

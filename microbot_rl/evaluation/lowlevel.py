@@ -35,7 +35,7 @@ class LowLevelResult:
     mean_steps: float  # control steps to first arrival, over successful episodes
     mean_optimal_steps: float  # straight-line distance / (v_sp t_c), over the same episodes
     # per successful episode: steps / its optimal steps; the mean ratio is dominated by the few
-    # episodes a robot spends trapped behind cells, which these two separate from the rest
+    # episodes a robot spends trapped behind RBCs, which these two separate from the rest
     median_steps_over_optimal: float
     slow_fraction: float  # successful episodes that took more than SLOW x their optimal steps
 

@@ -199,7 +199,7 @@ def detour_cost(
     Least squares ``V = c + slope_free l_free + slope_detour detour`` (``l_free``: the path
     length without RBCs, ``detour = l_s - l_free``); ``detour_ratio = slope_detour /
     slope_free`` is 1 if each a of detour costs the critic as much as an a of free path
-    (it values the shortest path), 0 if it ignores the cells. With ``n_resamples > 0`` also
+    (it values the shortest path), 0 if it ignores the RBCs. With ``n_resamples > 0`` also
     percentile bootstrap intervals over the states (``<name>_ci_low``, ``<name>_ci_high``).
     """
     data = tuple(np.asarray(x, dtype=np.float64) for x in (v, l_free, detour))

@@ -3,7 +3,7 @@
 Rows ``component,batch,sensor_voxels,per_second``: robot control-steps per second for physics
 alone and physics + sensing (noise off, as in training; robots at random poses in the R50 H100
 map at 10 % RBCs, the authors' densest R50 training map), and RBC maps placed per second
-(R50 H500 at 10.4 %, the paper's test map, ~720 cells). Best of three timed repeats after a
+(R50 H500 at 10.4 %, the paper's test map, ~720 RBCs). Best of three timed repeats after a
 warm-up that compiles the kernels.
 """
 

@@ -59,13 +59,13 @@ from microbot_rl.experiments.cases import (
 from microbot_rl.experiments.plot_style import (
     RBC_COLOUR,
     WALL_COLOUR,
-    cells_table,
     colours,
-    draw_cells,
+    draw_rbc_outlines,
     label_3d,
     line_style,
     plot_variants,
     plt,
+    rbc_table,
     save_figure,
 )
 from microbot_rl.world.maps import placed_map
@@ -359,7 +359,7 @@ def _plot_data(out: Path, traj: pd.DataFrame, records: dict, scene_dir: str | No
             world = map_of(records[case], seed)
             if world.rbc_fraction > 0:
                 scene = placed_map(world, scene_dir)
-                table = cells_table(scene.centres, scene.axes, scene.scales)
+                table = rbc_table(scene.centres, scene.axes, scene.scales)
                 if spec.kind != "lattice":  # near the plane the panel shows
                     table = table[table[_depth(spec.kind)].abs() < SLAB]
                 cells.append(table.assign(case=case, map_seed=seed))
@@ -539,7 +539,7 @@ def _draw_path_panel(ax, traj: pd.DataFrame, cells: pd.DataFrame, m) -> None:
     plane and the vessel wall."""
     lateral = _lateral(m.kind)
     if len(cells):
-        draw_cells(ax, cells, lateral, "z")
+        draw_rbc_outlines(ax, cells, lateral, "z")
     for _, r in traj.groupby("robot"):
         ax.plot(r[lateral], r.z, lw=0.5)
     z = np.linspace(0, float(traj.z.max()) + 1, 400)

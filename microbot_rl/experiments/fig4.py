@@ -52,14 +52,14 @@ from microbot_rl.experiments.cases import (
 from microbot_rl.experiments.plot_style import (
     RBC_COLOUR,
     WALL_COLOUR,
-    cells_table,
     colours,
-    draw_cells,
+    draw_rbc_outlines,
     draw_tube,
     label_3d,
     line_style,
     plot_variants,
     plt,
+    rbc_table,
     save_figure,
 )
 from microbot_rl.world.maps import placed_map
@@ -232,7 +232,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
             world = map_of(rec, seed)
             if world.rbc_fraction > 0:
                 scene = placed_map(world, cfg.paths.scene_dir)
-                cells.append(cells_table(scene.centres, scene.axes, scene.scales).assign(case=case, map_seed=seed))
+                cells.append(rbc_table(scene.centres, scene.axes, scene.scales).assign(case=case, map_seed=seed))
     metrics = pd.DataFrame(rows)
     oracle = metrics[metrics.controller == "oracle"].set_index("rbc_fraction")
     ref = metrics.rbc_fraction.map(oracle["elevation_speed_ratio"]) if len(oracle) else np.nan
@@ -317,7 +317,7 @@ def plot(cfg: DictConfig) -> None:
         t2 = fig.add_subplot(grid[1, 2 * i + 2 : 2 * i + 4])
         t2.add_patch(plt.Circle((0, 0), radius, fill=False, color=WALL_COLOUR, lw=0.9))
         if len(cells):
-            draw_cells(t2, cells, "x", "y", alpha=0.12)
+            draw_rbc_outlines(t2, cells, "x", "y", alpha=0.12)
         t2.plot(samples[:, 0], samples[:, 1], lw=0.3, color="0.55")
         t2.plot(r.x, r.y, lw=0.5, color=colour[f])
         shaded = " (RBCs shaded, all heights)" if len(cells) else ""

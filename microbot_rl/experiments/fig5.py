@@ -13,7 +13,7 @@ Cases (:class:`Fig5Case`):
 - ``kind: vessel``: the same analysis on placed figure maps (``map_seeds``, e.g. R50 at 10 %),
   the target a free point within 5 a of the vessel's centre: a correlation per map, the mean
   over maps with its t-interval, to check that the toy's answer is not a property of the
-  hand-placed cells.
+  hand-placed RBCs.
 
 For every state, ``V(s) = Q(s, mu(s))`` and the critic's last hidden layer come from
 :func:`~microbot_rl.evaluation.value.state_values` (observations built as the env builds them);
@@ -28,10 +28,10 @@ which estimates ``max_p V(r, p)``, the value of a robot pointing the best way: t
 to ``V_est``'s assumption; Panel C').
 
 **Controls.** Most sampled states see the target, where ``l_s`` is the straight line, so the
-correlation alone cannot tell a critic that knows the cells from one that measures the straight
+correlation alone cannot tell a critic that knows the RBCs from one that measures the straight
 line. Each row is therefore also given for the estimate without the RBCs (``no_rbc``: the same
 grid with the vessel alone), and ``detour_cost.csv`` fits ``V`` against the free path length and
-the detour the cells force (:func:`~microbot_rl.evaluation.value.detour_cost`): their slope
+the detour the RBCs force (:func:`~microbot_rl.evaluation.value.detour_cost`): their slope
 ratio is 1 if a detour costs the critic what the same free length does, 0 if it ignores them.
 
 **Embedding.** Panels A and B embed the critic's last hidden layer (128 ReLU units, the
@@ -127,7 +127,7 @@ def toy_scene(toy: DictConfig) -> Scene:
             raise ConfigError(
                 f"params.toy.rbcs[{i}]",
                 OmegaConf.to_container(rbcs[i]),
-                "a cell that overlaps none of the cells listed before it",
+                "an RBC that overlaps none of the RBCs listed before it",
             )
         occupancy.mark(centres[i], axes[i], scales[i])
     return Scene(FreeSpace(100.0), centres, axes, scales)
@@ -204,7 +204,7 @@ def compute_case(case: str, spec: Fig5Case, cfg: DictConfig) -> bool:
 
 def _fields(scene: Scene, target: np.ndarray, p: DictConfig) -> tuple[PathLengthField, PathLengthField]:
     """``l_s`` around ``target`` in ``scene``, and the same grid's lengths without the RBCs
-    (the vessel alone): their difference is the detour the cells force, free of the grid's
+    (the vessel alone): their difference is the detour the RBCs force, free of the grid's
     direction-dependent lengthening, which both share."""
     args = (
         target,
@@ -217,7 +217,7 @@ def _fields(scene: Scene, target: np.ndarray, p: DictConfig) -> tuple[PathLength
 
 def _sample(scene: Scene, field: PathLengthField, p: DictConfig, rng: np.random.Generator) -> np.ndarray:
     """``params.n_states`` free positions in the ball around the target, each with a free path
-    to it (a pocket sealed off by cells has no ``l_s``)."""
+    to it (a pocket sealed off by RBCs has no ``l_s``)."""
     n = int(p.n_states)
     pos = np.empty((0, 3))
     for _ in range(20):

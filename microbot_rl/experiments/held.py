@@ -1,6 +1,6 @@
-"""The critic where robots are held behind cells: its value against the return that followed.
+"""The critic where robots are held behind RBCs: its value against the return that followed.
 
-The low-level table's slow tail is episodes in which a robot presses against a cell for tens
+The low-level table's slow tail is episodes in which a robot presses against an RBC for tens
 of steps. This study asks whether the policy's own critic knows. Each case runs a policy on
 the low-level table's episodes (:func:`~microbot_rl.evaluation.lowlevel.lowlevel_episodes`
 with the same seeds as ``make eval-lowlevel``: map ``k`` with seed ``seed + k``, noise on) and

@@ -69,7 +69,7 @@ from microbot_rl.nav.render import (
 )
 from microbot_rl.provenance import provenance, relative_to_repo
 from microbot_rl.world.maps import make_scene
-from microbot_rl.world.rbc import cells_contain
+from microbot_rl.world.rbc import rbcs_contain
 from microbot_rl.world.scene import ROBOT_RADIUS, Scene
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import FreeSpace, StraightVessel
@@ -219,7 +219,7 @@ def build_panels(case: str, spec: MovieCase, cfg: DictConfig) -> list[Panel]:
                 f"(over params.max_blocked = {p.max_blocked}): the trajectories "
                 "were made on another map; recompute the figure"
             )
-        panel = Panel(title, scene, world, times, tracks, _cells_near(scene, points, spec))
+        panel = Panel(title, scene, world, times, tracks, _rbcs_near(scene, points, spec))
         if spec.source == "fig2":
             panel.targets, panel.flow = LATTICE, source_case.flow
         elif spec.source == "fig3":
@@ -238,11 +238,11 @@ def inside_obstacles(scene: Scene, points: np.ndarray, tolerance: float) -> floa
     pad = ROBOT_RADIUS - tolerance
     inside = scene.vessel.outside(points, pad, -tolerance)
     if scene.n_rbc:
-        inside |= cells_contain(scene.centres, scene.axes, scene.scales, points, pad)
+        inside |= rbcs_contain(scene.centres, scene.axes, scene.scales, points, pad)
     return float(inside.mean())
 
 
-def _cells_near(scene: Scene, points: np.ndarray, spec: MovieCase) -> np.ndarray:
+def _rbcs_near(scene: Scene, points: np.ndarray, spec: MovieCase) -> np.ndarray:
     if scene.n_rbc == 0:
         return np.zeros(0, int)
     dist, _ = cKDTree(points).query(scene.centres, distance_upper_bound=spec.rbc_near)

@@ -16,8 +16,8 @@ CONTROLLER_STYLE = {"learned": "-", "direct": "--", "oracle": ":"}
 MOVING_STYLE = "-."
 #: Colour of the red blood cells and of the vessel wall under trajectories.
 RBC_COLOUR, WALL_COLOUR = "#c0504d", "0.25"
-#: Columns of a table of cells (plot data): centre, unit axis, scale.
-CELL_COLUMNS = ["x", "y", "z", "nx", "ny", "nz", "s"]
+#: Columns of a table of RBCs (plot data): centre, unit axis, scale.
+RBC_COLUMNS = ["x", "y", "z", "nx", "ny", "nz", "s"]
 
 
 def line_style(controller: str, moving: bool = False) -> str:
@@ -31,19 +31,19 @@ def colours(names: Sequence[str], cmap: str = "tab10") -> dict[str, tuple]:
     return {n: palette(i % palette.N) for i, n in enumerate(names)}
 
 
-def cells_table(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray) -> pd.DataFrame:
-    """The cells of a scene as rows of :data:`CELL_COLUMNS` (for plot data)."""
-    return pd.DataFrame(np.column_stack([centres, axes, scales]), columns=CELL_COLUMNS)
+def rbc_table(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray) -> pd.DataFrame:
+    """The RBCs of a scene as rows of :data:`RBC_COLUMNS` (for plot data)."""
+    return pd.DataFrame(np.column_stack([centres, axes, scales]), columns=RBC_COLUMNS)
 
 
-def draw_cells(ax, cells: pd.DataFrame, horizontal: str = "x", vertical: str = "z", **style) -> EllipseCollection:
-    """The cells' outlines projected on the ``(horizontal, vertical)`` plane of a 2-D axes: a
-    cell (disc of radius ``4 s``, rim thickness ``2.6 s``) seen along the third axis is an
+def draw_rbc_outlines(ax, rbcs: pd.DataFrame, horizontal: str = "x", vertical: str = "z", **style) -> EllipseCollection:
+    """The RBCs' outlines projected on the ``(horizontal, vertical)`` plane of a 2-D axes: an
+    RBC (disc of radius ``4 s``, rim thickness ``2.6 s``) seen along the third axis is an
     ellipse ``4 s`` wide across its axis' projection and ``4 s |n_view| + 1.3 s |n_plane|``
     along it."""
     view = ({"x", "y", "z"} - {horizontal, vertical}).pop()
-    n_h, n_v, n_w = (cells[f"n{k}"].to_numpy() for k in (horizontal, vertical, view))
-    s = cells["s"].to_numpy()
+    n_h, n_v, n_w = (rbcs[f"n{k}"].to_numpy() for k in (horizontal, vertical, view))
+    s = rbcs["s"].to_numpy()
     along = 2 * (4 * s * np.abs(n_w) + 1.3 * s * np.hypot(n_h, n_v))
     kw = {"facecolors": RBC_COLOUR, "edgecolors": "none", "alpha": 0.35, "zorder": 0} | style
     coll = EllipseCollection(
@@ -51,7 +51,7 @@ def draw_cells(ax, cells: pd.DataFrame, horizontal: str = "x", vertical: str = "
         8 * s,
         np.degrees(np.arctan2(n_v, n_h)),
         units="xy",
-        offsets=cells[[horizontal, vertical]].to_numpy(),
+        offsets=rbcs[[horizontal, vertical]].to_numpy(),
         offset_transform=ax.transData,
         **kw,
     )
@@ -122,19 +122,19 @@ def plot_variants(table: pd.DataFrame, world_name, columns: Sequence[str], ylabe
 
 
 __all__ = [
-    "CELL_COLUMNS",
     "CONTROLLER_STYLE",
     "MOVING_STYLE",
     "RBC_COLOUR",
+    "RBC_COLUMNS",
     "WALL_COLOUR",
-    "cells_table",
     "colours",
-    "draw_cells",
+    "draw_rbc_outlines",
     "draw_tube",
     "label_3d",
     "line_style",
     "plot_variants",
     "plt",
+    "rbc_table",
     "save_figure",
     "variant_name",
 ]

@@ -3,7 +3,7 @@ sensor cube, drawn with matplotlib's Agg canvas into ``(H, W, 3)`` ``uint8`` arr
 
 One implementation serves :meth:`MicrobotNavEnv.render <microbot_rl.nav.env.MicrobotNavEnv.render>`
 (one robot, its target, the RBCs near it and its sensor cube) and the movies of
-:mod:`microbot_rl.experiments.movies` (saved trajectories replayed among the cells of their map).
+:mod:`microbot_rl.experiments.movies` (saved trajectories replayed among the RBCs of their map).
 Matplotlib's 3D axes (``mplot3d``) rather than an OpenGL renderer: it is already a dependency,
 needs no display and draws a few hundred translucent polygons a frame in tens of milliseconds.
 
@@ -12,8 +12,8 @@ normal to its axis (the disc seen face on; the biconcave thickness is left out),
 wall as a translucent surface, robots as dots with a short orientation tick, and the sensor
 cube as the wireframe of the voxels the policy reads (edges along ``p, q1, q2``) with its
 blocked voxels as points. mplot3d sorts polygons in painter's order only within one
-collection, so robots, trails and targets are drawn after the cells and the wall with
-``computed_zorder`` off: a robot is never hidden behind a cell.
+collection, so robots, trails and targets are drawn after the RBCs and the wall with
+``computed_zorder`` off: a robot is never hidden behind an RBC.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ RIM_VERTICES = 18
 
 def rbc_rims(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray, n: int = RIM_VERTICES) -> np.ndarray:
     """Rim polygons ``(M, n, 3)``: circles of radius ``4 s`` about the centres, normal to the
-    axes (the outline of each cell's disc)."""
+    axes (the outline of each RBC's disc)."""
     centres = np.asarray(centres, float).reshape(-1, 3)
     axes = np.asarray(axes, float).reshape(-1, 3)
     helper = np.where(np.abs(axes[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
@@ -85,7 +85,7 @@ def cube_edges(centre: np.ndarray, ori: np.ndarray, edge: float) -> np.ndarray:
     return np.array([[corners[a], corners[b]] for a, b in pairs])
 
 
-def cells_in_box(scene: Scene, low: np.ndarray, high: np.ndarray, margin: float = 8.0) -> np.ndarray:
+def rbcs_in_box(scene: Scene, low: np.ndarray, high: np.ndarray, margin: float = 8.0) -> np.ndarray:
     """Indices of the scene's RBCs whose centres lie in the box grown by ``margin``."""
     c = scene.centres
     inside = np.all((c >= np.asarray(low) - margin) & (c <= np.asarray(high) + margin), axis=1)
@@ -233,7 +233,7 @@ def render_state(
     ax.cla()
     style_panel(ax, low, high, title=title)
     draw_wall(ax, scene.vessel, low[2], high[2], clip=True)
-    draw_rbcs(ax, scene, cells_in_box(scene, low, high), clip=True)
+    draw_rbcs(ax, scene, rbcs_in_box(scene, low, high), clip=True)
     voxels = sensor.sense(scene.arrays, pos[None], ori[None])[0]
     draw_sensor(ax, pos, ori, sensor, voxels)
     ax.plot(*np.stack([pos, target]).T, color=TARGET_COLOUR, lw=0.8, ls="--", zorder=4)

@@ -3,7 +3,7 @@
 With one-step targets ``r + gamma Q(s', mu(s'))`` a critic that believes the actor moves on
 from ``s'`` never learns that the robot was held there for tens of steps: the next state's
 value is its own optimistic guess (``make held``: about 30 return units too high where robots
-are held behind cells). An ``n``-step target replaces the first ``n`` guesses by the rewards
+are held behind RBCs). An ``n``-step target replaces the first ``n`` guesses by the rewards
 the robot collected, ``sum_k gamma^k r_{t+k} + gamma^m Q(s_{t+m}, mu(s_{t+m}))`` with ``m <= n``
 cut at the episode's end, so a stall shows in the target however the critic rates ``s'``.
 
@@ -15,7 +15,7 @@ noise. ``n_steps = 1`` is SB3's ``HerReplayBuffer`` unchanged.
 
 ``held_share`` draws that share of each batch from the **held** transitions, in which the robot
 moved less than ``held_step`` (a; a free step is ``v_sp t_c`` = 2 a, Brownian noise alone
-about 0.4 a): a robot pressed against a cell. They are about a tenth of the states a policy
+about 0.4 a): a robot pressed against an RBC. They are about a tenth of the states a policy
 visits and the ones its critic rates worst, so they get more of the updates (an unweighted
 prioritisation, as the HER goals are). ``held_share = 0`` draws uniformly, as SB3 does.
 """

@@ -35,9 +35,9 @@ class ReachTarget:
         stays fixed for the episode, so HER's relabelled goals stay consistent.
     :param lookahead: ``(low, high)`` range of ``d_s`` (a) for the path targets
     :param blocked_fraction: share of episodes whose (uniformly drawn) target lies behind an
-        obstacle: the straight segment from the start to it passes through a cell (in a
+        obstacle: the straight segment from the start to it passes through an RBC (in a
         straight vessel; in a curved one also the bend of the wall), so the robot must go
-        round. These are the episodes in which a policy is held behind cells.
+        round. These are the episodes in which a policy is held behind RBCs.
     """
 
     def __init__(
@@ -93,7 +93,7 @@ class ReachTarget:
         """A free point whose inf-norm distance from ``start`` is uniform in
         ``[min_distance, distance_cap]`` (direction uniform over the cube's surface), or, in a
         share ``path_fraction`` of the calls, a path target, and in a share
-        ``blocked_fraction`` a target behind a cell (see the class docstring; drawn uniformly
+        ``blocked_fraction`` a target behind an RBC (see the class docstring; drawn uniformly
         as above if 20 tries give none)."""
         special = self.path_fraction + self.blocked_fraction
         if special > 0.0:
@@ -137,7 +137,7 @@ class ReachTarget:
 
 
 def segment_blocked(scene: Scene, a: np.ndarray, b: np.ndarray, step: float = 0.5) -> bool:
-    """Whether the straight segment from ``a`` to ``b`` passes through a cell (or the wall),
+    """Whether the straight segment from ``a`` to ``b`` passes through an RBC (or the wall),
     tested every ``step`` (a) for the robot's centre."""
     n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1)
     return bool(scene.blocked(a + np.linspace(0.0, 1.0, n + 1)[:, None] * (b - a)).any())

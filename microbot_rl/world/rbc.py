@@ -1,8 +1,8 @@
 """Red blood cell shape: the authors' fast biconcave approximation (SPEC, paper Fig. S2).
 
-A cell has centre ``c``, unit symmetry axis ``n`` and scale ``s`` (``s ~ U[1.5, 2.0]``; diameter
+An RBC has centre ``c``, unit symmetry axis ``n`` and scale ``s`` (``s ~ U[1.5, 2.0]``; diameter
 ``8 s`` a = 6-8 µm). For a point ``d = x - c`` let ``h = |d . n|`` and ``rho`` its distance from
-the axis. The cell occupies ``rho < 4 s`` and ``h < 0.5 s + 0.2 rho``: thin at the centre (full
+the axis. The RBC occupies ``rho < 4 s`` and ``h < 0.5 s + 0.2 rho``: thin at the centre (full
 thickness ``s``) and thick at the rim (``2.6 s``). Padding by a robot radius (1 a) gives the
 region a robot centre may not enter: ``rho < 4 s + 1`` and ``h - 0.5 s - 0.2 rho < 1``.
 """
@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 SCALE_MIN, SCALE_MAX = 1.5, 2.0
-#: The cell's surface ``h = 0.5 s + 0.2 rho`` has slope 0.2, so ``h - 0.2 rho`` is
+#: The RBC's surface ``h = 0.5 s + 0.2 rho`` has slope 0.2, so ``h - 0.2 rho`` is
 #: sqrt(1 + 0.2^2)-Lipschitz: padding ``h`` by this factor times ``d`` covers a ``d``-dilation.
 H_PAD_FACTOR = math.sqrt(1.04)
 #: Exact volume of the shape, ``V = 4 pi (4 + 12.8 / 3) s^3`` (a^3); the SPEC's rounded
@@ -24,33 +24,33 @@ VOLUME_COEFF = 4.0 * math.pi * (4.0 + 12.8 / 3.0)
 
 
 @njit(cache=True, _nrt=False)
-def rbc_contains(cells: np.ndarray, j: int, x: float, y: float, z: float, pad_rho: float, pad_h: float) -> bool:
-    """True if the point lies in cell ``j`` padded by ``pad_rho`` radially and ``pad_h`` in ``h``.
+def rbc_contains(rbcs: np.ndarray, j: int, x: float, y: float, z: float, pad_rho: float, pad_h: float) -> bool:
+    """True if the point lies in RBC ``j`` padded by ``pad_rho`` radially and ``pad_h`` in ``h``.
 
-    ``cells`` is the ``(M, 7)`` array of rows ``(centre, axis, scale)``.
+    ``rbcs`` is the ``(M, 7)`` array of rows ``(centre, axis, scale)``.
     """
-    dx = x - cells[j, 0]
-    dy = y - cells[j, 1]
-    dz = z - cells[j, 2]
-    hs = dx * cells[j, 3] + dy * cells[j, 4] + dz * cells[j, 5]
-    scale = cells[j, 6]
+    dx = x - rbcs[j, 0]
+    dy = y - rbcs[j, 1]
+    dz = z - rbcs[j, 2]
+    hs = dx * rbcs[j, 3] + dy * rbcs[j, 4] + dz * rbcs[j, 5]
+    scale = rbcs[j, 6]
     rho2 = dx * dx + dy * dy + dz * dz - hs * hs
     rho = math.sqrt(rho2) if rho2 > 0.0 else 0.0
     return rho < 4.0 * scale + pad_rho and abs(hs) - 0.5 * scale - 0.2 * rho < pad_h
 
 
 def rbc_volume(scale: np.ndarray | float) -> np.ndarray | float:
-    """Volume of an unpadded cell of scale ``s`` in a^3."""
+    """Volume of an unpadded RBC of scale ``s`` in a^3."""
     return VOLUME_COEFF * np.asarray(scale, dtype=np.float64) ** 3
 
 
 def bounding_radius(scale: np.ndarray | float, pad: float) -> np.ndarray | float:
-    """Radius of the sphere about the centre that holds the cell padded by ``pad``."""
+    """Radius of the sphere about the centre that holds the RBC padded by ``pad``."""
     s = np.asarray(scale, dtype=np.float64)
     return np.hypot(4.0 * s + pad, 1.3 * s + 1.2 * pad)
 
 
-def pack_cells(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray) -> np.ndarray:
+def pack_rbcs(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray) -> np.ndarray:
     """Rows ``(cx, cy, cz, nx, ny, nz, s)``: the layout the compiled kernels read."""
     return np.ascontiguousarray(
         np.column_stack(
@@ -70,26 +70,26 @@ def random_axes(rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def _contains_many(cells, pts, pad_rho, pad_h, out):
+def _contains_many(rbcs, pts, pad_rho, pad_h, out):
     for i in range(pts.shape[0]):
         hit = False
-        for j in range(cells.shape[0]):
-            if rbc_contains(cells, j, pts[i, 0], pts[i, 1], pts[i, 2], pad_rho, pad_h):
+        for j in range(rbcs.shape[0]):
+            if rbc_contains(rbcs, j, pts[i, 0], pts[i, 1], pts[i, 2], pad_rho, pad_h):
                 hit = True
                 break
         out[i] = hit
 
 
-def cells_contain(
+def rbcs_contain(
     centres: np.ndarray,
     axes: np.ndarray,
     scales: np.ndarray,
     points: np.ndarray,
     pad: float = 1.0,
 ) -> np.ndarray:
-    """Brute force over all cells: which points lie in any cell padded by ``pad``
+    """Brute force over all RBCs: which points lie in any RBC padded by ``pad``
     (the SPEC's padding, the same ``pad`` on ``rho`` and ``h``). A reference for tests."""
     pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
     out = np.empty(pts.shape[0], dtype=np.bool_)
-    _contains_many(pack_cells(centres, axes, scales), pts, float(pad), float(pad), out)
+    _contains_many(pack_rbcs(centres, axes, scales), pts, float(pad), float(pad), out)
     return out.reshape(np.shape(points)[:-1])

@@ -1,17 +1,17 @@
 """Monte Carlo motion of placed red blood cells, never overlapping each other, walls or robots.
 
-The paper's results keep the cells still (``world.rbc_motion.enabled = false``, the default):
+The paper's results keep the RBCs still (``world.rbc_motion.enabled = false``, the default):
 next to a self-propelled robot they barely move. :class:`RBCMotionParams` (``world.rbc_motion``)
 turns on their Brownian motion as Monte Carlo moves. Its defaults are Stokes-Einstein for the
-sphere of a cell's mean volume (radius ``r = 5.1 a``: ``s ~ U[1.5, 2]``, ``V = 104 s^3 a^3``) in
+sphere of an RBC's mean volume (radius ``r = 5.1 a``: ``s ~ U[1.5, 2]``, ``V = 104 s^3 a^3``) in
 the robot's fluid, so in the robot's units ``D = D_t a / r = 0.26 a^2/tau`` and
-``D_r = D_r,robot (a / r)^3 = 0.0074 / tau``. A cell is tried with probability
+``D_r = D_r,robot (a / r)^3 = 0.0074 / tau``. An RBC is tried with probability
 ``2 D t_c / step^2`` per control step (a Gaussian displacement of ``step`` per axis and an axis
 tilt of ``step sqrt(D_r / D)``), which gives it the diffusion ``D`` where it is free to move;
 rejected moves slow it down where it is crowded.
 
-Only cells within ``active_radius`` of a robot are tried: the others can neither touch a robot
-nor enter its sensor during the step, and a frozen cell is as random a sample of the placement
+Only RBCs within ``active_radius`` of a robot are tried: the others can neither touch a robot
+nor enter its sensor during the step, and a frozen RBC is as random a sample of the placement
 as a diffused one, so freezing them changes nothing a robot can tell while it saves most of the
 grid updates.
 """
@@ -29,16 +29,16 @@ from microbot_rl.errors import ConfigError, check_int, check_range
 from microbot_rl.world.rbc import (
     H_PAD_FACTOR,
     bounding_radius,
-    cells_contain,
-    pack_cells,
+    pack_rbcs,
     rbc_contains,
+    rbcs_contain,
 )
 from microbot_rl.world.rbc_placement import OccupancyGrid, footprint_box
 from microbot_rl.world.scene import CELL_MIXED, ROBOT_RADIUS, Scene, SceneArrays
 from microbot_rl.world.vessel import FREE, lumen_outside
 
-#: How far (a) a cell may drift from where the coarse lists last placed it before they are
-#: rebuilt: the lists hold every cell whose bounding sphere grown by this may reach a coarse
+#: How far (a) an RBC may drift from where the coarse lists last placed it before they are
+#: rebuilt: the lists hold every RBC whose bounding sphere grown by this may reach a coarse
 #: cell, so a move needs no list update, only the mixed marking of the fine cells it may reach.
 LIST_SKIN = 4.0
 
@@ -72,15 +72,16 @@ def _sphere_lists(centres, radius, origin, cell, dims, count_only, start, items)
 
 
 @njit(cache=True)
-def _raster(shape, origin, vox, kind, vp, wall_pad, cell, delta, out):
-    """The voxels :class:`OccupancyGrid` marks for one cell (the same conservative raster, by
-    the same arithmetic as :func:`~microbot_rl.world.rbc_placement._footprint`) as flat indices
-    into ``out``; returns ``(count, inside)``, ``inside`` False if a voxel lies outside the
-    padded lumen or the grid. One pass where clear, fit and mark take three."""
+def _raster(shape, origin, vox, kind, vp, wall_pad, rbc, delta, out):
+    """The voxels :class:`OccupancyGrid` marks for one RBC (``rbc``: one packed row, ``(1, 7)``;
+    the same conservative raster, by the same arithmetic as
+    :func:`~microbot_rl.world.rbc_placement._footprint`) as flat indices into ``out``; returns
+    ``(count, inside)``, ``inside`` False if a voxel lies outside the padded lumen or the grid.
+    One pass where clear, fit and mark take three."""
     pad_h = H_PAD_FACTOR * delta
     lo = np.empty(3, np.int64)
     hi = np.empty(3, np.int64)
-    inside = footprint_box(cell, origin, vox, shape, delta, lo, hi)
+    inside = footprint_box(rbc, origin, vox, shape, delta, lo, hi)
     n = 0
     for ix in range(lo[0], hi[0] + 1):
         x = origin[0] + (ix + 0.5) * vox
@@ -88,7 +89,7 @@ def _raster(shape, origin, vox, kind, vp, wall_pad, cell, delta, out):
             y = origin[1] + (iy + 0.5) * vox
             for iz in range(lo[2], hi[2] + 1):
                 z = origin[2] + (iz + 0.5) * vox
-                if not rbc_contains(cell, 0, x, y, z, delta, pad_h):
+                if not rbc_contains(rbc, 0, x, y, z, delta, pad_h):
                     continue
                 if inside and lumen_outside(kind, vp, x, y, z, wall_pad, wall_pad):
                     inside = False
@@ -98,7 +99,7 @@ def _raster(shape, origin, vox, kind, vp, wall_pad, cell, delta, out):
 
 
 def fresh_copy(scene: Scene) -> Scene:
-    """A copy of ``scene`` that shares no mutable array with it: moving the copy's cells leaves
+    """A copy of ``scene`` that shares no mutable array with it: moving the copy's RBCs leaves
     the placed map as it was (each episode or rollout starts from the placed map)."""
     run = copy.copy(scene)
     run.centres, run.axes, run.scales = scene.centres.copy(), scene.axes.copy(), scene.scales.copy()
@@ -107,15 +108,15 @@ def fresh_copy(scene: Scene) -> Scene:
 
 
 class RBCMotion:
-    """Monte Carlo moves of the cells of a scene (the authors' optional moving RBCs).
+    """Monte Carlo moves of the RBCs of a scene (the authors' optional moving RBCs).
 
-    Each move displaces one cell by a Gaussian step and tilts its axis; it is accepted only if
-    the cell's conservative raster still overlaps no other cell's and stays in the lumen (the
+    Each move displaces one RBC by a Gaussian step and tilts its axis; it is accepted only if
+    the RBC's conservative raster still overlaps no other RBC's and stays in the lumen (the
     invariant of :mod:`microbot_rl.world.rbc_placement`) and no robot centre is inside its
     padded shape. The scene's grids follow in place and :meth:`Scene.blocked` stays exact: the
-    coarse lists are rebuilt once to hold every cell within :data:`LIST_SKIN` of reaching a
-    coarse cell (again whenever a cell drifts farther than that), and the fine cells a moved
-    cell may have reached, before or after the move, are marked mixed (answered by the exact
+    coarse lists are rebuilt once to hold every RBC within :data:`LIST_SKIN` of reaching a
+    coarse cell (again whenever an RBC drifts farther than that), and the fine cells a moved
+    RBC may have reached, before or after the move, are marked mixed (answered by the exact
     test). Rebuilding the fine grid at every move would cost ~100 times more.
 
     :param scene: the scene to move (modified in place)
@@ -123,10 +124,10 @@ class RBCMotion:
     :param tilt: standard deviation of a trial axis tilt (rad)
     :param moves_per_step: trial moves per control step (when ``move_rate`` is None)
     :param voxel: edge of the occupancy grid (a); the spec's ``placement_voxel``
-    :param move_rate: if given, trial moves per eligible cell per control step: their number
+    :param move_rate: if given, trial moves per eligible RBC per control step: their number
         is drawn from a Poisson law each sweep
-    :param active_radius: only cells whose centre lies within this distance (a) of a robot are
-        tried; None: every cell
+    :param active_radius: only RBCs whose centre lies within this distance (a) of a robot are
+        tried; None: every RBC
     """
 
     def __init__(
@@ -153,14 +154,14 @@ class RBCMotion:
         self._listed_at = np.zeros((0, 3))
         if scene.n_rbc:
             self._relist()
-        self._voxels: dict[int, np.ndarray] = {}  # each moved cell's marked voxels
+        self._voxels: dict[int, np.ndarray] = {}  # each moved RBC's marked voxels
         self._box = np.empty(0, dtype=np.int64)
 
     def _raster(self, centre: np.ndarray, axis: np.ndarray, scale: float) -> tuple:
-        """Flat indices of the voxels the grid marks for the cell, and whether it fits the
+        """Flat indices of the voxels the grid marks for the RBC, and whether it fits the
         lumen and the grid."""
         g = self.grid
-        # The raster's box: its half-extent per axis is at most the dilated cell's bounding radius.
+        # The raster's box: its half-extent per axis is at most the dilated RBC's bounding radius.
         side = 2 * math.ceil(math.hypot(4 * scale + g.delta, 1.3 * scale + 1.2 * g.delta) / g.voxel)
         if len(self._box) < (side + 3) ** 3:
             self._box = np.empty((side + 3) ** 3, dtype=np.int64)
@@ -171,15 +172,15 @@ class RBCMotion:
             g.vessel.kind,
             g.vessel.params,
             g.wall_pad,
-            pack_cells(centre, axis, scale),
+            pack_rbcs(centre, axis, scale),
             g.delta,
             self._box,
         )
         return self._box[:n].copy(), bool(inside)
 
     def _relist(self) -> None:
-        """Coarse lists with every cell that may reach a coarse cell while it stays within
-        :data:`LIST_SKIN` of where it is now; the cells' rows copied so moves write them."""
+        """Coarse lists with every RBC that may reach a coarse cell while it stays within
+        :data:`LIST_SKIN` of where it is now; the RBCs' rows copied so moves write them."""
         sc = self.scene
         sa = sc.arrays
         cell = sc.grid_fine * sa.ratio
@@ -190,12 +191,12 @@ class RBCMotion:
         start = np.cumsum(start)
         items = np.empty(int(start[-1]), dtype=np.int32)
         _sphere_lists(centres, radius, sa.origin, cell, sa.dims, False, start, items)
-        cells = pack_cells(sc.centres, sc.axes, sc.scales)
-        sc.arrays = sa._replace(cells=cells, cell_start=start, cell_items=items)
+        rbcs = pack_rbcs(sc.centres, sc.axes, sc.scales)
+        sc.arrays = sa._replace(rbcs=rbcs, cell_start=start, cell_items=items)
         self._listed_at = sc.centres.copy()
 
     def _eligible(self, robots: np.ndarray) -> np.ndarray:
-        """Indices of the cells a sweep may try."""
+        """Indices of the RBCs a sweep may try."""
         sc = self.scene
         if self.active_radius is None:
             return np.arange(sc.n_rbc)
@@ -214,7 +215,7 @@ class RBCMotion:
         n_moves = self.moves_per_step if self.move_rate is None else int(rng.poisson(self.move_rate * len(eligible)))
         if n_moves == 0:
             return 0
-        first_pose: dict[int, tuple] = {}  # where each moved cell was before the sweep
+        first_pose: dict[int, tuple] = {}  # where each moved RBC was before the sweep
         accepted = 0
         occ = self.grid.occ.reshape(-1)  # a view
         for j in eligible[rng.integers(0, len(eligible), n_moves)]:
@@ -227,7 +228,7 @@ class RBCMotion:
                 old, _ = self._raster(c0, a0, s)
             new, inside = self._raster(c1, a1, s)
             occ[old] = 0
-            if inside and not occ[new].any() and not cells_contain(c1, a1, s, robots).any():
+            if inside and not occ[new].any() and not rbcs_contain(c1, a1, s, robots).any():
                 occ[new] = 1
                 self._voxels[int(j)] = new
                 sc.centres[j], sc.axes[j] = c1, a1
@@ -249,15 +250,15 @@ class RBCMotion:
         s = sc.scales[moved][:, None]
         boxes = []
         for c, a in ((old_centres, old_axes), (sc.centres[moved], sc.axes[moved])):
-            # the padded cell's extent per axis (its bounding box), as the coarse grid's test
+            # the padded RBC's extent per axis (its bounding box), as the coarse grid's test
             reach = (4 * s + ROBOT_RADIUS) * np.sqrt(np.maximum(0.0, 1.0 - a**2)) + (1.3 * s + 1.2 * ROBOT_RADIUS) * np.abs(a)
             lo = np.floor((c - reach - sa.origin) / h).astype(np.int64) - 1
             hi = np.ceil((c + reach - sa.origin) / h).astype(np.int64) + 2
             boxes.append((lo, hi))
         if sc.vessel.kind == FREE and any(np.any(lo < 0) or np.any(hi > sa.fine_dims) for lo, hi in boxes):
-            # A cell reaches beyond the grids, where points are only tested against the wall.
+            # An RBC reaches beyond the grids, where points are only tested against the wall.
             # In a vessel they are outside the lumen (the grids hold its box), so blocked
-            # anyway; in free space the grids must grow around the cell.
+            # anyway; in free space the grids must grow around the RBC.
             sc.refresh()
             self._relist()
             return
@@ -269,18 +270,18 @@ class RBCMotion:
         if np.any(drift > LIST_SKIN):
             self._relist()
         else:
-            sa.cells[moved] = pack_cells(sc.centres[moved], sc.axes[moved], sc.scales[moved])
+            sa.rbcs[moved] = pack_rbcs(sc.centres[moved], sc.axes[moved], sc.scales[moved])
 
 
 @dataclass(frozen=True)
 class RBCMotionParams:
-    """``world.rbc_motion``: whether the cells move, and their Brownian motion (module doc).
+    """``world.rbc_motion``: whether the RBCs move, and their Brownian motion (module doc).
 
-    :param enabled: move the cells (False: still, as in the paper's main results)
-    :param diffusion: translational diffusion coefficient of a cell (a^2/tau)
+    :param enabled: move the RBCs (False: still, as in the paper's main results)
+    :param diffusion: translational diffusion coefficient of an RBC (a^2/tau)
     :param rotational_diffusion: rotational diffusion coefficient of its axis (1/tau)
     :param step: standard deviation of a trial displacement per axis (a)
-    :param active_radius: cells farther than this from every robot stay put (a)
+    :param active_radius: RBCs farther than this from every robot stay put (a)
     """
 
     enabled: bool = False
@@ -298,12 +299,12 @@ class RBCMotionParams:
         check_range("world.rbc_motion.active_radius", self.active_radius, 0.0)
 
     def move_rate(self, t_c: float) -> float:
-        """Trial moves per cell per control step of ``t_c`` (tau) that give the diffusion."""
+        """Trial moves per RBC per control step of ``t_c`` (tau) that give the diffusion."""
         return 2.0 * self.diffusion * t_c / self.step**2
 
     def start(self, scene: Scene, t_c: float) -> tuple[Scene, RBCMotion | None]:
         """The scene an episode or rollout runs in, and the motion that moves it: the placed
-        ``scene`` itself and None while the cells are still, else a fresh copy of it (so
+        ``scene`` itself and None while the RBCs are still, else a fresh copy of it (so
         nothing leaks into the next episode or rollout) with its motion."""
         if not self.enabled or scene.n_rbc == 0:
             return scene, None
@@ -313,7 +314,7 @@ class RBCMotionParams:
                 "world.rbc_motion.step",
                 self.step,
                 f"at least sqrt(2 diffusion t_c) = "
-                f"{math.sqrt(2 * self.diffusion * t_c):.3g} a (one move per cell "
+                f"{math.sqrt(2 * self.diffusion * t_c):.3g} a (one move per RBC "
                 "and control step at most)",
             )
         run = fresh_copy(scene)
@@ -323,5 +324,5 @@ class RBCMotionParams:
         return run, motion
 
 
-#: The paper's setting: cells still.
+#: The paper's setting: RBCs still.
 STILL = RBCMotionParams()

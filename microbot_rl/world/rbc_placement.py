@@ -1,9 +1,9 @@
 """Placing red blood cells at a volume fraction, with no two overlapping.
 
-Random sequential addition on an occupancy grid: each cell is rasterised *conservatively*
-(every voxel whose centre lies within half a voxel diagonal ``delta`` of the cell is marked), so
-two cells whose marked voxels are disjoint cannot overlap, exactly, at any grid resolution.
-A cell must also lie inside the lumen. The grid costs ``1 byte / voxel^3``.
+Random sequential addition on an occupancy grid: each RBC is rasterised *conservatively*
+(every voxel whose centre lies within half a voxel diagonal ``delta`` of the RBC is marked), so
+two RBCs whose marked voxels are disjoint cannot overlap, exactly, at any grid resolution.
+An RBC must also lie inside the lumen. The grid costs ``1 byte / voxel^3``.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from microbot_rl.world.rbc import (
     H_PAD_FACTOR,
     SCALE_MAX,
     SCALE_MIN,
-    pack_cells,
+    pack_rbcs,
     random_axes,
     rbc_contains,
     rbc_volume,
@@ -29,13 +29,13 @@ from microbot_rl.world.vessel import Vessel, lumen_outside
 
 
 @njit(cache=True)
-def footprint_box(cell, origin, vox, shape, delta, lo, hi):
+def footprint_box(rbc, origin, vox, shape, delta, lo, hi):
     """The voxel index box ``[lo, hi]`` (filled in, clipped to the grid ``shape``) that holds one
-    conservatively dilated cell (``cell``: one packed row, ``(1, 7)``); returns whether the
-    unclipped box lay inside the grid. Shared by every kernel that rasterises a cell."""
-    centre = cell[0, :3]
-    axis = cell[0, 3:6]
-    s = cell[0, 6]
+    conservatively dilated RBC (``rbc``: one packed row, ``(1, 7)``); returns whether the
+    unclipped box lay inside the grid. Shared by every kernel that rasterises an RBC."""
+    centre = rbc[0, :3]
+    axis = rbc[0, 3:6]
+    s = rbc[0, 6]
     r_lim = 4.0 * s + delta
     h_lim = 1.3 * s + 1.2 * delta + 1e-9
     inside = True
@@ -51,15 +51,15 @@ def footprint_box(cell, origin, vox, shape, delta, lo, hi):
 
 
 @njit(cache=True)
-def _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, mode):
-    """Visit the voxels of one conservatively dilated cell (``cell``: one packed row, ``(1, 7)``).
+def _footprint(occ, origin, vox, kind, vp, wall_pad, rbc, delta, mode):
+    """Visit the voxels of one conservatively dilated RBC (``rbc``: one packed row, ``(1, 7)``).
 
     mode 0: return True if all are free and inside the lumen; 1: mark them; 2: clear them.
     """
     pad_h = H_PAD_FACTOR * delta
     lo = np.empty(3, np.int64)
     hi = np.empty(3, np.int64)
-    inside = footprint_box(cell, origin, vox, occ.shape, delta, lo, hi)
+    inside = footprint_box(rbc, origin, vox, occ.shape, delta, lo, hi)
     if mode == 0 and not inside:
         return False
     for ix in range(lo[0], hi[0] + 1):
@@ -68,7 +68,7 @@ def _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, mode):
             y = origin[1] + (iy + 0.5) * vox
             for iz in range(lo[2], hi[2] + 1):
                 z = origin[2] + (iz + 0.5) * vox
-                if not rbc_contains(cell, 0, x, y, z, delta, pad_h):
+                if not rbc_contains(rbc, 0, x, y, z, delta, pad_h):
                     continue
                 if mode == 0:
                     if occ[ix, iy, iz] or lumen_outside(kind, vp, x, y, z, wall_pad, wall_pad):
@@ -98,10 +98,10 @@ def _place_sequential(
     axes,
     max_attempts,
 ):
-    """Place cells one by one at uniform random positions; returns (#placed, #attempts). Gives
-    up as soon as one cell finds no room in ``max_attempts`` tries: the packing has jammed."""
+    """Place RBCs one by one at uniform random positions; returns (#placed, #attempts). Gives
+    up as soon as one RBC finds no room in ``max_attempts`` tries: the packing has jammed."""
     n_pool = unif_pool.shape[0]
-    cell = np.empty((1, 7))
+    rbc = np.empty((1, 7))
     k = 0
     attempts = 0
     for j in range(scales.shape[0]):
@@ -113,20 +113,20 @@ def _place_sequential(
             attempts += 1
             tries += 1
             for d in range(3):
-                cell[0, d] = lo[d] + u[d] * (hi[d] - lo[d])
-                cell[0, 3 + d] = axes_pool[k % n_pool, d]
-            cell[0, 6] = scales[j]
-            if lumen_outside(kind, vp, cell[0, 0], cell[0, 1], cell[0, 2], 0.0, 0.0):
+                rbc[0, d] = lo[d] + u[d] * (hi[d] - lo[d])
+                rbc[0, 3 + d] = axes_pool[k % n_pool, d]
+            rbc[0, 6] = scales[j]
+            if lumen_outside(kind, vp, rbc[0, 0], rbc[0, 1], rbc[0, 2], 0.0, 0.0):
                 continue
-            ix = int((cell[0, 0] - origin[0]) / vox)
-            iy = int((cell[0, 1] - origin[1]) / vox)
-            iz = int((cell[0, 2] - origin[2]) / vox)
+            ix = int((rbc[0, 0] - origin[0]) / vox)
+            iy = int((rbc[0, 1] - origin[1]) / vox)
+            iz = int((rbc[0, 2] - origin[2]) / vox)
             if occ[ix, iy, iz]:
                 continue
-            if _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, 0):
-                _footprint(occ, origin, vox, kind, vp, wall_pad, cell, delta, 1)
-                centres[j] = cell[0, :3]
-                axes[j] = cell[0, 3:6]
+            if _footprint(occ, origin, vox, kind, vp, wall_pad, rbc, delta, 0):
+                _footprint(occ, origin, vox, kind, vp, wall_pad, rbc, delta, 1)
+                centres[j] = rbc[0, :3]
+                axes[j] = rbc[0, 3:6]
                 placed = True
                 break
         if not placed:
@@ -135,9 +135,9 @@ def _place_sequential(
 
 
 def draw_scales(rng: np.random.Generator, target_volume: float) -> np.ndarray:
-    """Scales ``s ~ U[1.5, 2]`` until their volumes add up to ``target_volume``; the last cell's
+    """Scales ``s ~ U[1.5, 2]`` until their volumes add up to ``target_volume``; the last RBC's
     scale is chosen to land on the target where ``[1.5, 2]`` allows it, so the achieved fraction
-    misses by at most half the smallest cell's volume."""
+    misses by at most half the smallest RBC's volume."""
     v_min, v_max = rbc_volume(SCALE_MIN), rbc_volume(SCALE_MAX)
     scales: list[float] = []
     remaining = target_volume
@@ -156,7 +156,7 @@ def draw_scales(rng: np.random.Generator, target_volume: float) -> np.ndarray:
 
 
 class OccupancyGrid:
-    """Conservative rasterisation of non-overlapping cells in a vessel.
+    """Conservative rasterisation of non-overlapping RBCs in a vessel.
 
     :param vessel: the lumen
     :param voxel: voxel edge in a; finer packs closer to the true shapes (the excluded shell is
@@ -181,13 +181,13 @@ class OccupancyGrid:
             self.vessel.kind,
             self.vessel.params,
             self.wall_pad,
-            pack_cells(centre, axis, scale),
+            pack_rbcs(centre, axis, scale),
             self.delta,
             mode,
         )
 
     def fits(self, centre: np.ndarray, axis: np.ndarray, scale: float) -> bool:
-        """True if the cell would overlap no marked cell and lie inside the lumen."""
+        """True if the RBC would overlap no marked RBC and lie inside the lumen."""
         return self._call(centre, axis, scale, 0)
 
     def mark(self, centre: np.ndarray, axis: np.ndarray, scale: float) -> None:
@@ -202,22 +202,22 @@ def place_rbcs(
     fraction: float,
     seed: int,
     voxel: float = 0.4,
-    max_attempts_per_cell: int = 100_000,
+    max_attempts_per_rbc: int = 100_000,
     **scene_kwargs: float,
 ) -> Scene:
     """A scene with RBCs at volume ``fraction`` of the lumen, none overlapping another or the wall.
 
-    :raises PlacementError: if the fraction cannot be reached (the vessel is too narrow for a
-        cell, or random sequential addition jams first)
+    :raises PlacementError: if the fraction cannot be reached (the vessel is too narrow for an
+        RBC, or random sequential addition jams first)
     """
     spec = WorldSpec(vessel, fraction, seed, scene_kwargs.get("grid_fine", 0.5), voxel)
     fraction, seed = spec.rbc_fraction, spec.seed
-    check_int("place_rbcs: max_attempts_per_cell", max_attempts_per_cell, 1, argument=True)
+    check_int("place_rbcs: max_attempts_per_rbc", max_attempts_per_rbc, 1, argument=True)
     rng = np.random.default_rng(seed)
     scales = draw_scales(rng, fraction * vessel.volume())
     n = len(scales)
     grid = OccupancyGrid(vessel, voxel)
-    # Larger cells first: they jam first, and the small ones fill the gaps.
+    # Larger RBCs first: they jam first, and the small ones fill the gaps.
     scales = np.sort(scales)[::-1].copy()
     lo, hi = vessel.bounds()
     pool = max(4096, 64 * n)
@@ -238,14 +238,14 @@ def place_rbcs(
         rng.random((pool, 3)),
         centres,
         axes,
-        max_attempts_per_cell,
+        max_attempts_per_rbc,
     )
     if placed < n:
         reached = float(rbc_volume(scales[:placed]).sum() / vessel.volume())
         raise PlacementError(
             f"world.rbc_fraction = {fraction} cannot be reached in {vessel!r} with seed {seed}: "
             f"random sequential addition jammed at fraction {reached:.4f} ({placed} of {n} "
-            f"cells; cell {placed + 1} found no room in {max_attempts_per_cell} tries). Set "
+            f"RBCs; RBC {placed + 1} found no room in {max_attempts_per_rbc} tries). Set "
             f"world.rbc_fraction <= {reached:.3f}, widen the vessel, or try another world.seed"
         )
     return Scene(vessel, centres, axes, scales, seed=seed, spec=spec, **scene_kwargs)

@@ -28,7 +28,7 @@ from microbot_rl.io import atomic_write
 from microbot_rl.world.rbc import (
     H_PAD_FACTOR,
     bounding_radius,
-    pack_cells,
+    pack_rbcs,
     rbc_contains,
     rbc_volume,
 )
@@ -47,7 +47,7 @@ class SceneArrays(NamedTuple):
 
     kind: int
     vparams: np.ndarray
-    cells: np.ndarray  # (M, 7) packed RBCs
+    rbcs: np.ndarray  # (M, 7) packed RBCs
     origin: np.ndarray  # low corner of both grids
     inv_fine: float
     fine_dims: np.ndarray
@@ -66,7 +66,7 @@ def blocked_points(sa: SceneArrays, pts: np.ndarray, out: np.ndarray) -> None:
     tuple of arrays, or even ten arrays, per *point* costs several times the test itself:
     measured 17-85 ns against 7 ns a point written in the loop.)
     """
-    kind, vp, cells, origin, inv, fdims, fstate, ratio, dims, start, items = sa
+    kind, vp, rbcs, origin, inv, fdims, fstate, ratio, dims, start, items = sa
     for i in range(pts.shape[0]):
         x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
         fx = (x - origin[0]) * inv
@@ -84,18 +84,18 @@ def blocked_points(sa: SceneArrays, pts: np.ndarray, out: np.ndarray) -> None:
         if not hit:
             c = ((ix // ratio) * dims[1] + iy // ratio) * dims[2] + iz // ratio
             for k in range(start[c], start[c + 1]):
-                if rbc_contains(cells, items[k], x, y, z, ROBOT_RADIUS, ROBOT_RADIUS):
+                if rbc_contains(rbcs, items[k], x, y, z, ROBOT_RADIUS, ROBOT_RADIUS):
                     hit = True
                     break
         out[i] = hit
 
 
 @njit(cache=True)
-def _fill_grid(cells, origin, cell, dims, count_only, cell_start, cell_items):
+def _fill_grid(rbcs, origin, cell, dims, count_only, cell_start, cell_items):
     """Visit every (cell, RBC) pair whose padded RBC may reach the cell: count or fill."""
-    centres = cells[:, :3]
-    axes = cells[:, 3:6]
-    scales = cells[:, 6]
+    centres = rbcs[:, :3]
+    axes = rbcs[:, 3:6]
+    scales = rbcs[:, 6]
     half_diag = 0.5 * math.sqrt(3.0) * cell
     fill = cell_start.copy()
     for j in range(centres.shape[0]):
@@ -131,7 +131,7 @@ def _classify(
     kind,
     vparams,
     slope,
-    cells,
+    rbcs,
     origin,
     h,
     fine_dims,
@@ -168,10 +168,10 @@ def _classify(
                 c = ((ix // ratio) * dims[1] + iy // ratio) * dims[2] + iz // ratio
                 for k in range(cell_start[c], cell_start[c + 1]):
                     j = cell_items[k]
-                    if rbc_contains(cells, j, x, y, z, ROBOT_RADIUS - r, ROBOT_RADIUS - rh):
+                    if rbc_contains(rbcs, j, x, y, z, ROBOT_RADIUS - r, ROBOT_RADIUS - rh):
                         st = CELL_BLOCKED
                         break
-                    if rbc_contains(cells, j, x, y, z, ROBOT_RADIUS + r, ROBOT_RADIUS + rh):
+                    if rbc_contains(rbcs, j, x, y, z, ROBOT_RADIUS + r, ROBOT_RADIUS + rh):
                         st = CELL_MIXED
                 state[f] = st
 
@@ -185,12 +185,12 @@ def build_arrays(
     ratio: int = 4,
 ) -> SceneArrays:
     """Build both grids over the lumen's box and the RBCs' padded bounding spheres."""
-    cells = pack_cells(centres, axes, scales)
+    rbcs = pack_rbcs(centres, axes, scales)
     cell = fine * ratio
     boxes = [] if vessel.kind == FREE else [np.stack(vessel.bounds())]
-    if len(cells):
-        reach = bounding_radius(cells[:, 6], ROBOT_RADIUS)[:, None]
-        boxes.append(np.stack([(cells[:, :3] - reach).min(axis=0), (cells[:, :3] + reach).max(axis=0)]))
+    if len(rbcs):
+        reach = bounding_radius(rbcs[:, 6], ROBOT_RADIUS)[:, None]
+        boxes.append(np.stack([(rbcs[:, :3] - reach).min(axis=0), (rbcs[:, :3] + reach).max(axis=0)]))
     if boxes:
         low = np.min([b[0] for b in boxes], axis=0) - cell
         high = np.max([b[1] for b in boxes], axis=0) + cell
@@ -198,10 +198,10 @@ def build_arrays(
         low, high = np.zeros(3), np.full(3, cell)
     dims = np.maximum(np.ceil((high - low) / cell).astype(np.int64), 1)
     start = np.zeros(int(np.prod(dims)) + 1, dtype=np.int64)
-    _fill_grid(cells, low, cell, dims, True, start, np.zeros(0, dtype=np.int32))
+    _fill_grid(rbcs, low, cell, dims, True, start, np.zeros(0, dtype=np.int32))
     start = np.cumsum(start)
     items = np.empty(int(start[-1]), dtype=np.int32)
-    _fill_grid(cells, low, cell, dims, False, start, items)
+    _fill_grid(rbcs, low, cell, dims, False, start, items)
     fine_dims = dims * ratio
     state = np.empty(int(np.prod(fine_dims)), dtype=np.uint8)
     vparams = np.ascontiguousarray(vessel.params, dtype=np.float64)
@@ -209,7 +209,7 @@ def build_arrays(
         vessel.kind,
         vparams,
         vessel.slope(),
-        cells,
+        rbcs,
         low,
         fine,
         fine_dims,
@@ -224,7 +224,7 @@ def build_arrays(
     return SceneArrays(
         vessel.kind,
         vparams,
-        cells,
+        rbcs,
         low.astype(np.float64),
         1.0 / fine,
         fine_dims,
@@ -285,15 +285,15 @@ class Scene:
         return float(np.sum(rbc_volume(self.scales)) / self.vessel.volume())
 
     def refresh(self) -> None:
-        """Rebuild both grids from scratch (after cells were added, removed or moved)."""
+        """Rebuild both grids from scratch (after RBCs were added, removed or moved)."""
         self.arrays = build_arrays(self.vessel, self.centres, self.axes, self.scales, self.grid_fine, self.grid_ratio)
 
     def cells_moved(self, moved: np.ndarray, old_centres: np.ndarray) -> None:
-        """Update the grids after cells ``moved`` left ``old_centres`` (``centres``/``axes``
+        """Update the grids after RBCs ``moved`` left ``old_centres`` (``centres``/``axes``
         already hold their new poses): the coarse lists are rebuilt (cheap) and only the fine
         cells within reach of the old and new poses are reclassified."""
         sa = self.arrays
-        cells = pack_cells(self.centres, self.axes, self.scales)
+        rbcs = pack_rbcs(self.centres, self.axes, self.scales)
         reach = bounding_radius(self.scales[moved], ROBOT_RADIUS)[:, None]
         h = self.grid_fine
         extent = sa.fine_dims * h
@@ -306,10 +306,10 @@ class Scene:
             self.refresh()
             return
         start = np.zeros_like(sa.cell_start)
-        _fill_grid(cells, sa.origin, h * sa.ratio, sa.dims, True, start, sa.cell_items[:0])
+        _fill_grid(rbcs, sa.origin, h * sa.ratio, sa.dims, True, start, sa.cell_items[:0])
         start = np.cumsum(start)
         items = np.empty(int(start[-1]), dtype=np.int32)
-        _fill_grid(cells, sa.origin, h * sa.ratio, sa.dims, False, start, items)
+        _fill_grid(rbcs, sa.origin, h * sa.ratio, sa.dims, False, start, items)
         state = sa.fine_state
         for lo_all, hi_all in boxes:
             for lo, hi in zip(lo_all, hi_all, strict=True):
@@ -317,7 +317,7 @@ class Scene:
                     sa.kind,
                     sa.vparams,
                     self.vessel.slope(),
-                    cells,
+                    rbcs,
                     sa.origin,
                     h,
                     sa.fine_dims,
@@ -329,7 +329,7 @@ class Scene:
                     np.minimum(hi, sa.fine_dims),
                     state,
                 )
-        self.arrays = sa._replace(cells=cells, cell_start=start, cell_items=items)
+        self.arrays = sa._replace(rbcs=rbcs, cell_start=start, cell_items=items)
 
     def blocked(self, points: np.ndarray) -> np.ndarray:
         """Boolean array: which robot-centre ``points`` (shape ``(..., 3)``) are inside an
@@ -341,13 +341,13 @@ class Scene:
 
     def name(self) -> str:
         """File-name stem: its spec's name (derived from every field of the spec); a hand-built
-        scene without a spec is named by its vessel and a hash of its cells."""
+        scene without a spec is named by its vessel and a hash of its RBCs."""
         if self.spec is not None:
             return self.spec.name
-        cells = hashlib.sha256(np.concatenate([self.centres.ravel(), self.axes.ravel(), self.scales]).tobytes()).hexdigest()[
+        digest = hashlib.sha256(np.concatenate([self.centres.ravel(), self.axes.ravel(), self.scales]).tobytes()).hexdigest()[
             :8
         ]
-        return f"{self.vessel.label()}_cells{self.n_rbc}_{cells}"
+        return f"{self.vessel.label()}_cells{self.n_rbc}_{digest}"
 
     def save(self, directory: str | os.PathLike) -> Path:
         """Write the scene atomically to ``<directory>/<name>.npz`` and return that path."""
