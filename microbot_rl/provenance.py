@@ -3,6 +3,7 @@ parents, and paths stored relative to the repository root (never a machine's abs
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import subprocess
@@ -110,6 +111,17 @@ def file_hash(path: str | os.PathLike) -> str:
 
 def text_hash(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+@functools.cache
+def source_hash() -> str:
+    """SHA-256 (16 hex digits) of the package's Python sources: the code version a computed
+    result depends on (a commit hash would also change with docs, and miss uncommitted edits)."""
+    h = hashlib.sha256()
+    package = Path(__file__).resolve().parent
+    for path in sorted(package.rglob("*.py")):
+        h.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
 
 
 def provenance() -> dict[str, Any]:

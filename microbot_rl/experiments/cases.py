@@ -4,10 +4,14 @@ A figure config's ``cases`` are parsed into the figure's :class:`dataclasses.dat
 (an unknown or misspelt key is a :class:`~microbot_rl.errors.ConfigError` naming
 ``cases.<case>.<key>``). Each computed case writes under ``<out_dir>/cases/``:
 ``<case>.json`` (its resolved spec, worlds, physics, sensor, policy path and hash, seeds,
-provenance), one CSV per table, and ``<case>.done``; a failure writes ``<case>.failed`` with
-the reason. Aggregation reads the JSON records, never the live config. What the plots need is
-written small under ``<out_dir>/plot_data/`` (committed), so ``stage=plot`` redraws every
-figure on a fresh clone.
+provenance), one CSV per table, and ``<case>.done`` (the tables and the hash of every file
+the case wrote); a failure writes ``<case>.failed`` with the reason. A case whose record
+equals what is asked (its resolved inputs, the policy's hash, the code version
+:func:`~microbot_rl.provenance.source_hash` and the library versions) and whose files are
+whole is reused, not recomputed (``reuse=false`` recomputes): a sweep killed or preempted
+part-way reruns only the cases it had not finished. Aggregation reads the JSON records,
+never the live config. What the plots need is written small under ``<out_dir>/plot_data/``
+(committed), so ``stage=plot`` redraws every figure on a fresh clone.
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.stats import mean_ci
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.policy import LoadedPolicy, load_policy
-from microbot_rl.provenance import file_hash, provenance, relative_to_repo
+from microbot_rl.provenance import file_hash, library_versions, provenance, relative_to_repo, source_hash
 from microbot_rl.world.paths import PolylinePath
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
@@ -211,17 +215,25 @@ def case_record(spec: Any, physics: RobotParams, sensor, policy_dir: str | None,
     }
 
 
-def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callable[[], dict]]]) -> bool:
+def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callable[[], dict]]], reuse: bool = True) -> bool:
     """Run one case. ``prepare()`` validates the inputs and returns ``(record, compute)``; the
     case's previous results are replaced only once that succeeded. ``compute()`` returns the
     tables. Any failure writes ``<case>.failed`` with the reason and returns False, so the
-    other jobs of a sweep keep their results and the runner reports it."""
+    other jobs of a sweep keep their results and the runner reports it.
+
+    :param reuse: keep a finished case whose record equals this one (inputs, code and library
+        versions; not its provenance) and whose files all have their recorded hashes
+    """
     cases = Path(out_dir) / "cases"
     cases.mkdir(parents=True, exist_ok=True)
     try:
         record, compute = prepare()
     except Exception as e:
         return _failed(cases, case, e)
+    record = {**record, "code_version": source_hash(), "library_versions": library_versions()}
+    if reuse and _reusable(cases, case, record):
+        print(f"case {case}: reused (same inputs, code and files as {cases / case}.json)")
+        return True
     for stale in cases.glob(f"{case}.*"):
         stale.unlink()
     atomic_write(cases / f"{case}.json", lambda t: t.write_text(json.dumps(record, indent=1)))
@@ -231,8 +243,28 @@ def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callabl
         return _failed(cases, case, e)
     for name, df in tables.items():
         atomic_write_csv(df, cases / f"{case}.{name}.csv")
-    atomic_write(cases / f"{case}.done", lambda t: t.write_text(json.dumps(sorted(tables))))
+    files = [f"{case}.json", *(f"{case}.{name}.csv" for name in sorted(tables))]
+    done = {"tables": sorted(tables), "files": {f: file_hash(cases / f) for f in files}}
+    atomic_write(cases / f"{case}.done", lambda t: t.write_text(json.dumps(done, indent=1)))
     return True
+
+
+def _inputs(record: Mapping[str, Any]) -> Any:
+    """A record without its provenance (which names the command and the date), as JSON reads it."""
+    return json.loads(json.dumps({k: v for k, v in record.items() if k != "provenance"}))
+
+
+def _reusable(cases: Path, case: str, record: Mapping[str, Any]) -> bool:
+    """Whether case ``case`` finished with this record and its files are whole."""
+    try:
+        done = json.loads((cases / f"{case}.done").read_text())
+        old = json.loads((cases / f"{case}.json").read_text())
+    except (OSError, ValueError):
+        return False
+    if not isinstance(done, dict) or _inputs(old) != _inputs(record) or (cases / f"{case}.failed").exists():
+        return False
+    files = done.get("files") or {}
+    return f"{case}.json" in files and all((cases / f).is_file() and file_hash(cases / f) == h for f, h in files.items())
 
 
 def _failed(cases: Path, case: str, error: Exception) -> bool:

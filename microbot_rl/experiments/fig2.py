@@ -67,7 +67,7 @@ def compute_case(case: str, spec: Fig2Case, cfg: DictConfig) -> bool:
         record = case_record(spec, physics, policy.sensor, cfg.policy_dir, seed=int(p.seed))
         return record, lambda: _compute(spec, policy, physics, p)
 
-    return run_case(Path(cfg.out_dir), case, prepare)
+    return run_case(Path(cfg.out_dir), case, prepare, reuse=cfg.reuse)
 
 
 def _compute(spec: Fig2Case, policy, physics, p) -> dict[str, pd.DataFrame]:

@@ -180,7 +180,7 @@ def compute_case(case: str, spec: Fig3Case, cfg: DictConfig) -> bool:
 
         return record, compute
 
-    return run_case(Path(cfg.out_dir), case, prepare)
+    return run_case(Path(cfg.out_dir), case, prepare, reuse=cfg.reuse)
 
 
 def _lattice(scene, spec, physics, sensor, policy, rng, p, motion):

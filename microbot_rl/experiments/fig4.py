@@ -157,7 +157,7 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
 
         return record, compute
 
-    return run_case(Path(cfg.out_dir), case, prepare)
+    return run_case(Path(cfg.out_dir), case, prepare, reuse=cfg.reuse)
 
 
 def per_map(traj: pd.DataFrame, record: dict) -> tuple[pd.DataFrame, pd.DataFrame]:

@@ -199,7 +199,7 @@ def compute_case(case: str, spec: Fig5Case, cfg: DictConfig) -> bool:
             return record, lambda: _toy(policy, gamma, p)
         return record, lambda: _vessel(worlds, policy, gamma, p, cfg.paths.scene_dir)
 
-    return run_case(Path(cfg.out_dir), case, prepare)
+    return run_case(Path(cfg.out_dir), case, prepare, reuse=cfg.reuse)
 
 
 def _fields(scene: Scene, target: np.ndarray, p: DictConfig) -> tuple[PathLengthField, PathLengthField]:

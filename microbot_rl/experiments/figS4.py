@@ -104,7 +104,7 @@ def compute_case(case: str, spec: FigS4Case, cfg: DictConfig) -> bool:
 
         return record, compute
 
-    return run_case(Path(cfg.out_dir), case, prepare)
+    return run_case(Path(cfg.out_dir), case, prepare, reuse=cfg.reuse)
 
 
 METRICS = {

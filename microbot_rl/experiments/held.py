@@ -171,7 +171,7 @@ def compute_case(case: str, spec: HeldCase, cfg: DictConfig) -> bool:
 
         return record, compute
 
-    return run_case(Path(cfg.out_dir), case, prepare)
+    return run_case(Path(cfg.out_dir), case, prepare, reuse=cfg.reuse)
 
 
 def per_map(states: pd.DataFrame) -> pd.DataFrame:

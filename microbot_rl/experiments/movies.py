@@ -67,7 +67,7 @@ from microbot_rl.nav.render import (
     move_points,
     style_panel,
 )
-from microbot_rl.provenance import provenance, relative_to_repo
+from microbot_rl.provenance import file_hash, provenance, relative_to_repo
 from microbot_rl.world.maps import make_scene
 from microbot_rl.world.rbc import rbcs_contain
 from microbot_rl.world.scene import ROBOT_RADIUS, Scene
@@ -422,6 +422,8 @@ def compute_case(case: str, spec: MovieCase, cfg: DictConfig) -> bool:
         }
         for k in ("data_dir", "figure_dir"):
             record["params"][k] = relative_to_repo(record["params"][k])
+        # the saved trajectories it replays, so a rerun of their figure is never reused past
+        record["sources"] = {spec.source: file_hash(Path(p.data_dir) / spec.source / "plot_data" / "trajectories.csv")}
 
         def compute() -> dict[str, pd.DataFrame]:
             cpu = time.process_time()  # not wall time: that says more of the machine's load
@@ -449,7 +451,7 @@ def compute_case(case: str, spec: MovieCase, cfg: DictConfig) -> bool:
 
         return record, compute
 
-    return run_case(out, case, prepare)
+    return run_case(out, case, prepare, reuse=cfg.reuse)
 
 
 def read_movie(path: Path) -> np.ndarray:
