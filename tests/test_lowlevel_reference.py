@@ -88,6 +88,8 @@ def test_the_table_gives_both_statistics_with_intervals_across_maps():
     assert table.loc[0, "slow_fraction"] == pytest.approx(0.1)
     assert table.loc[0, "slow_fraction_ci_low"] >= 0.0
     assert table.loc[0, "median_steps_over_optimal_ci_high"] == pytest.approx(1.1)
+    # every episode of 3 maps x 5 arrived: the interval still admits failures (binomial floor)
+    assert table.loc[0, "success_fraction_ci_low"] == pytest.approx(0.025 ** (1 / 15))
 
 
 def test_the_table_is_the_same_on_one_process_or_two(tmp_path):

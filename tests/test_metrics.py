@@ -13,7 +13,7 @@ from microbot_rl.evaluation.metrics import (
     reached_part,
     speed_ratio,
 )
-from microbot_rl.evaluation.stats import mean_ci, summarise_over_maps
+from microbot_rl.evaluation.stats import binomial_ci, mean_ci, success_ci, summarise_over_maps
 from microbot_rl.world.paths import PatrolPath, StraightPath
 
 V_SP, T_C = 100.0, 0.02  # a/tau, tau: 2 a per control step
@@ -91,6 +91,36 @@ def test_confidence_interval_across_maps():
     table = summarise_over_maps(per_map, ["case"], ["x"])
     assert list(table.n_maps) == [3, 2] and list(table.x) == [2.0, 5.0]
     assert table.x_ci_low.iloc[1] == table.x_ci_high.iloc[1] == 5.0
+
+
+def test_all_success_over_maps_and_robots_keeps_the_binomial_floor():
+    # 5 maps x 20 robots, every one arrives: the maps agree exactly (t-interval [1, 1]), but 100
+    # robots bound the success probability only from below, at 0.025 ** (1 / 100) = 0.9638.
+    m, lo, hi = success_ci([1.0] * 5, [20] * 5)
+    assert (m, hi) == (1.0, 1.0)
+    assert lo == pytest.approx(0.025 ** (1 / 100), rel=1e-9) and lo < 1.0
+    assert success_ci([0.0] * 5, [20] * 5) == pytest.approx((0.0, 0.0, 1 - 0.025 ** (1 / 100)))
+    # more robots tighten the floor; one map leaves the interval undefined, as mean_ci's
+    assert success_ci([1.0] * 5, [200] * 5)[1] > lo
+    assert np.isnan(success_ci([1.0], [20])[1])
+
+
+def test_success_interval_is_the_wider_of_the_maps_and_the_pooled_robots():
+    fractions, robots = [0.2, 1.0, 1.0, 0.7, 1.0], [20] * 5
+    t_mean, t_low, t_high = mean_ci(fractions, bounds=(0.0, 1.0))
+    b_low, b_high = binomial_ci(78, 100)
+    m, lo, hi = success_ci(fractions, robots)
+    assert m == pytest.approx(t_mean) and (lo, hi) == (min(t_low, b_low), max(t_high, b_high))
+    assert lo == t_low < b_low  # the maps disagree: their spread, not the robots', is the width
+    # Clopper-Pearson's known case: 5 of 10 -> [0.187, 0.813]
+    assert binomial_ci(5, 10) == pytest.approx((0.1871, 0.8129), abs=1e-4)
+    import pandas as pd
+
+    per_map = pd.DataFrame({"case": ["a"] * 5, "success_fraction": [1.0] * 5, "n_robots": [20] * 5})
+    table = summarise_over_maps(per_map, ["case"], ["success_fraction"], trials={"success_fraction": "n_robots"})
+    assert table.success_fraction_ci_low.iloc[0] == pytest.approx(0.025 ** (1 / 100))
+    with pytest.raises(ValueError, match="successes"):
+        binomial_ci(11, 10)
 
 
 def test_time_to_quality_finds_the_first_evaluation_meeting_both_bars():

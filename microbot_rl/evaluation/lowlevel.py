@@ -224,9 +224,9 @@ def per_map_rows(
 def summarise_rows(rows: Sequence[dict], n_episodes: int) -> pd.DataFrame:
     """Per-map rows of :func:`per_map_rows` as a table: per policy and world the mean over maps
     of success and steps, with 95 % intervals across maps (:mod:`microbot_rl.evaluation.stats`;
-    NaN for a single map)."""
+    success's never narrower than the binomial interval of all episodes; NaN for a single map)."""
     table = summarise_over_maps(
-        pd.DataFrame(rows),
+        pd.DataFrame(rows).assign(n_episodes=n_episodes),
         ["policy", "world"],
         [
             "success_fraction",
@@ -236,6 +236,7 @@ def summarise_rows(rows: Sequence[dict], n_episodes: int) -> pd.DataFrame:
             "median_steps_over_optimal",
             "slow_fraction",
         ],
+        trials={"success_fraction": "n_episodes"},
     )
     table.insert(2, "n_episodes_per_map", n_episodes)
     return table

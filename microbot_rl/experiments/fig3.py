@@ -238,7 +238,9 @@ def _path(scene, spec, physics, sensor, policy, rng, p, n, d_s, motion):
 
 
 def per_map(traj: pd.DataFrame, record: dict) -> pd.DataFrame:
-    """Success, speed ratio and time to the end of one path case, a row per map."""
+    """Success, speed ratio and time to the end of one path case, a row per map, with the map's
+    ``n_robots`` (what its success fraction counts). ``mean_time`` (τ) is over the robots that
+    arrived: NaN on a map where none did, and such a map drops out of the mean over maps."""
     spec = Fig3Case(**record["spec"])
     physics = RobotParams(**record["physics"])
     samples = spec.waypoints(spec.vessel())
@@ -255,6 +257,7 @@ def per_map(traj: pd.DataFrame, record: dict) -> pd.DataFrame:
         rows.append(
             {
                 "map_seed": seed,
+                "n_robots": len(ok),
                 "success_fraction": float(np.mean(ok)),
                 "speed_ratio": float(np.mean(speed)),
                 "mean_time": float(np.mean(times)) if times else np.nan,
@@ -293,6 +296,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
                 [
                     {
                         "map_seed": tg.map_seed.iloc[0],
+                        "n_robots": len(ok),
                         "success_fraction": float(ok.mean()),
                         "speed_ratio": float((tg.straight_line_steps[ok] / tg.arrival_step[ok]).mean()),
                         "mean_time": float(tg.arrival_step[ok].mean() * rec["physics"]["t_c"]),
@@ -302,7 +306,9 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         else:
             pm = per_map(g, rec)
         maps[case] = pm
-        table = summarise_over_maps(pm.assign(case=case), ["case"], ["success_fraction", "speed_ratio", "mean_time"])
+        table = summarise_over_maps(
+            pm.assign(case=case), ["case"], ["success_fraction", "speed_ratio", "mean_time"], trials=SUCCESS_TRIALS
+        )
         rows.append(
             {
                 **world,
@@ -323,6 +329,8 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
 
 
 WORLD_KEY = ["kind", "R", "R1", "rbc_fraction"]
+#: A path case's success fraction counts the robots of each map (:func:`~microbot_rl.evaluation.stats.success_ci`).
+SUCCESS_TRIALS = {"success_fraction": "n_robots"}
 
 
 def _vs_oracle(metrics: pd.DataFrame) -> None:

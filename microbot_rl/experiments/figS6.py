@@ -37,7 +37,7 @@ from microbot_rl.experiments.cases import (
     write_metrics,
     write_plot_data,
 )
-from microbot_rl.experiments.fig3 import Fig3Case, per_map
+from microbot_rl.experiments.fig3 import SUCCESS_TRIALS, Fig3Case, per_map
 from microbot_rl.experiments.plot_style import plt, save_figure
 
 CASE = Fig3Case
@@ -93,7 +93,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         spec = Fig3Case(**rec["spec"])
         pm = per_map(g, rec).merge(drift_per_map(g, spec), on="map_seed")
         metrics = ["success_fraction", "speed_ratio", "mean_time"]
-        table = summarise_over_maps(pm.assign(case=case), ["case"], metrics)
+        table = summarise_over_maps(pm.assign(case=case), ["case"], metrics, trials=SUCCESS_TRIALS)
         # the drift is a signed offset: its interval is not clipped at 0
         drift = dict(zip(["drift", "drift_ci_low", "drift_ci_high"], mean_ci(pm.drift), strict=True))
         flow = np.asarray(spec.flow, dtype=np.float64)

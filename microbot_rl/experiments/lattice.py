@@ -85,9 +85,13 @@ def run_lattice(
 def over_repeats(robots: pd.DataFrame, by: Sequence[str], metrics: dict[str, str]) -> pd.DataFrame:
     """Per group of ``by``: each metric ``name: column`` first per repeat (the mean over the
     repeat's robots; of a bool column, the fraction), then its mean over repeats with a 95 %
-    interval (``<name>_ci_low/high``; a ``*_fraction`` clipped to [0, 1]), and ``n_repeats``."""
-    per_repeat = robots.groupby([*by, "repeat"], sort=False).agg(**{name: (col, "mean") for name, col in metrics.items()})
-    table = summarise_over_maps(per_repeat.reset_index(), by, list(metrics))
+    interval (``<name>_ci_low/high``; a ``*_fraction`` clipped to [0, 1] and never narrower than
+    the binomial interval of all the robots, :func:`~microbot_rl.evaluation.stats.success_ci`),
+    and ``n_repeats``."""
+    groups = robots.groupby([*by, "repeat"], sort=False)
+    per_repeat = groups.agg(**{name: (col, "mean") for name, col in metrics.items()}).assign(n_robots=groups.size())
+    fractions = {name: "n_robots" for name in metrics if name.endswith("_fraction")}
+    table = summarise_over_maps(per_repeat.reset_index(), by, list(metrics), trials=fractions)
     return table.rename(columns={"n_maps": "n_repeats"})
 
 

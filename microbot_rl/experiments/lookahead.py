@@ -19,7 +19,7 @@ from omegaconf import DictConfig
 
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.experiments.cases import case_records, finished_cases, write_metrics
-from microbot_rl.experiments.fig3 import Fig3Case, compute_case, per_map
+from microbot_rl.experiments.fig3 import SUCCESS_TRIALS, Fig3Case, compute_case, per_map
 from microbot_rl.experiments.plot_style import plt, save_figure
 
 CASE = Fig3Case
@@ -39,7 +39,7 @@ def validation_table(
     for case, g in traj.groupby("case"):
         keys = labels(case, records[case])
         pm = per_map(g, records[case]).assign(**keys)
-        rows.append(summarise_over_maps(pm, list(keys), METRICS))
+        rows.append(summarise_over_maps(pm, list(keys), METRICS, trials=SUCCESS_TRIALS))
     return pd.concat(rows, ignore_index=True).sort_values(list(keys)), failed
 
 
