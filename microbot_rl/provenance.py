@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import platform
 import subprocess
 import sys
 from importlib import metadata
@@ -71,6 +72,20 @@ def command_line() -> str:
         else:
             parts.append(a)
     return " ".join(parts)
+
+
+def machine() -> str:
+    """The machine a timing came from: the CPU model (``/proc/cpuinfo``, else ``platform``) and
+    its core count, e.g. ``Intel(R) Xeon(R) Processor, 2 cores``."""
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cores"
 
 
 def git_commit() -> str | None:

@@ -30,6 +30,8 @@ def test_each_target_runs_and_its_wall_clock_and_cpu_time_are_recorded(tmp_path:
     assert table.loc["busy", "cpu_s"] >= 0.3 and table.loc["busy", "wall_s"] >= 0.3
     assert table.loc["total", "wall_s"] == pytest.approx(table.wall_s.iloc[:2].sum(), abs=0.11)
     assert table.loc["quick", "cores"] >= 1
+    # a timing names its machine: the CPU model and the core count it ran on
+    assert table.machine.nunique() == 1 and table.loc["quick", "machine"].endswith(f"{table.loc['quick', 'cores']} cores")
 
 
 def test_a_failing_target_stops_the_benchmark_without_a_table(tmp_path: Path):

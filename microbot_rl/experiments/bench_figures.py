@@ -21,7 +21,7 @@ from pathlib import Path
 import pandas as pd
 
 from microbot_rl.io import atomic_write_csv
-from microbot_rl.provenance import REPO_ROOT, git_commit
+from microbot_rl.provenance import REPO_ROOT, git_commit, machine
 
 #: ``make paper``'s targets, in its order.
 PAPER_TARGETS = ("fig2", "fig3", "fig4", "figure-variants", "fig5", "figS4", "figS5", "figS6", "movies")
@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> None:
             print(f"make {target} failed (exit {e.returncode}); no row written for it", file=sys.stderr)
             raise SystemExit(e.returncode) from None
         print(rows[-1], flush=True)
-    table = pd.DataFrame(rows).assign(git_commit=commit, date=time.strftime("%Y-%m-%d"))
+    table = pd.DataFrame(rows).assign(machine=machine(), git_commit=commit, date=time.strftime("%Y-%m-%d"))
     total = {"target": "total", "wall_s": round(table.wall_s.sum(), 1), "cpu_s": round(table.cpu_s.sum(), 1)}
     total["cpu_per_wall"] = round(total["cpu_s"] / max(total["wall_s"], 1e-9), 2)
     # The total's load is the load before the first target: before the whole run.

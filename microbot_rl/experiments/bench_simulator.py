@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from microbot_rl.io import atomic_write_csv
+from microbot_rl.provenance import machine
 from microbot_rl.world.rbc_placement import place_rbcs
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.simulator import Simulator
@@ -76,6 +77,7 @@ def main() -> None:
     args = ap.parse_args()
     df = run(args.seconds)
     df["per_second"] = df["per_second"].round(1)
+    df["machine"] = machine()
     atomic_write_csv(df, args.out)
     print(
         f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "

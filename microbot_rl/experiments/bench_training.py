@@ -29,7 +29,7 @@ import pandas as pd
 
 from microbot_rl.evaluation.training_speed import step_ratio, time_to_quality
 from microbot_rl.io import atomic_write_csv
-from microbot_rl.provenance import REPO_ROOT
+from microbot_rl.provenance import REPO_ROOT, machine
 
 GLIBC = "glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
 
@@ -243,6 +243,6 @@ def main() -> None:
                 }
             )
             print(rows[-1])
-    table = pd.DataFrame(rows)
+    table = pd.DataFrame(rows).assign(machine=machine())
     table["side_by_side"] = table["side_by_side"].astype("boolean").fillna(False)
     atomic_write_csv(table, args.out)
