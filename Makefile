@@ -101,19 +101,21 @@ figures: fig2 fig3 fig4 ## all figures from the shipped policies
 # versions (`pip install -r requirements-zoo.lock` adds the RL Zoo).
 CLUSTER_LOCK := requirements-cluster.lock
 ZOO_LOCK := requirements-zoo.lock
+DOCS_LOCK := requirements-docs.lock
 TORCH_FIND_LINKS ?= $(or $(PIP_FIND_LINKS),https://download.pytorch.org/whl/cpu/torch/)
 COMPILE = $(VENV)/bin/uv pip compile -q pyproject.toml --python-version 3.11 \
 	--python-platform x86_64-manylinux_2_28 --find-links $(TORCH_FIND_LINKS) \
 	--custom-compile-command 'make lock' $(ARGS)
 
 .PHONY: lock test-cluster
-LOCKS := $(LOCK) $(CLUSTER_LOCK) $(ZOO_LOCK)
+LOCKS := $(LOCK) $(CLUSTER_LOCK) $(ZOO_LOCK) $(DOCS_LOCK)
 lock: $(STAMP) ## re-resolve requirements*.lock from pyproject.toml
 	# uv keeps the pins it finds in the locks: hand it back the CPU build it resolved.
 	sed -i -E 's/^(torch==[0-9.]+)$$/\1+cpu/' $(wildcard $(LOCKS))
 	$(COMPILE) --extra dev -o $(LOCK)
 	$(COMPILE) --extra dev --extra cluster -c $(LOCK) -o $(CLUSTER_LOCK)
 	$(COMPILE) --extra dev --extra zoo -c $(LOCK) -o $(ZOO_LOCK)
+	$(COMPILE) --extra dev --extra docs -c $(LOCK) -o $(DOCS_LOCK)
 	sed -i -E 's/^(torch==[^+ ]+)\+cpu/\1/' $(LOCKS)
 
 # --no-deps: the lock is complete, and pip would refuse its one override (pyproject's [tool.uv]).
@@ -183,6 +185,19 @@ fig4-variants: $(STAMP) ## Fig. 4 variants (recovery rule, vessels_finetune) -> 
 # Everything in the README's paper-vs-ours table, in this order (make builds prerequisites left to
 # right): the variant tables read the figures' tables, the movies replay the trajectories of fig2-4.
 paper: figures figure-variants fig5 figS4 figS5 figS6 movies ## Figs. 2-5, S4-S6, the variant rows and Movies S1-S4 from the shipped policies
+
+.PHONY: results docs
+results: $(STAMP) ## docs/results.md and the README's summary from results/*/metrics.csv (tests/test_results_page.py checks them)
+	$(PY) -m microbot_rl.cli.results
+
+# The docs site (Material for MkDocs + mkdocstrings): the `docs` extra, pinned in requirements-docs.lock
+# (resolved with requirements.lock as constraints, like the cluster lock), installed without deps.
+$(VENV)/.installed-docs: $(STAMP) $(DOCS_LOCK)
+	$(PY) -m pip install -q --no-deps -r $(DOCS_LOCK)
+	touch $@
+
+docs: $(VENV)/.installed-docs ## build the documentation site into site/ (mkdocs build --strict: a warning fails)
+	$(PY) -m mkdocs build --strict
 
 clean: ## remove caches (keeps .venv and results/)
 	rm -rf .pytest_cache .ruff_cache .hypothesis
