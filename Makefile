@@ -197,7 +197,7 @@ $(VENV)/.installed-docs: $(STAMP) $(DOCS_LOCK)
 	touch $@
 
 docs: $(VENV)/.installed-docs ## build the documentation site into site/ (mkdocs build --strict: a warning fails)
-	$(PY) -m mkdocs build --strict
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict
 
 clean: ## remove caches (keeps .venv and results/)
 	rm -rf .pytest_cache .ruff_cache .hypothesis

@@ -5,7 +5,9 @@
 site_name: microbot_rl
 site_description: Hierarchical deep RL navigation of Brownian microrobots in 3-D blood vessels
 docs_dir: docs
-exclude_docs: hooks.py
+exclude_docs: |
+  hooks.py
+  griffe_roles.py
 site_dir: site
 strict: true
 validation:   # every link and anchor must resolve (strict turns these warnings into errors)
@@ -36,8 +38,10 @@ plugins:
         python:
           paths: [.]
           options:
+            extensions: [docs/griffe_roles.py:SphinxRoles]
             docstring_style: sphinx
             show_source: false
+            show_if_no_docstring: true
             show_root_heading: true
             show_root_full_path: true
             members_order: source
