@@ -20,7 +20,21 @@ from microbot_rl import (
     make_scene,
     place_rbcs,
 )
-from microbot_rl.world.rbc import VOLUME_COEFF, rbc_volume, rbcs_contain
+from microbot_rl.world.rbc import (
+    CENTRE_HALF,
+    H_PAD_FACTOR,
+    RIM_RADIUS,
+    RIM_SLOPE,
+    SCALE_MAX,
+    SCALE_MIN,
+    VOLUME_COEFF,
+    bounding_radius,
+    padded_extent,
+    random_axes,
+    rbc_volume,
+    rbcs_contain,
+)
+from microbot_rl.world.scene import ROBOT_RADIUS
 
 
 def exact_blocked(scene: Scene, pts: np.ndarray) -> np.ndarray:
@@ -102,6 +116,69 @@ def test_rbc_is_biconcave_thin_centre_thick_rim():
     assert not rbcs_contain(c, a, [s], [[0, 0, 1.01 * 0.5 * s]], pad=0)[0]
     assert rbcs_contain(c, a, [s], [[3.9 * s, 0, 1.2 * s]], pad=0)[0]  # rim: 0.5 s + 0.78 s
     assert not rbcs_contain(c, a, [s], [[4.01 * s, 0, 0]], pad=0)[0]
+
+
+def _near_and_rim_points(rng, c, a, s: float, pad: float, pad_h: float) -> np.ndarray:
+    """Points about one padded RBC: uniform in a cube around it, plus points just inside the
+    corners of its padded shape (the rim circle at the top and bottom, where it reaches
+    farthest), so a bound that is too tight fails."""
+    half = float(bounding_radius(s, max(pad, pad_h))) + 0.5
+    uniform = c + rng.uniform(-half, half, size=(20_000, 3))
+    helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(a, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(a, u)
+    phi = rng.uniform(0.0, 2 * np.pi, 2_000)
+    rho = (RIM_RADIUS * s + pad) * (1 - 1e-9)
+    h = (CENTRE_HALF * s + RIM_SLOPE * rho + pad_h) * (1 - 1e-9) * rng.choice([-1.0, 1.0], len(phi))
+    rim = c + rho * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v) + h[:, None] * a
+    pts = np.concatenate([uniform, rim])
+    inside = pts[rbcs_contain(c, a, [s], pts, pad, pad_h)]
+    assert len(inside) > len(rim)  # the rim points lie in the shape: they test the bound
+    return inside
+
+
+def test_every_bound_of_a_padded_rbc_holds_its_shape(rng):
+    """Each place that bounds a padded RBC holds :func:`rbc_contains`'s set: the bounding sphere
+    and the cylinder and box of :func:`padded_extent` (the grids' reach, the fine cells a
+    moving RBC marks, the plot outlines), the coarse lists of a scene, and the voxel box of the
+    placement's raster (the occupancy grid and the moving RBCs' raster mark every voxel whose
+    centre lies in the raster's padded shape)."""
+    n = 4
+    centres = rng.uniform(-3.0, 3.0, (n, 3))
+    axes = random_axes(rng, n)
+    axes[0] = [0.0, 0.0, 1.0]  # along a grid axis: the box is tightest there
+    scales = rng.uniform(SCALE_MIN, SCALE_MAX, n)
+    for pad in (0.0, 0.35, ROBOT_RADIUS):
+        for c, a, s in zip(centres, axes, scales, strict=True):
+            d = _near_and_rim_points(rng, c, a, s, pad, pad) - c
+            rho_max, h_max = padded_extent(s, pad)
+            h = d @ a
+            assert np.all(np.abs(h) < h_max)
+            assert np.all(np.linalg.norm(d - h[:, None] * a, axis=1) < rho_max)
+            assert np.all(np.linalg.norm(d, axis=1) < bounding_radius(s, pad))
+            assert np.all(np.abs(d) < padded_extent(s, pad, a))
+    # The coarse lists: a point of a padded RBC lies in a coarse cell that lists it.
+    apart = np.array([[-9.0, 0, 0], [9.0, 0, 0], [0, 9.0, 0], [0, -9.0, 0]])  # each RBC in its own coarse cells
+    scene = Scene(FreeSpace(20.0), centres + apart, axes, scales)
+    sa = scene.arrays
+    edge = scene.grid_fine * sa.ratio
+    for j, (c, a, s) in enumerate(zip(scene.centres, scene.axes, scene.scales, strict=True)):
+        idx = np.floor((_near_and_rim_points(rng, c, a, s, ROBOT_RADIUS, ROBOT_RADIUS) - sa.origin) / edge).astype(int)
+        for cell in np.unique((idx[:, 0] * sa.dims[1] + idx[:, 1]) * sa.dims[2] + idx[:, 2]):
+            assert j in sa.cell_items[sa.cell_start[cell] : sa.cell_start[cell + 1]]
+    # The raster: every voxel whose centre lies in the padded shape is marked, none other.
+    lone = Scene(FreeSpace(14.0))
+    motion = RBCMotion(lone)
+    grid = motion.grid
+    voxel_centres = grid.origin + (np.indices(grid.occ.shape).reshape(3, -1).T + 0.5) * grid.voxel
+    for c, a, s in zip(centres, axes, scales, strict=True):
+        want = np.flatnonzero(rbcs_contain(c, a, [s], voxel_centres, grid.delta, H_PAD_FACTOR * grid.delta))
+        grid.mark(c, a, s)
+        assert np.array_equal(np.flatnonzero(grid.occ), want)
+        grid.clear(c, a, s)
+        indices, inside = motion._raster(c, a, s)
+        assert inside and np.array_equal(np.sort(indices), want)
 
 
 @pytest.mark.parametrize(

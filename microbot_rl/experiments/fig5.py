@@ -80,7 +80,7 @@ from microbot_rl.io import atomic_write_csv
 from microbot_rl.nav.features import TARGET_CLIP
 from microbot_rl.nav.policy import LoadedPolicy, load_policy
 from microbot_rl.world.maps import make_scene
-from microbot_rl.world.rbc import random_axes
+from microbot_rl.world.rbc import padded_extent, random_axes
 from microbot_rl.world.rbc_placement import OccupancyGrid
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.spec import WorldSpec
@@ -120,7 +120,7 @@ def toy_scene(toy: DictConfig) -> Scene:
     axes = np.array([r.axis for r in rbcs], dtype=np.float64).reshape(-1, 3)
     axes /= np.linalg.norm(axes, axis=1, keepdims=True).clip(1e-12)
     scales = np.array([r.scale for r in rbcs], dtype=np.float64)
-    extent = float(np.abs(centres).max(initial=0.0)) + 4.0 * scales.max(initial=0.0) + 2.0
+    extent = float(np.abs(centres).max(initial=0.0)) + padded_extent(scales.max(initial=0.0), 0.0)[0] + 2.0
     occupancy = OccupancyGrid(FreeSpace(extent))
     for i in range(len(scales)):
         if not occupancy.fits(centres[i], axes[i], scales[i]):

@@ -10,6 +10,7 @@ import pandas as pd
 from matplotlib.collections import EllipseCollection
 
 from microbot_rl.plotting import plt, save_figure
+from microbot_rl.world.rbc import padded_extent
 
 #: One line style per controller, the same in every figure (learned with moving RBCs: dash-dot).
 CONTROLLER_STYLE = {"learned": "-", "direct": "--", "oracle": ":"}
@@ -43,12 +44,12 @@ def draw_rbc_outlines(ax, rbcs: pd.DataFrame, horizontal: str = "x", vertical: s
     along it."""
     view = ({"x", "y", "z"} - {horizontal, vertical}).pop()
     n_h, n_v, n_w = (rbcs[f"n{k}"].to_numpy() for k in (horizontal, vertical, view))
-    s = rbcs["s"].to_numpy()
-    along = 2 * (4 * s * np.abs(n_w) + 1.3 * s * np.hypot(n_h, n_v))
+    radius, half_height = padded_extent(rbcs["s"].to_numpy(), 0.0)
+    along = 2 * (radius * np.abs(n_w) + half_height * np.hypot(n_h, n_v))
     kw = {"facecolors": RBC_COLOUR, "edgecolors": "none", "alpha": 0.35, "zorder": 0} | style
     coll = EllipseCollection(
         along,
-        8 * s,
+        2 * radius,
         np.degrees(np.arctan2(n_v, n_h)),
         units="xy",
         offsets=rbcs[[horizontal, vertical]].to_numpy(),

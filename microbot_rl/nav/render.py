@@ -26,6 +26,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
+from microbot_rl.world.rbc import RIM_RADIUS
 from microbot_rl.world.robot import frames
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.vessel import CurvedVessel, StraightVessel, Vessel
@@ -50,7 +51,7 @@ def rbc_rims(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray, n: int =
     u /= np.linalg.norm(u, axis=1, keepdims=True)
     v = np.cross(axes, u)
     phi = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
-    radius = 4.0 * np.asarray(scales, float).reshape(-1, 1, 1)
+    radius = RIM_RADIUS * np.asarray(scales, float).reshape(-1, 1, 1)
     ring = np.cos(phi)[None, :, None] * u[:, None] + np.sin(phi)[None, :, None] * v[:, None]
     return centres[:, None, :] + radius * ring
 

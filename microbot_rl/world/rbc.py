@@ -13,11 +13,18 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.core import types
+from numba.extending import overload
 
 SCALE_MIN, SCALE_MAX = 1.5, 2.0
-#: The RBC's surface ``h = 0.5 s + 0.2 rho`` has slope 0.2, so ``h - 0.2 rho`` is
-#: sqrt(1 + 0.2^2)-Lipschitz: padding ``h`` by this factor times ``d`` covers a ``d``-dilation.
-H_PAD_FACTOR = math.sqrt(1.04)
+#: The shape, per unit of scale ``s``: the rim's radius (``rho < 4 s``), the half-thickness at
+#: the centre (``h < 0.5 s`` at ``rho = 0``) and the surface's slope (``h = 0.5 s + 0.2 rho``).
+RIM_RADIUS, CENTRE_HALF, RIM_SLOPE = 4.0, 0.5, 0.2
+#: Half-height of the shape at its rim, ``1.3 s``: ``CENTRE_HALF + RIM_SLOPE * RIM_RADIUS``.
+HALF_HEIGHT = CENTRE_HALF + RIM_SLOPE * RIM_RADIUS
+#: The surface has slope :data:`RIM_SLOPE`, so ``h - 0.2 rho`` is sqrt(1 + 0.2^2)-Lipschitz:
+#: padding ``h`` by this factor times ``d`` covers a ``d``-dilation.
+H_PAD_FACTOR = math.sqrt(1.0 + RIM_SLOPE**2)
 #: Exact volume of the shape, ``V = 4 pi (4 + 12.8 / 3) s^3`` (a^3); the SPEC's rounded
 #: ``(4/3) pi (1.5 s)(4 s)^2 1.03 = 103.5 s^3`` is 0.3 % lower.
 VOLUME_COEFF = 4.0 * math.pi * (4.0 + 12.8 / 3.0)
@@ -36,7 +43,31 @@ def rbc_contains(rbcs: np.ndarray, j: int, x: float, y: float, z: float, pad_rho
     scale = rbcs[j, 6]
     rho2 = dx * dx + dy * dy + dz * dz - hs * hs
     rho = math.sqrt(rho2) if rho2 > 0.0 else 0.0
-    return rho < 4.0 * scale + pad_rho and abs(hs) - 0.5 * scale - 0.2 * rho < pad_h
+    return rho < RIM_RADIUS * scale + pad_rho and abs(hs) - CENTRE_HALF * scale - RIM_SLOPE * rho < pad_h
+
+
+def padded_extent(scale, pad, axis=None):
+    """Half-extents (a) of an RBC of scale ``s`` padded by ``pad`` (on ``rho`` and ``h``).
+
+    Without ``axis``: ``(4 s + pad, 1.3 s + 1.2 pad)``, the radius and the half-height of the
+    cylinder about its axis that holds it (at ``rho = 4 s + pad`` the padded surface lies at
+    ``h = 0.5 s + 0.2 rho + pad``). With its unit ``axis`` (shape ``(..., 3)``): that cylinder's
+    half-widths along x, y and z, the padded RBC's bounding box. Works on scalars and arrays;
+    compiled kernels call it without ``axis``.
+    """
+    rho = RIM_RADIUS * scale + pad
+    h = HALF_HEIGHT * scale + (1.0 + RIM_SLOPE) * pad
+    if axis is None:
+        return rho, h
+    return rho * np.sqrt(np.maximum(0.0, 1.0 - axis**2)) + h * np.abs(axis)
+
+
+@overload(padded_extent, jit_options={"cache": True})
+def _padded_extent_kernel(scale, pad, axis=None):
+    """The same function inside compiled kernels (scalars, no ``axis``)."""
+    if axis is None or isinstance(axis, types.NoneType | types.Omitted):
+        return padded_extent
+    return None
 
 
 def rbc_volume(scale: np.ndarray | float) -> np.ndarray | float:
@@ -46,8 +77,7 @@ def rbc_volume(scale: np.ndarray | float) -> np.ndarray | float:
 
 def bounding_radius(scale: np.ndarray | float, pad: float) -> np.ndarray | float:
     """Radius of the sphere about the centre that holds the RBC padded by ``pad``."""
-    s = np.asarray(scale, dtype=np.float64)
-    return np.hypot(4.0 * s + pad, 1.3 * s + 1.2 * pad)
+    return np.hypot(*padded_extent(np.asarray(scale, dtype=np.float64), pad))
 
 
 def pack_rbcs(centres: np.ndarray, axes: np.ndarray, scales: np.ndarray) -> np.ndarray:
@@ -86,10 +116,12 @@ def rbcs_contain(
     scales: np.ndarray,
     points: np.ndarray,
     pad: float = 1.0,
+    pad_h: float | None = None,
 ) -> np.ndarray:
     """Brute force over all RBCs: which points lie in any RBC padded by ``pad``
-    (the SPEC's padding, the same ``pad`` on ``rho`` and ``h``). A reference for tests."""
+    (the SPEC's padding, the same ``pad`` on ``rho`` and ``h``; ``pad_h``, if given, on ``h``
+    instead, as the placement's raster pads). A reference for tests."""
     pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
     out = np.empty(pts.shape[0], dtype=np.bool_)
-    _contains_many(pack_rbcs(centres, axes, scales), pts, float(pad), float(pad), out)
+    _contains_many(pack_rbcs(centres, axes, scales), pts, float(pad), float(pad if pad_h is None else pad_h), out)
     return out.reshape(np.shape(points)[:-1])

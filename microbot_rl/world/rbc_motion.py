@@ -30,6 +30,7 @@ from microbot_rl.world.rbc import (
     H_PAD_FACTOR,
     bounding_radius,
     pack_rbcs,
+    padded_extent,
     rbc_contains,
     rbcs_contain,
 )
@@ -162,7 +163,7 @@ class RBCMotion:
         lumen and the grid."""
         g = self.grid
         # The raster's box: its half-extent per axis is at most the dilated RBC's bounding radius.
-        side = 2 * math.ceil(math.hypot(4 * scale + g.delta, 1.3 * scale + 1.2 * g.delta) / g.voxel)
+        side = 2 * math.ceil(math.hypot(*padded_extent(scale, g.delta)) / g.voxel)
         if len(self._box) < (side + 3) ** 3:
             self._box = np.empty((side + 3) ** 3, dtype=np.int64)
         n, inside = _raster(
@@ -251,7 +252,7 @@ class RBCMotion:
         boxes = []
         for c, a in ((old_centres, old_axes), (sc.centres[moved], sc.axes[moved])):
             # the padded RBC's extent per axis (its bounding box), as the coarse grid's test
-            reach = (4 * s + ROBOT_RADIUS) * np.sqrt(np.maximum(0.0, 1.0 - a**2)) + (1.3 * s + 1.2 * ROBOT_RADIUS) * np.abs(a)
+            reach = padded_extent(s, ROBOT_RADIUS, a)
             lo = np.floor((c - reach - sa.origin) / h).astype(np.int64) - 1
             hi = np.ceil((c + reach - sa.origin) / h).astype(np.int64) + 2
             boxes.append((lo, hi))

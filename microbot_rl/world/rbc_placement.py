@@ -19,6 +19,7 @@ from microbot_rl.world.rbc import (
     SCALE_MAX,
     SCALE_MIN,
     pack_rbcs,
+    padded_extent,
     random_axes,
     rbc_contains,
     rbc_volume,
@@ -35,9 +36,8 @@ def footprint_box(rbc, origin, vox, shape, delta, lo, hi):
     unclipped box lay inside the grid. Shared by every kernel that rasterises an RBC."""
     centre = rbc[0, :3]
     axis = rbc[0, 3:6]
-    s = rbc[0, 6]
-    r_lim = 4.0 * s + delta
-    h_lim = 1.3 * s + 1.2 * delta + 1e-9
+    r_lim, h_pad = padded_extent(rbc[0, 6], delta)
+    h_lim = h_pad + 1e-9
     inside = True
     for d in range(3):
         ext = r_lim * math.sqrt(max(0.0, 1.0 - axis[d] ** 2)) + h_lim * abs(axis[d])

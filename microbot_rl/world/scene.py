@@ -29,6 +29,7 @@ from microbot_rl.world.rbc import (
     H_PAD_FACTOR,
     bounding_radius,
     pack_rbcs,
+    padded_extent,
     rbc_contains,
     rbc_volume,
 )
@@ -99,9 +100,9 @@ def _fill_grid(rbcs, origin, cell, dims, count_only, cell_start, cell_items):
     half_diag = 0.5 * math.sqrt(3.0) * cell
     fill = cell_start.copy()
     for j in range(centres.shape[0]):
-        s = scales[j]
-        r_lim = 4.0 * s + ROBOT_RADIUS + half_diag
-        h_lim = 1.3 * s + 1.2 * ROBOT_RADIUS + half_diag
+        r_pad, h_pad = padded_extent(scales[j], ROBOT_RADIUS)
+        r_lim = r_pad + half_diag
+        h_lim = h_pad + half_diag
         lo = np.empty(3, np.int64)
         hi = np.empty(3, np.int64)
         for d in range(3):
