@@ -27,7 +27,7 @@ API_ONLY: dict[str, str] = {}
 #: Files whose fields are built at run time, with the reason.
 DYNAMIC: dict[str, str] = {
     "nav/config_checks.py": "fields are the keys of its tables (tests/test_config_checks.py)",
-    "nav/policy.py": "check_device(field, value): each caller names its own device key",
+    "nav/devices.py": "check_device(field, value): each caller names its own device key",
 }
 
 _INDEX = re.compile(r"\[(\d+|\{\})\]")

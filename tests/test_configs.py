@@ -81,9 +81,9 @@ def test_each_train_group_option_composes_and_instantiates(group: str, option: s
     elif group == "env" and option == "freespace":
         check_env(instantiate(cfg.env))
     elif group == "policy":
+        from microbot_rl.nav.agent import policy_kwargs
         from microbot_rl.nav.features import VoxelTargetExtractor
         from microbot_rl.nav.observation import observation_space
-        from microbot_rl.nav.training import policy_kwargs
 
         kwargs = policy_kwargs(cfg)
         extractor = VoxelTargetExtractor(observation_space(instantiate(cfg.sensor)), **kwargs["features_extractor_kwargs"])

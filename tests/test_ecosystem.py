@@ -101,9 +101,9 @@ def test_shipped_model_zip_opens_with_its_algorithm_and_acts_as_policy_pt(policy
 
 @pytest.mark.parametrize("algo", ["ddpg", "td3", "sac"])
 def test_zoo_hyperparams_are_the_training_configs(algo: str, tmp_path):
+    from microbot_rl.nav.agent import policy_kwargs
     from microbot_rl.nav.algorithms import algorithm_kwargs
     from microbot_rl.nav.features import VoxelTargetExtractor
-    from microbot_rl.nav.training import policy_kwargs
 
     space: dict = {}
     exec((ROOT / "hyperparams" / f"{algo}.py").read_text(), space)  # as the zoo reads it

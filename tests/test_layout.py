@@ -111,6 +111,91 @@ def test_rooms_import_only_lower_rooms_and_base_modules():
     assert not bad, "imports against the room order:\n" + "\n".join(bad)
 
 
+def import_graph(modules: list[tuple[Path, str, bool]]) -> dict[str, set[str]]:
+    """Module -> the package modules it imports statically (functions too), itself left out."""
+    names = {m for _, m, _ in modules}
+    return {
+        module: {t for _, t in static_imports(path.read_text(), module, pkg) if t in names and t != module}
+        for path, module, pkg in modules
+    }
+
+
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan's algorithm, iterative):
+    each is a set of modules that import each other in a circle."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    cycles = []
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, targets = work[-1]
+            target = next(targets, None)
+            if target is None:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
+                if low[node] == index[node]:
+                    component = []
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        component.append(member)
+                        if member == node:
+                            break
+                    if len(component) > 1:
+                        cycles.append(sorted(component))
+            elif target not in index:
+                index[target] = low[target] = len(index)
+                stack.append(target)
+                on_stack.add(target)
+                work.append((target, iter(sorted(graph.get(target, ())))))
+            elif target in on_stack:
+                low[node] = min(low[node], index[target])
+    return cycles
+
+
+def test_no_modules_import_each_other_in_a_circle():
+    graph = import_graph(package_modules())
+    assert graph["microbot_rl.nav.training"] >= {"microbot_rl.nav.config_checks", "microbot_rl.nav.export"}
+    cycles = import_cycles(graph)
+    assert not cycles, "modules that import each other in a circle (a shared name belongs in a leaf):\n" + "\n".join(
+        " <-> ".join(c) for c in cycles
+    )
+
+
+def test_cycle_finder_finds_every_circle_and_only_those():
+    graph = {
+        "a": {"b"},
+        "b": {"c"},
+        "c": {"a", "d"},  # a -> b -> c -> a
+        "d": {"e"},
+        "e": set(),
+        "f": {"g"},
+        "g": {"f"},  # f <-> g
+        "h": {"a", "e"},  # into a circle, not on one
+    }
+    assert sorted(import_cycles(graph)) == [["a", "b", "c"], ["f", "g"]]
+    assert import_cycles({k: v - {"a", "f"} for k, v in graph.items()}) == []
+
+
+def test_cycle_finder_sees_a_function_level_import():
+    policy = "def export():\n    from microbot_rl.nav.training import build_model\n"
+    training = "from microbot_rl.nav.policy import load_policy\n"
+    graph = {
+        "microbot_rl.nav.policy": {t for _, t in static_imports(policy, "microbot_rl.nav.policy", False)},
+        "microbot_rl.nav.training": {t for _, t in static_imports(training, "microbot_rl.nav.training", False)},
+    }
+    assert import_cycles(graph) == [["microbot_rl.nav.policy", "microbot_rl.nav.training"]]
+
+
 @pytest.mark.parametrize(
     ("module", "source", "offending"),
     [

@@ -12,8 +12,9 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.utils import set_random_seed
 
 from microbot_rl.errors import CheckpointError, ConfigError
+from microbot_rl.nav.agent import build_model
 from microbot_rl.nav.replay import NStepHerReplayBuffer
-from microbot_rl.nav.training import build_model, train
+from microbot_rl.nav.training import train
 from tests.helpers import smoke_cfg
 
 GAMMA = 0.9

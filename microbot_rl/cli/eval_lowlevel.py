@@ -30,7 +30,8 @@ from microbot_rl.evaluation.lowlevel import (
     own_map_table,
 )
 from microbot_rl.io import atomic_write_csv
-from microbot_rl.nav.policy import check_device, load_policy
+from microbot_rl.nav.devices import check_device
+from microbot_rl.nav.policy import load_policy
 
 
 @hydra.main(config_path="../../conf", config_name="eval_lowlevel", version_base="1.3")

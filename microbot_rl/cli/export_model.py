@@ -1,13 +1,13 @@
 """``python -m microbot_rl.cli.export_model results/policies/*``: write ``model.zip`` (the SB3
 model file that ``DDPG.load`` / ``TD3.load`` / ``SAC.load`` open) beside each policy
-directory's ``policy.pt`` (:func:`microbot_rl.nav.policy.export_model_zip`)."""
+directory's ``policy.pt`` (:func:`microbot_rl.nav.export.export_model_zip`)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from microbot_rl.nav.policy import export_model_zip
+from microbot_rl.nav.export import export_model_zip
 
 
 def main(argv: list[str] | None = None) -> None:

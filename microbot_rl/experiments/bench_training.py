@@ -41,7 +41,7 @@ def measure(batch_size: int, threads: int, steps: int, core: int | None = None) 
     from stable_baselines3.common.env_util import make_vec_env
 
     import microbot_rl  # noqa: F401  (registers the envs)
-    from microbot_rl.nav.training import build_model
+    from microbot_rl.nav.agent import build_model
 
     if core is not None:  # every thread of this process on one core
         for task in os.listdir("/proc/self/task"):

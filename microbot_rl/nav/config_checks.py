@@ -32,9 +32,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from microbot_rl.errors import ConfigError
 from microbot_rl.nav.algorithms import ALGORITHMS, uses_action_noise
+from microbot_rl.nav.devices import DEVICES, is_device
 from microbot_rl.nav.features import ARCHS
 from microbot_rl.nav.noise import DecayingOUNoise
-from microbot_rl.nav.policy import DEVICES, is_device
 
 
 @dataclass(frozen=True)

@@ -1,36 +1,15 @@
-"""Loading a trained (shipped) policy with the sensor and physics it was trained with, and
-exporting it as an SB3 model file (``model.zip``) that ``DDPG.load`` / ``TD3.load`` /
-``SAC.load`` and the RL Zoo open."""
+"""Loading a trained (shipped) policy with the sensor and physics it was trained with (its SB3
+model file, ``model.zip``: :func:`microbot_rl.nav.export.export_model_zip`)."""
 
 from __future__ import annotations
 
-import json
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from microbot_rl.errors import CheckpointError, ConfigError
+from microbot_rl.errors import CheckpointError
+from microbot_rl.nav.devices import check_device
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.voxel_sensor import VoxelSensor
-
-#: Torch devices a config may name; ``auto`` is the GPU when one is present, else the CPU.
-DEVICES = "cpu, auto, mps, cuda or cuda:<index>"
-_DEVICE = re.compile(r"cpu|auto|mps|cuda(:\d+)?")
-
-
-def is_device(value: object) -> bool:
-    """Whether ``value`` names a device of :data:`DEVICES`."""
-    return isinstance(value, str) and _DEVICE.fullmatch(value) is not None
-
-
-def check_device(field: str, value: object) -> str:
-    """``value`` if it names a device of :data:`DEVICES`.
-
-    :raises ConfigError: naming ``field`` (the dotted config key) otherwise
-    """
-    if not is_device(value):
-        raise ConfigError(field, value, DEVICES)
-    return str(value)
 
 
 @dataclass(frozen=True)
@@ -59,7 +38,7 @@ def _policy_files(path: str | Path) -> tuple[Path, Path]:
 def load_policy(path: str | Path, device: str = "auto") -> LoadedPolicy:
     """Load ``policy.pt`` and the ``config.yaml`` beside it (a shipped or run directory).
 
-    :param device: torch device (:data:`DEVICES`; ``auto``: the GPU when present)
+    :param device: torch device (:data:`~microbot_rl.nav.devices.DEVICES`; ``auto``: the GPU when present)
     :raises ConfigError: for a bad ``device``
     :raises CheckpointError: if either file is missing or unreadable
     """
@@ -80,43 +59,4 @@ def load_policy(path: str | Path, device: str = "auto") -> LoadedPolicy:
     return LoadedPolicy(model, sensor, physics)
 
 
-def export_model_zip(path: str | Path, out: str | Path | None = None) -> Path:
-    """Write a policy directory's ``policy.pt`` as an SB3 model file (default: ``model.zip``
-    beside it) that ``DDPG.load`` / ``TD3.load`` / ``SAC.load`` open without an environment.
-
-    The agent is rebuilt from ``config.yaml`` exactly as training builds it
-    (:func:`~microbot_rl.nav.training.build_model`: features extractor, heads, algorithm
-    hyperparameters), given the weights of ``policy.pt`` and the step count of
-    ``summary.json``, and saved with SB3's own ``save``: no replay buffer, fresh optimiser
-    state, so the file is about the size of ``policy.pt``. Its replay buffer class is recorded
-    as ``DictReplayBuffer``, because SB3 refuses to load a ``HerReplayBuffer`` model without an
-    env; to continue training with HER, pass ``env=..., replay_buffer_class=
-    NStepHerReplayBuffer, replay_buffer_kwargs={**algo.her, "gamma": algo.gamma}``
-    (:mod:`microbot_rl.nav.replay`) to ``load``.
-
-    :raises CheckpointError: if ``policy.pt`` or ``config.yaml`` is missing or unreadable
-    """
-    from omegaconf import OmegaConf
-    from stable_baselines3.common.buffers import DictReplayBuffer
-    from stable_baselines3.common.vec_env import DummyVecEnv
-
-    from microbot_rl.io import atomic_write
-    from microbot_rl.nav.registration import freespace_env
-    from microbot_rl.nav.training import build_model, init_weights
-
-    policy_pt, cfg_path = _policy_files(path)
-    out = policy_pt.parent / "model.zip" if out is None else Path(out)
-    cfg = OmegaConf.load(cfg_path)
-    sensor = VoxelSensor(int(cfg.sensor.size), float(cfg.sensor.voxel_width))
-    # Any env with the policy's sensor has its observation and action spaces.
-    env = DummyVecEnv([lambda: freespace_env(sensor=sensor)])
-    model = build_model(OmegaConf.merge(cfg, {"device": "cpu"}), env)
-    init_weights(model, policy_pt, cfg.algo.get("name", "ddpg"))
-    summary = policy_pt.parent / "summary.json"
-    if summary.is_file():
-        model.num_timesteps = int(json.loads(summary.read_text())["total_timesteps"])
-    model.replay_buffer_class, model.replay_buffer_kwargs = DictReplayBuffer, {}
-    return atomic_write(out, lambda tmp: model.save(tmp))
-
-
-__all__ = ["DEVICES", "LoadedPolicy", "check_device", "export_model_zip", "is_device", "load_policy"]
+__all__ = ["LoadedPolicy", "load_policy"]

@@ -6,7 +6,7 @@ parent), SB3 logs (``progress.csv``, TensorBoard under ``tb/``), ``learning_curv
 evaluations, noise on, validation maps), ``checkpoint/step_*`` (model, replay buffer, schedule
 state; see :mod:`microbot_rl.nav.checkpoint`) every ``callbacks.checkpoint.save_freq`` steps and
 on Ctrl-C/SIGTERM, and at the end ``policy.pt``, ``summary.json`` and ``model.zip`` (the same
-weights as an SB3 model file: :func:`~microbot_rl.nav.policy.export_model_zip`).
+weights as an SB3 model file: :func:`~microbot_rl.nav.export.export_model_zip`).
 ``resume=<run>/checkpoint`` continues a run; ``init_from=<policy.pt>`` warm-starts a new one
 from a trained policy; with ``ship=true`` the final policy is copied to ``ship_dir``.
 """
@@ -28,19 +28,14 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
-from stable_baselines3.common.noise import VectorizedActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from microbot_rl.errors import CheckpointError
 from microbot_rl.io import atomic_write, atomic_write_csv
-from microbot_rl.nav.algorithms import (
-    algorithm_class,
-    algorithm_kwargs,
-    policy_class,
-    uses_action_noise,
-)
+from microbot_rl.nav.agent import build_model, init_weights
+from microbot_rl.nav.algorithms import algorithm_class
 from microbot_rl.nav.callbacks import (
     CheckpointCallback,
     CurriculumCallback,
@@ -49,10 +44,8 @@ from microbot_rl.nav.callbacks import (
 )
 from microbot_rl.nav.checkpoint import FILES, latest_checkpoint, read_state
 from microbot_rl.nav.config_checks import check_training_config
-from microbot_rl.nav.features import VoxelTargetExtractor
+from microbot_rl.nav.export import export_model_zip
 from microbot_rl.nav.learning_curve import plot_learning_curve
-from microbot_rl.nav.policy import export_model_zip
-from microbot_rl.nav.replay import NStepHerReplayBuffer
 from microbot_rl.provenance import (
     file_hash,
     provenance,
@@ -72,41 +65,6 @@ SHIPPED_FILES = (
     "learning_curve.csv",
     "learning_curve.png",
 )
-
-
-def policy_kwargs(cfg: DictConfig) -> dict:
-    return {
-        "features_extractor_class": VoxelTargetExtractor,
-        "features_extractor_kwargs": {
-            "sensor_size": int(cfg.sensor.size),
-            "arch": cfg.policy.arch,
-            "vector_dim": int(cfg.policy.vector_dim),
-        },
-        "net_arch": list(cfg.policy.net_arch),
-        "share_features_extractor": bool(cfg.policy.share_features_extractor),
-    }
-
-
-def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
-    """A fresh agent (``algo.name``: DDPG, TD3 or SAC) with HER, as configured."""
-    a = OmegaConf.to_container(cfg.algo, resolve=True)
-    name = a.get("name", "ddpg")
-    noise = None
-    if uses_action_noise(name) and a.get("noise"):
-        noise = instantiate(cfg.algo.noise, seed=cfg.seed)
-        if env.num_envs > 1:
-            noise = VectorizedActionNoise(noise, env.num_envs)
-    return algorithm_class(name)(
-        "MultiInputPolicy",
-        env,
-        action_noise=noise,
-        replay_buffer_class=NStepHerReplayBuffer,
-        replay_buffer_kwargs={**a["her"], "gamma": a.get("gamma", 0.99)},
-        policy_kwargs=policy_kwargs(cfg),
-        seed=cfg.seed,
-        device=cfg.get("device", "auto"),
-        **algorithm_kwargs(a),
-    )
 
 
 def load_checkpoint(path: Path, env, cfg: DictConfig) -> tuple[OffPolicyAlgorithm, dict, Path]:
@@ -138,18 +96,6 @@ def load_checkpoint(path: Path, env, cfg: DictConfig) -> tuple[OffPolicyAlgorith
         raise CheckpointError(f"resume = {directory}: the config asks " + ", ".join(differ))
     buffer.truncate_last_trajectory()
     return model, state, directory
-
-
-def init_weights(model: OffPolicyAlgorithm, policy_path: Path, algo_name: str) -> None:
-    """Start from a trained policy's weights (actor, critic and targets), e.g. fine-tuning the
-    free-space policy on vessels; the replay buffer and schedules start afresh."""
-    if not policy_path.is_file():
-        raise CheckpointError(f"init_from = {policy_path} does not exist")
-    try:
-        state = policy_class(algo_name).load(policy_path, device=model.device).state_dict()
-        model.policy.load_state_dict(state)
-    except Exception as e:
-        raise CheckpointError(f"init_from = {policy_path}: not a compatible policy ({e})") from e
 
 
 def _parent(cfg: DictConfig, resumed_from: Path | None) -> dict[str, Any] | None:
@@ -324,4 +270,4 @@ def _interrupt(signum, frame) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
 
-__all__ = ["FILES", "SHIPPED_FILES", "build_model", "load_checkpoint", "train"]
+__all__ = ["FILES", "SHIPPED_FILES", "load_checkpoint", "train"]

@@ -45,7 +45,7 @@ def training_config(algo: str, env: str) -> DictConfig:
 def zoo_hyperparams(algo: str) -> dict[str, dict[str, Any]]:
     """The zoo's ``hyperparams`` for ``algo`` (``ddpg``, ``td3`` or ``sac``): one entry per
     registered env id."""
-    from microbot_rl.nav.training import policy_kwargs
+    from microbot_rl.nav.agent import policy_kwargs
 
     out = {}
     for env_id, env in ZOO_ENVS.items():
