@@ -5,7 +5,6 @@ Units everywhere: lengths in robot radii ``a`` (1 a = 0.5 µm), time in ``tau = 
 
 import gymnasium
 
-from microbot_rl import _compat
 from microbot_rl.errors import CheckpointError, ConfigError, PlacementError
 from microbot_rl.world.maps import make_scene
 from microbot_rl.world.rbc_motion import RBCMotion
@@ -16,8 +15,6 @@ from microbot_rl.world.simulator import Simulator
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import CurvedVessel, FreeSpace, StraightVessel, Vessel
 from microbot_rl.world.voxel_sensor import VoxelSensor
-
-_compat.install()
 
 #: Gymnasium ids registered on import, usable with ``gymnasium.make``. The episode length is
 #: gymnasium's ``TimeLimit`` (100 steps; ``gymnasium.make(id, max_episode_steps=N)``), so the env

@@ -1,4 +1,4 @@
-"""The package layout: one-way imports between rooms, old paths aliased, shipped files sound."""
+"""The package layout: one-way imports between rooms, no import cycles, shipped files sound."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import importlib
 import json
 import re
 import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -15,7 +14,6 @@ import numpy as np
 import pytest
 
 import microbot_rl
-from microbot_rl._compat import MOVED
 from tests.helpers import ROOT
 
 PACKAGE = ROOT / "microbot_rl"
@@ -23,9 +21,9 @@ PACKAGE = ROOT / "microbot_rl"
 ROOMS: dict[str, int] = {"world": 0, "nav": 1, "control": 2, "evaluation": 3, "experiments": 4, "cli": 5}
 #: Base modules, importable from every room; they import base modules only.
 BASE_ROOM = -1
-BASE = {"errors", "io", "provenance", "plotting", "_compat"}
-#: The package itself (re-exports the world, installs the aliases) and the alias table.
-EXEMPT = {"microbot_rl", "microbot_rl._compat"}
+BASE = {"errors", "io", "provenance", "plotting"}
+#: The package itself (re-exports the world).
+EXEMPT = {"microbot_rl"}
 #: Top-level entry points (``python -m microbot_rl.view``): thin shims of a cli module.
 ENTRY_POINTS = {"view"}
 
@@ -229,24 +227,6 @@ def test_import_checker_catches_an_upward_import(module: str, source: str, offen
 )
 def test_import_checker_passes_a_downward_import(module: str, source: str):
     assert import_violations(source, module) == []
-
-
-@pytest.mark.parametrize(("old", "new"), sorted(MOVED.items()))
-def test_old_module_path_is_the_new_module_with_a_warning(old: str, new: str, monkeypatch: pytest.MonkeyPatch):
-    monkeypatch.delitem(sys.modules, old, raising=False)  # import afresh, so the alias warns
-    with pytest.warns(DeprecationWarning, match=f"{re.escape(old)} moved to {re.escape(new)}"):
-        module = importlib.import_module(old)
-    assert sys.modules[old] is module is importlib.import_module(new)
-
-
-def test_old_cli_path_runs_with_hydra_help():
-    proc = subprocess.run(
-        [sys.executable, "-m", "microbot_rl.train", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=300
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "powered by Hydra" in proc.stdout and "== Configuration groups ==" in proc.stdout
-    experiments = ", ".join(sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml")))
-    assert f"experiment: {experiments}\n" in proc.stdout
 
 
 def test_public_names_resolve():

@@ -289,49 +289,6 @@ class Scene:
         """Rebuild both grids from scratch (after RBCs were added, removed or moved)."""
         self.arrays = build_arrays(self.vessel, self.centres, self.axes, self.scales, self.grid_fine, self.grid_ratio)
 
-    def cells_moved(self, moved: np.ndarray, old_centres: np.ndarray) -> None:
-        """Update the grids after RBCs ``moved`` left ``old_centres`` (``centres``/``axes``
-        already hold their new poses): the coarse lists are rebuilt (cheap) and only the fine
-        cells within reach of the old and new poses are reclassified."""
-        sa = self.arrays
-        rbcs = pack_rbcs(self.centres, self.axes, self.scales)
-        reach = bounding_radius(self.scales[moved], ROBOT_RADIUS)[:, None]
-        h = self.grid_fine
-        extent = sa.fine_dims * h
-        boxes = []
-        for c in (np.asarray(old_centres).reshape(-1, 3), self.centres[moved]):
-            lo = np.floor((c - reach - sa.origin) / h).astype(np.int64) - 1
-            hi = np.ceil((c + reach - sa.origin) / h).astype(np.int64) + 2
-            boxes.append((lo, hi))
-        if any(np.any(lo < 0) or np.any(hi * h > extent + h) for lo, hi in boxes):
-            self.refresh()
-            return
-        start = np.zeros_like(sa.cell_start)
-        _fill_grid(rbcs, sa.origin, h * sa.ratio, sa.dims, True, start, sa.cell_items[:0])
-        start = np.cumsum(start)
-        items = np.empty(int(start[-1]), dtype=np.int32)
-        _fill_grid(rbcs, sa.origin, h * sa.ratio, sa.dims, False, start, items)
-        state = sa.fine_state
-        for lo_all, hi_all in boxes:
-            for lo, hi in zip(lo_all, hi_all, strict=True):
-                _classify(
-                    sa.kind,
-                    sa.vparams,
-                    self.vessel.slope(),
-                    rbcs,
-                    sa.origin,
-                    h,
-                    sa.fine_dims,
-                    sa.ratio,
-                    sa.dims,
-                    start,
-                    items,
-                    np.maximum(lo, 0),
-                    np.minimum(hi, sa.fine_dims),
-                    state,
-                )
-        self.arrays = sa._replace(rbcs=rbcs, cell_start=start, cell_items=items)
-
     def blocked(self, points: np.ndarray) -> np.ndarray:
         """Boolean array: which robot-centre ``points`` (shape ``(..., 3)``) are inside an
         obstacle (a padded RBC, or outside the padded wall)."""
