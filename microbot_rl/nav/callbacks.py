@@ -129,6 +129,11 @@ class LowLevelEvalCallback(BaseCallback):
         self.wall_offset = 0.0
         self._last = 0
 
+    def start_at(self, timesteps: int) -> None:
+        """Count the steps to the next evaluation from ``timesteps`` (a resumed run's step
+        count: it does not re-evaluate at once)."""
+        self._last = int(timesteps)
+
     def evaluate(self) -> dict:
         row: dict = {
             "timesteps": self.num_timesteps,
@@ -167,7 +172,7 @@ class WallClockLimit(BaseCallback):
         return self.wall_offset + time.time() - self._t0 < self.max_seconds
 
 
-class CheckpointCallback(BaseCallback):
+class ResumableCheckpoint(BaseCallback):
     """Every ``save_freq`` steps write a checkpoint (:func:`~microbot_rl.nav.checkpoint.
     write_checkpoint`: model, replay buffer and schedule state in one directory renamed into
     place), so a crash, SIGKILL or Ctrl-C never leaves a half-written or mixed checkpoint."""
@@ -187,6 +192,10 @@ class CheckpointCallback(BaseCallback):
         self.save_freq = check_int("callbacks.checkpoint.save_freq", save_freq, 1)
         self.curriculum = curriculum
         self._last = 0
+
+    def start_at(self, timesteps: int) -> None:
+        """Count the steps to the next checkpoint from ``timesteps``."""
+        self._last = int(timesteps)
 
     def save(self) -> Path:
         noise = self.model.action_noise

@@ -26,6 +26,7 @@ import pandas as pd
 import torch
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
@@ -37,9 +38,9 @@ from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.agent import build_model, init_weights
 from microbot_rl.nav.algorithms import algorithm_class
 from microbot_rl.nav.callbacks import (
-    CheckpointCallback,
     CurriculumCallback,
     LowLevelEvalCallback,
+    ResumableCheckpoint,
     WallClockLimit,
 )
 from microbot_rl.nav.checkpoint import FILES, latest_checkpoint, read_state
@@ -154,16 +155,9 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         (:func:`~microbot_rl.nav.config_checks.check_training_config`)
     """
     check_training_config(cfg)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    resolved = _relative_paths(OmegaConf.to_container(cfg, resolve=True))
-    config_text = OmegaConf.to_yaml(OmegaConf.create(resolved))
-    atomic_write(run_dir / "config.yaml", lambda t: t.write_text(config_text))
-    prov = provenance()
-    atomic_write(run_dir / "command.txt", lambda t: t.write_text(prov["command"] + "\n"))
+    prov = _write_run_header(cfg, run_dir)
     torch.set_num_threads(cfg.threads)
     set_random_seed(cfg.seed)
-    total = cfg.total_timesteps
-    algo_name = cfg.algo.get("name", "ddpg")
     env = make_vec_env(
         lambda: instantiate(cfg.env),
         n_envs=cfg.n_envs,
@@ -171,27 +165,56 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         vec_env_cls=DummyVecEnv,
     )
     curriculum = CurriculumCallback(**cfg.curriculum)
-    wall_before = 0.0
-    resumed_from = None
-    if cfg.resume:
-        model, state, resumed_from = load_checkpoint(resolve_repo_path(cfg.resume), env, cfg)
-        # Continue the learning curve and the wall clock of the run that wrote the checkpoint.
-        old_curve = resumed_from.parent.parent / "learning_curve.csv"
-        if old_curve.is_file() and not (run_dir / "learning_curve.csv").exists():
-            curve = pd.read_csv(old_curve)  # rows past the checkpoint were lost with the run
-            atomic_write_csv(curve[curve.timesteps <= model.num_timesteps], run_dir / "learning_curve.csv")
-        wall_before = state.get("wall_clock_s", 0.0)
-        curriculum.episodes = state["curriculum_episodes"]
-        noise = model.action_noise
-        for n in getattr(noise, "noises", [noise]) if noise is not None else []:
-            n.calls = state["noise_calls"]
-    else:
-        model = build_model(cfg, env)
-        if cfg.init_from:
-            init_weights(model, resolve_repo_path(cfg.init_from), algo_name)
+    model, wall_before, resumed_from = _restore_or_build(cfg, env, run_dir, curriculum)
     prov["parent"] = _parent(cfg, resumed_from)
     atomic_write(run_dir / "provenance.json", lambda t: t.write_text(json.dumps(prov, indent=2)))
     model.set_logger(configure(str(run_dir), ["stdout", "csv", "tensorboard"]))
+    callbacks, ckpt, eval_cb = _callbacks(cfg, run_dir, model, curriculum, wall_before)
+    wall = _learn_saving_on_signal(model, callbacks, ckpt, cfg)
+    return _finish(cfg, run_dir, model, eval_cb, prov, wall_before + wall)
+
+
+def _write_run_header(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+    """Write ``config.yaml`` (resolved, repository paths relative) and ``command.txt``; returns
+    the run's provenance (its ``parent`` still to be filled in)."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    resolved = _relative_paths(OmegaConf.to_container(cfg, resolve=True))
+    config_text = OmegaConf.to_yaml(OmegaConf.create(resolved))
+    atomic_write(run_dir / "config.yaml", lambda t: t.write_text(config_text))
+    prov = provenance()
+    atomic_write(run_dir / "command.txt", lambda t: t.write_text(prov["command"] + "\n"))
+    return prov
+
+
+def _restore_or_build(
+    cfg: DictConfig, env, run_dir: Path, curriculum: CurriculumCallback
+) -> tuple[OffPolicyAlgorithm, float, Path | None]:
+    """The agent, the seconds it has trained already and the checkpoint it resumes (None for a
+    new run): the newest checkpoint of ``resume`` with its learning curve, curriculum and noise
+    schedule, else a fresh agent (warm-started from ``init_from`` if given)."""
+    if not cfg.resume:
+        model = build_model(cfg, env)
+        if cfg.init_from:
+            init_weights(model, resolve_repo_path(cfg.init_from), cfg.algo.get("name", "ddpg"))
+        return model, 0.0, None
+    model, state, resumed_from = load_checkpoint(resolve_repo_path(cfg.resume), env, cfg)
+    # Continue the learning curve and the wall clock of the run that wrote the checkpoint.
+    old_curve = resumed_from.parent.parent / "learning_curve.csv"
+    if old_curve.is_file() and not (run_dir / "learning_curve.csv").exists():
+        curve = pd.read_csv(old_curve)  # rows past the checkpoint were lost with the run
+        atomic_write_csv(curve[curve.timesteps <= model.num_timesteps], run_dir / "learning_curve.csv")
+    curriculum.episodes = state["curriculum_episodes"]
+    noise = model.action_noise
+    for n in getattr(noise, "noises", [noise]) if noise is not None else []:
+        n.calls = state["noise_calls"]
+    return model, state.get("wall_clock_s", 0.0), resumed_from
+
+
+def _callbacks(
+    cfg: DictConfig, run_dir: Path, model: OffPolicyAlgorithm, curriculum: CurriculumCallback, wall_before: float
+) -> tuple[list[BaseCallback], ResumableCheckpoint, LowLevelEvalCallback]:
+    """The curriculum, the learning-curve evaluation, the checkpoints and the wall-clock limit,
+    with their clocks continuing the ``wall_before`` seconds trained already."""
     ev = cfg.callbacks.eval
     # Objects go in as call arguments, not config values (OmegaConf would turn a dataclass
     # such as RobotParams back into a config node).
@@ -201,20 +224,28 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
     )
     eval_cb = LowLevelEvalCallback(evaluator, run_dir / "learning_curve.csv", ev.eval_freq, curriculum)
     eval_cb.wall_offset = wall_before
-    eval_cb._last = model.num_timesteps  # a resumed run does not re-evaluate at once
-    ckpt = CheckpointCallback(run_dir / "checkpoint", cfg.callbacks.checkpoint.save_freq, curriculum, wall_before)
+    eval_cb.start_at(model.num_timesteps)  # a resumed run does not re-evaluate at once
+    ckpt = ResumableCheckpoint(run_dir / "checkpoint", cfg.callbacks.checkpoint.save_freq, curriculum, wall_before)
     callbacks = [curriculum, eval_cb, ckpt]
     if cfg.get("max_wall_clock_s"):
         callbacks.append(WallClockLimit(cfg.max_wall_clock_s, wall_before))
-    # Ctrl-C, and the SIGTERM a scheduler sends before killing a job, both save a checkpoint
-    # (a background shell job starts with SIGINT ignored, so it is re-enabled here).
+    return callbacks, ckpt, eval_cb
+
+
+def _learn_saving_on_signal(
+    model: OffPolicyAlgorithm, callbacks: list[BaseCallback], ckpt: ResumableCheckpoint, cfg: DictConfig
+) -> float:
+    """Learn up to ``total_timesteps`` and save the final checkpoint; returns the seconds it
+    took. Ctrl-C, and the SIGTERM a scheduler sends before killing a job, both save a
+    checkpoint and exit with status 130."""
+    # A background shell job starts with SIGINT ignored, so it is re-enabled here.
     handlers = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, _interrupt)
     t0 = time.time()
     try:
         model.learn(
-            total_timesteps=max(total - model.num_timesteps, 0),
+            total_timesteps=max(cfg.total_timesteps - model.num_timesteps, 0),
             callback=callbacks,
             log_interval=20,
             progress_bar=bool(cfg.progress_bar),
@@ -233,19 +264,28 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         signal.signal(signal.SIGTERM, handlers[1])
     wall = time.time() - t0
     ckpt.save()
+    return wall
+
+
+def _finish(
+    cfg: DictConfig, run_dir: Path, model: OffPolicyAlgorithm, eval_cb: LowLevelEvalCallback, prov: dict, wall: float
+) -> dict:
+    """The final evaluation (unless the last one was at this step), ``policy.pt``,
+    ``summary.json``, ``model.zip`` and the learning-curve plot, then the copy to ``ship_dir``
+    with ``ship=true``; returns the summary. ``wall``: seconds this run and the runs it resumes
+    trained."""
     done_already = eval_cb.rows and eval_cb.rows[-1]["timesteps"] == model.num_timesteps
     final = eval_cb.rows[-1] if done_already else eval_cb.evaluate()
     atomic_write(run_dir / "policy.pt", lambda t: model.policy.save(t))
-    parent_wall = _ancestor_wall_clock(prov["parent"])
     summary = {
         "name": cfg.name,
-        "algo": algo_name,
+        "algo": cfg.algo.get("name", "ddpg"),
         "seed": int(cfg.seed),
         "total_timesteps": int(model.num_timesteps),
-        "wall_clock_s": round(wall_before + wall, 1),
-        "steps_per_s": round(model.num_timesteps / max(wall_before + wall, 1e-9), 1),
+        "wall_clock_s": round(wall, 1),
+        "steps_per_s": round(model.num_timesteps / max(wall, 1e-9), 1),
         # This run plus every warm-start ancestor: the policy's whole training time.
-        "training_wall_clock_s": round(wall_before + wall + parent_wall, 1),
+        "training_wall_clock_s": round(wall + _ancestor_wall_clock(prov["parent"]), 1),
         "command": prov["command"],
         "git_commit": prov["git_commit"],
         "parent": prov["parent"],
