@@ -1,4 +1,4 @@
-"""The package layout: one-way imports between rooms, old paths aliased, shipped files sound."""
+"""The package layout: one-way imports between rooms, no import cycles, shipped files sound."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import importlib
 import json
 import re
 import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -15,7 +14,6 @@ import numpy as np
 import pytest
 
 import microbot_rl
-from microbot_rl._compat import MOVED
 from tests.helpers import ROOT
 
 PACKAGE = ROOT / "microbot_rl"
@@ -23,9 +21,9 @@ PACKAGE = ROOT / "microbot_rl"
 ROOMS: dict[str, int] = {"world": 0, "nav": 1, "control": 2, "evaluation": 3, "experiments": 4, "cli": 5}
 #: Base modules, importable from every room; they import base modules only.
 BASE_ROOM = -1
-BASE = {"errors", "io", "provenance", "plotting", "_compat"}
-#: The package itself (re-exports the world, installs the aliases) and the alias table.
-EXEMPT = {"microbot_rl", "microbot_rl._compat"}
+BASE = {"errors", "io", "provenance", "plotting"}
+#: The package itself (re-exports the world).
+EXEMPT = {"microbot_rl"}
 #: Top-level entry points (``python -m microbot_rl.view``): thin shims of a cli module.
 ENTRY_POINTS = {"view"}
 
@@ -111,6 +109,91 @@ def test_rooms_import_only_lower_rooms_and_base_modules():
     assert not bad, "imports against the room order:\n" + "\n".join(bad)
 
 
+def import_graph(modules: list[tuple[Path, str, bool]]) -> dict[str, set[str]]:
+    """Module -> the package modules it imports statically (functions too), itself left out."""
+    names = {m for _, m, _ in modules}
+    return {
+        module: {t for _, t in static_imports(path.read_text(), module, pkg) if t in names and t != module}
+        for path, module, pkg in modules
+    }
+
+
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan's algorithm, iterative):
+    each is a set of modules that import each other in a circle."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    cycles = []
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, targets = work[-1]
+            target = next(targets, None)
+            if target is None:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
+                if low[node] == index[node]:
+                    component = []
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        component.append(member)
+                        if member == node:
+                            break
+                    if len(component) > 1:
+                        cycles.append(sorted(component))
+            elif target not in index:
+                index[target] = low[target] = len(index)
+                stack.append(target)
+                on_stack.add(target)
+                work.append((target, iter(sorted(graph.get(target, ())))))
+            elif target in on_stack:
+                low[node] = min(low[node], index[target])
+    return cycles
+
+
+def test_no_modules_import_each_other_in_a_circle():
+    graph = import_graph(package_modules())
+    assert graph["microbot_rl.nav.training"] >= {"microbot_rl.nav.config_checks", "microbot_rl.nav.export"}
+    cycles = import_cycles(graph)
+    assert not cycles, "modules that import each other in a circle (a shared name belongs in a leaf):\n" + "\n".join(
+        " <-> ".join(c) for c in cycles
+    )
+
+
+def test_cycle_finder_finds_every_circle_and_only_those():
+    graph = {
+        "a": {"b"},
+        "b": {"c"},
+        "c": {"a", "d"},  # a -> b -> c -> a
+        "d": {"e"},
+        "e": set(),
+        "f": {"g"},
+        "g": {"f"},  # f <-> g
+        "h": {"a", "e"},  # into a circle, not on one
+    }
+    assert sorted(import_cycles(graph)) == [["a", "b", "c"], ["f", "g"]]
+    assert import_cycles({k: v - {"a", "f"} for k, v in graph.items()}) == []
+
+
+def test_cycle_finder_sees_a_function_level_import():
+    policy = "def export():\n    from microbot_rl.nav.training import build_model\n"
+    training = "from microbot_rl.nav.policy import load_policy\n"
+    graph = {
+        "microbot_rl.nav.policy": {t for _, t in static_imports(policy, "microbot_rl.nav.policy", False)},
+        "microbot_rl.nav.training": {t for _, t in static_imports(training, "microbot_rl.nav.training", False)},
+    }
+    assert import_cycles(graph) == [["microbot_rl.nav.policy", "microbot_rl.nav.training"]]
+
+
 @pytest.mark.parametrize(
     ("module", "source", "offending"),
     [
@@ -144,24 +227,6 @@ def test_import_checker_catches_an_upward_import(module: str, source: str, offen
 )
 def test_import_checker_passes_a_downward_import(module: str, source: str):
     assert import_violations(source, module) == []
-
-
-@pytest.mark.parametrize(("old", "new"), sorted(MOVED.items()))
-def test_old_module_path_is_the_new_module_with_a_warning(old: str, new: str, monkeypatch: pytest.MonkeyPatch):
-    monkeypatch.delitem(sys.modules, old, raising=False)  # import afresh, so the alias warns
-    with pytest.warns(DeprecationWarning, match=f"{re.escape(old)} moved to {re.escape(new)}"):
-        module = importlib.import_module(old)
-    assert sys.modules[old] is module is importlib.import_module(new)
-
-
-def test_old_cli_path_runs_with_hydra_help():
-    proc = subprocess.run(
-        [sys.executable, "-m", "microbot_rl.train", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=300
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "powered by Hydra" in proc.stdout and "== Configuration groups ==" in proc.stdout
-    experiments = ", ".join(sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml")))
-    assert f"experiment: {experiments}\n" in proc.stdout
 
 
 def test_public_names_resolve():
