@@ -29,6 +29,28 @@ class CheckpointError(RuntimeError):
     """A checkpoint or saved scene is missing or unreadable."""
 
 
+class CheckoutFileMissing(CheckpointError):
+    """Files that ship in a checkout of the repository (the policies in ``results/policies/``,
+    the configs in ``conf/``) are not under ``paths.root``, where the config looks for them.
+
+    :param missing: ``(config key, path)`` of each missing file
+    :param root: ``paths.root`` as resolved
+    """
+
+    def __init__(self, missing: list[tuple[str, str]], root: str) -> None:
+        self.missing = missing
+        self.root = root
+        named = "; ".join(f"{key} = {path}" for key, path in missing[:2])
+        if len(missing) > 2:
+            named += f" and {len(missing) - 2} more ({', '.join(key for key, _ in missing[2:])})"
+        super().__init__(
+            f"{named}: not found. These files ship in a checkout of the microbot_rl repository and are "
+            f"read under paths.root = {root} (the current directory unless set): run the command from "
+            "the repository root, add paths.root=<your checkout> (outputs then go under it too), or set "
+            f"{missing[0][0]} to your own file."
+        )
+
+
 def _reject(field: str, value: object, allowed: str, argument: bool) -> NoReturn:
     if argument:
         raise ValueError(f"{field} = {value!r} is out of range; allowed: {allowed}")

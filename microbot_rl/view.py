@@ -3,5 +3,5 @@
 import runpy
 
 if __name__ == "__main__":
-    # As __main__ with its own file, so Hydra finds conf/ relative to the cli module.
+    # As __main__, as `python -m microbot_rl.cli.view` runs it.
     runpy.run_module("microbot_rl.cli.view", run_name="__main__", alter_sys=True)

@@ -23,7 +23,7 @@ PACKAGE = ROOT / "microbot_rl"
 ROOMS: dict[str, int] = {"world": 0, "nav": 1, "control": 2, "evaluation": 3, "experiments": 4, "cli": 5}
 #: Base modules, importable from every room; they import base modules only.
 BASE_ROOM = -1
-BASE = {"errors", "io", "provenance", "plotting", "_compat"}
+BASE = {"errors", "io", "locations", "provenance", "plotting", "_compat"}
 #: The package itself (re-exports the world, installs the aliases) and the alias table.
 EXEMPT = {"microbot_rl", "microbot_rl._compat"}
 #: Top-level entry points (``python -m microbot_rl.view``): thin shims of a cli module.

@@ -22,6 +22,7 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
+from microbot_rl.cli._checkout import exit_unless_checkout_files
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.lowlevel import (
     SHIPPED_TABLE,
@@ -30,15 +31,17 @@ from microbot_rl.evaluation.lowlevel import (
     own_map_table,
 )
 from microbot_rl.io import atomic_write_csv
+from microbot_rl.locations import CONFIG_DIR
 from microbot_rl.nav.policy import check_device, load_policy
 
 
-@hydra.main(config_path="../../conf", config_name="eval_lowlevel", version_base="1.3")
+@hydra.main(config_path=str(CONFIG_DIR), config_name="eval_lowlevel", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     device = check_device("device", cfg.device)
     runs = (int(cfg.n_episodes), int(cfg.max_steps), float(cfg.arrival_threshold), int(cfg.seed))
     world = cfg.get("world")
     if cfg.policy_dir is None and world is None and cfg.map is None:
+        exit_unless_checkout_files(cfg, ["policies"])
         policies = {name: load_policy(path, device) for name, path in cfg.policies.items()}
         policies["route_oracle"] = instantiate(cfg.route_oracle)
         for name, node in (cfg.get("wrapped") or {}).items():
@@ -53,6 +56,7 @@ def main(cfg: DictConfig) -> None:
     else:
         if cfg.policy_dir is None:
             raise ConfigError("policy_dir", None, "a policy directory for your own map")
+        exit_unless_checkout_files(cfg, ["policy_dir"])
         out = own_map_out(cfg.out or Path(cfg.paths.output_dir) / "lowlevel.csv", cfg.paths.root)
         table = own_map_table(
             load_policy(cfg.policy_dir, device),

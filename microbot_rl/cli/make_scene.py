@@ -11,10 +11,11 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
+from microbot_rl.locations import CONFIG_DIR
 from microbot_rl.world.maps import make_scene
 
 
-@hydra.main(config_path="../../conf", config_name="make_scene", version_base="1.3")
+@hydra.main(config_path=str(CONFIG_DIR), config_name="make_scene", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     scene = make_scene(instantiate(cfg.world), cfg.out_dir)
     print(f"{scene.name()}.npz in {cfg.out_dir}: {scene.n_rbc} RBCs, fraction {scene.rbc_fraction():.4f}")

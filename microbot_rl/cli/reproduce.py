@@ -11,11 +11,15 @@ from __future__ import annotations
 import hydra
 from omegaconf import DictConfig
 
+from microbot_rl.cli._checkout import exit_unless_checkout_files
 from microbot_rl.experiments.runner import run
+from microbot_rl.locations import CONFIG_DIR
 
 
-@hydra.main(config_path="../../conf", config_name="reproduce", version_base="1.3")
+@hydra.main(config_path=str(CONFIG_DIR), config_name="reproduce", version_base="1.3")
 def main(cfg: DictConfig) -> None:
+    if cfg.stage in ("compute", "all"):  # the figure's policies (aggregate and plot read its own results)
+        exit_unless_checkout_files(cfg)
     run(cfg)
 
 

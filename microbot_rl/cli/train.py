@@ -8,11 +8,14 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from microbot_rl.cli._checkout import exit_unless_checkout_files
+from microbot_rl.locations import CONFIG_DIR
 from microbot_rl.nav.training import train
 
 
-@hydra.main(config_path="../../conf", config_name="train", version_base="1.3")
+@hydra.main(config_path=str(CONFIG_DIR), config_name="train", version_base="1.3")
 def main(cfg: DictConfig) -> None:
+    exit_unless_checkout_files(cfg, ["init_from"])  # a warm start from a shipped policy
     train(cfg, Path(HydraConfig.get().runtime.output_dir))
 
 

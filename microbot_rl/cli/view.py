@@ -9,9 +9,10 @@ import hydra
 from omegaconf import DictConfig
 
 from microbot_rl.experiments.view import write_case_html
+from microbot_rl.locations import CONFIG_DIR
 
 
-@hydra.main(config_path="../../conf", config_name="view", version_base="1.3")
+@hydra.main(config_path=str(CONFIG_DIR), config_name="view", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     print(f"view: {write_case_html(cfg)}")
 

@@ -59,6 +59,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--make", default="make", help="the make program")
     ap.add_argument("--directory", type=Path, default=REPO_ROOT, help="where the Makefile is")
     args = ap.parse_args(argv)
+    if not (args.directory / "Makefile").is_file():
+        ap.error(
+            f"--directory {args.directory}: no Makefile there; the figure targets are a checkout's "
+            "(make fig2 ...): pass --directory <checkout>"
+        )
     commit = git_commit()  # before the targets rewrite the committed figures
     rows = []
     for target in args.targets:

@@ -29,7 +29,7 @@ import pandas as pd
 
 from microbot_rl.evaluation.training_speed import step_ratio, time_to_quality
 from microbot_rl.io import atomic_write_csv
-from microbot_rl.provenance import REPO_ROOT
+from microbot_rl.locations import CONFIG_DIR
 
 GLIBC = "glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296"
 
@@ -47,8 +47,7 @@ def measure(batch_size: int, threads: int, steps: int, core: int | None = None) 
         for task in os.listdir("/proc/self/task"):
             os.sched_setaffinity(int(task), {core})
     torch.set_num_threads(threads)
-    conf = str(REPO_ROOT / "conf")
-    with initialize_config_dir(config_dir=conf, version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         cfg = compose("train", overrides=[f"algo.batch_size={batch_size}", "algo.learning_starts=1000"])
     env = make_vec_env(lambda: gym.make("microbot_rl/FreeSpaceNav-v0"), n_envs=1, seed=0)
     model = build_model(cfg, env)
@@ -161,7 +160,12 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--one", nargs=2, type=int, help=argparse.SUPPRESS)
     ap.add_argument("--core", type=int, default=None, help=argparse.SUPPRESS)
-    ap.add_argument("--policies", type=Path, default=Path("results/policies"))
+    ap.add_argument(
+        "--policies",
+        type=Path,
+        default=Path("results/policies"),
+        help="the shipped policies of a checkout (default: results/policies under the current directory)",
+    )
     ap.add_argument(
         "--quality-only",
         action="store_true",
@@ -171,6 +175,11 @@ def main() -> None:
     if args.one:
         print(json.dumps(measure(args.one[0], args.one[1], args.steps, args.core)))
         return
+    if not any(args.policies.glob("*/summary.json")):
+        ap.error(
+            f"--policies {args.policies}: no shipped policies (*/summary.json) there; they ship in a checkout of "
+            "the repository: run from its root or pass --policies <checkout>/results/policies"
+        )
     quality = quality_table(args.policies)
     atomic_write_csv(quality, args.out.with_name("time_to_quality.csv"))
     plot_time_to_quality(args.policies, args.out.with_name("time_to_quality.png"))

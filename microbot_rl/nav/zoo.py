@@ -17,7 +17,6 @@ extractor is the class :class:`~microbot_rl.nav.features.VoxelTargetExtractor`; 
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 from hydra import compose, initialize_config_dir
@@ -25,11 +24,10 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from microbot_rl.locations import CONFIG_DIR
 from microbot_rl.nav.algorithms import algorithm_kwargs, uses_action_noise
 from microbot_rl.nav.callbacks import CurriculumCallback
 
-#: The repository's Hydra configs.
-CONF = Path(__file__).resolve().parents[2] / "conf"
 #: Env id -> the ``conf/env`` option with the same factory and defaults.
 ZOO_ENVS = {"microbot_rl/FreeSpaceNav-v0": "freespace", "microbot_rl/VesselNav-v0": "vessels"}
 
@@ -38,7 +36,7 @@ def training_config(algo: str, env: str) -> DictConfig:
     """``conf/train.yaml`` with ``algo=<algo>_her env=<env>``, composed outside a Hydra run
     (clears a previously initialised global Hydra, as a standalone compose must)."""
     GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         return compose("train", overrides=[f"algo={algo}_her", f"env={env}"])
 
 

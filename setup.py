@@ -1,0 +1,13 @@
+"""The package list, which ``pyproject.toml`` cannot compute: ``microbot_rl`` with its
+subpackages, and the Hydra configs of the top-level ``conf/`` shipped inside it as
+``microbot_rl/conf`` (each config group a package whose YAML files are its data), so an installed
+command finds its configs (:data:`microbot_rl.locations.CONFIG_DIR`) from any directory."""
+
+from setuptools import find_namespace_packages, find_packages, setup
+
+configs = ["microbot_rl." + name for name in find_namespace_packages(include=["conf", "conf.*"])]
+setup(
+    packages=find_packages(include=["microbot_rl", "microbot_rl.*"]) + configs,
+    package_dir={"microbot_rl.conf": "conf"},
+    package_data={name: ["*.yaml"] for name in configs},
+)
