@@ -162,11 +162,14 @@ view: $(STAMP) ## interactive 3-D HTML of a figure case (FIG=fig3 CASE=R50_f10) 
 POLICY ?= vessels_robust
 ZOO_ALGO ?= ddpg
 ZOO_ENV ?= VesselNav-v0
-zoo-enjoy: $(STAMP) ## replay a shipped policy with rl_zoo3.enjoy (POLICY=, ZOO_ALGO=, ZOO_ENV=; needs .[zoo])
+# The registered env as it is: Brownian noise on, the physics of every table under results/;
+# ZOO_ENV_KWARGS=noise:False replays in the authors' noise-free training world instead.
+ZOO_ENV_KWARGS ?=
+zoo-enjoy: $(STAMP) ## replay a shipped policy with rl_zoo3.enjoy, noise on (POLICY=, ZOO_ALGO=, ZOO_ENV=, ZOO_ENV_KWARGS=; needs .[zoo])
 	mkdir -p outputs/zoo/$(ZOO_ALGO)
 	cp results/policies/$(POLICY)/model.zip outputs/zoo/$(ZOO_ALGO)/microbot_rl-$(ZOO_ENV).zip
 	$(PY) -m rl_zoo3.enjoy --algo $(ZOO_ALGO) --env microbot_rl/$(ZOO_ENV) --gym-packages microbot_rl \
-		-f outputs/zoo --exp-id -1 --no-render --deterministic -n 1000
+		-f outputs/zoo --exp-id -1 --no-render --deterministic -n 1000 $(if $(ZOO_ENV_KWARGS),--env-kwargs $(ZOO_ENV_KWARGS))
 
 .PHONY: figure-variants fig3-variants fig4-variants
 # The variant rows of Figs. 3 and 4 (the recovery rule, the previous policy vessels_finetune) on

@@ -2,8 +2,10 @@
 algo=ddpg_her`` trains (made from conf/ by :func:`microbot_rl.nav.zoo.zoo_hyperparams`)::
 
     python -m rl_zoo3.train --algo ddpg --env microbot_rl/VesselNav-v0 \\
-        --gym-packages microbot_rl -conf hyperparams/ddpg.py
+        --gym-packages microbot_rl -conf hyperparams/ddpg.py --env-kwargs noise:False
 
+``--env-kwargs noise:False``: the authors' noise-free training world, as ``microbot-train``
+(the env ids default to Brownian noise on, the physics every evaluation uses).
 The features extractor, by its import path: microbot_rl.nav.features.VoxelTargetExtractor.
 """
 

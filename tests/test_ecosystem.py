@@ -144,6 +144,8 @@ def test_zoo_trains_and_replays_a_shipped_policy(tmp_path):
             *zoo,
             "rl_zoo3.train",
             *common,
+            "--env-kwargs",
+            "noise:False",  # the authors' noise-free training world, as microbot-train
             "-conf",
             "hyperparams/ddpg.py",
             "-n",

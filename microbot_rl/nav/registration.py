@@ -1,7 +1,14 @@
-"""Environment factories behind the registered Gymnasium ids (``microbot_rl.ENV_IDS``)."""
+"""Environment factories behind the registered Gymnasium ids (``microbot_rl.ENV_IDS``).
+
+Their physics is the one the shipped policies are evaluated in (every table of ``results/``):
+Brownian noise on. The authors' training world, without noise, is one keyword away:
+``gymnasium.make("microbot_rl/VesselNav-v0", noise=False)`` (what ``microbot-train`` builds from
+``conf/env/`` with ``physics.noise=false``).
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 from microbot_rl.errors import ConfigError
@@ -30,8 +37,16 @@ AUTHORS_MIXTURE: tuple[WorldSpec, ...] = tuple(
 )
 
 
+def _physics(physics: RobotParams | None, noise: bool | None) -> RobotParams:
+    """``physics`` (default :class:`RobotParams`: the SPEC's values, noise on) with ``noise``
+    replacing its own when given."""
+    physics = physics or RobotParams()
+    return physics if noise is None else dataclasses.replace(physics, noise=bool(noise))
+
+
 def freespace_env(
     physics: RobotParams | None = None,
+    noise: bool | None = None,
     sensor: VoxelSensor | None = None,
     task: ReachTarget | None = None,
     max_episode_steps: int | None = 100,
@@ -43,7 +58,10 @@ def freespace_env(
     keyword arguments, and ``max_episode_steps=N`` for the episode length (default 100: the
     registered ``TimeLimit``; the env itself is made with ``max_episode_steps=None``).
 
-    :param physics: robot parameters (default: noise off, as the authors trained)
+    :param physics: robot parameters (default :class:`RobotParams`: Brownian noise on, as the
+        shipped policies are evaluated)
+    :param noise: Brownian noise on or off whatever ``physics`` says (``False``: the authors'
+        noise-free training world; None: as ``physics`` says)
     :param sensor: the voxel sensor (default 11^3 voxels of 2.5 a)
     :param task: target sampling and arrival rule (default: arrival within 3 a, inf-norm;
         targets 2-45 a away)
@@ -53,7 +71,7 @@ def freespace_env(
     """
     return MicrobotNavEnv(
         [placed_map(WorldSpec(FreeSpace(100.0)))],
-        physics=physics or RobotParams(noise=False),
+        physics=_physics(physics, noise),
         sensor=sensor,
         task=task or ReachTarget(3.0, 2.0, 45.0),
         max_episode_steps=max_episode_steps,
@@ -65,6 +83,7 @@ def vessel_env(
     maps: Sequence[WorldSpec] | None = None,
     weights: Sequence[float] | None = None,
     physics: RobotParams | None = None,
+    noise: bool | None = None,
     sensor: VoxelSensor | None = None,
     task: ReachTarget | None = None,
     max_episode_steps: int | None = 100,
@@ -81,7 +100,10 @@ def vessel_env(
 
     :param maps: world specs of the maps (training seeds < 1000); None: the authors' mixture
     :param weights: relative frequency of each map (None: uniform)
-    :param physics: robot parameters (default: noise off, as the authors trained)
+    :param physics: robot parameters (default :class:`RobotParams`: Brownian noise on, as the
+        shipped policies are evaluated)
+    :param noise: Brownian noise on or off whatever ``physics`` says (``False``: the authors'
+        noise-free training world; None: as ``physics`` says)
     :param sensor: the voxel sensor (default 11^3 voxels of 2.5 a)
     :param task: target sampling and arrival rule (default: arrival within 3 a, inf-norm;
         targets 2-40 a away)
@@ -100,7 +122,7 @@ def vessel_env(
     return MicrobotNavEnv(
         [placed_map(spec, None if scene_dir is None else str(scene_dir)) for spec in specs],
         weights,
-        physics=physics or RobotParams(noise=False),
+        physics=_physics(physics, noise),
         sensor=sensor,
         task=task or ReachTarget(3.0, 2.0, 40.0),
         max_episode_steps=max_episode_steps,

@@ -6,9 +6,13 @@ algorithm, HER, features extractor, network, noise and curriculum of ``microbot-
 (``conf/train.yaml`` with ``algo=<algo>_her``), and a change to ``conf/`` reaches both::
 
     python -m rl_zoo3.train --algo ddpg --env microbot_rl/VesselNav-v0 \\
-        --gym-packages microbot_rl -conf hyperparams/ddpg.py
+        --gym-packages microbot_rl -conf hyperparams/ddpg.py \\
+        --env-kwargs noise:False --eval-env-kwargs noise:True
 
-What the zoo does its own way: its ``EvalCallback`` (``--eval-freq``) instead of the
+``--env-kwargs noise:False`` trains in the authors' noise-free world, as ``microbot-train``
+does (``physics.noise: false``); the registered ids default to Brownian noise on, the physics
+every evaluation uses, so the zoo's evaluations (``--eval-env-kwargs``, ``rl_zoo3.enjoy``)
+keep it. What the zoo does its own way: its ``EvalCallback`` (``--eval-freq``) instead of the
 validation-map learning curve, its checkpoints, and the environment from ``gymnasium.make``
 (the registered defaults: authors' training mixture, 100-step episodes). The features
 extractor is the class :class:`~microbot_rl.nav.features.VoxelTargetExtractor`; the zoo's
