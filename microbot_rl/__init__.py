@@ -1,21 +1,20 @@
 """microbot_rl: hierarchical deep RL navigation of microrobots in 3D blood vessels.
 
 Units everywhere: lengths in robot radii ``a`` (1 a = 0.5 µm), time in ``tau = 1 / D_r``.
+
+The world's names are importable from here lazily (``from microbot_rl import Scene``): importing
+the package registers the Gymnasium ids and loads no numba, so a command line entry point
+(:mod:`microbot_rl.cli`) sets numba's thread count before numba loads.
 """
+
+import importlib
 
 import gymnasium
 
 from microbot_rl import _compat
-from microbot_rl.errors import CheckpointError, ConfigError, PlacementError
-from microbot_rl.world.maps import make_scene
-from microbot_rl.world.rbc_motion import RBCMotion
-from microbot_rl.world.rbc_placement import place_rbcs
-from microbot_rl.world.robot import RobotParams
-from microbot_rl.world.scene import Scene
-from microbot_rl.world.simulator import Simulator
-from microbot_rl.world.spec import WorldSpec
-from microbot_rl.world.vessel import CurvedVessel, FreeSpace, StraightVessel, Vessel
-from microbot_rl.world.voxel_sensor import VoxelSensor
+from microbot_rl.errors import CheckpointError as CheckpointError
+from microbot_rl.errors import ConfigError as ConfigError
+from microbot_rl.errors import PlacementError as PlacementError
 
 _compat.install()
 
@@ -32,21 +31,30 @@ for _id, _entry in zip(ENV_IDS, ("freespace_env", "vessel_env"), strict=True):
             kwargs={"max_episode_steps": None},
         )
 
-__all__ = [
-    "ENV_IDS",
-    "CheckpointError",
-    "ConfigError",
-    "CurvedVessel",
-    "FreeSpace",
-    "PlacementError",
-    "RBCMotion",
-    "RobotParams",
-    "Scene",
-    "Simulator",
-    "StraightVessel",
-    "Vessel",
-    "VoxelSensor",
-    "WorldSpec",
-    "make_scene",
-    "place_rbcs",
-]
+#: Public name -> the module that defines it, imported on first use.
+_WHERE = {
+    "CurvedVessel": "microbot_rl.world.vessel",
+    "FreeSpace": "microbot_rl.world.vessel",
+    "RBCMotion": "microbot_rl.world.rbc_motion",
+    "RobotParams": "microbot_rl.world.robot",
+    "Scene": "microbot_rl.world.scene",
+    "Simulator": "microbot_rl.world.simulator",
+    "StraightVessel": "microbot_rl.world.vessel",
+    "Vessel": "microbot_rl.world.vessel",
+    "VoxelSensor": "microbot_rl.world.voxel_sensor",
+    "WorldSpec": "microbot_rl.world.spec",
+    "make_scene": "microbot_rl.world.maps",
+    "place_rbcs": "microbot_rl.world.rbc_placement",
+}
+
+__all__ = sorted(["ENV_IDS", "CheckpointError", "ConfigError", "PlacementError", *_WHERE])
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        return getattr(importlib.import_module(_WHERE[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_WHERE})
