@@ -49,6 +49,10 @@ test: lint ## lint, then the default test suite (sets up .venv on a fresh machin
 test-slow: $(STAMP) ## the slow end-to-end checks (marker `slow`)
 	$(PY) -m pytest -q -m slow
 
+.PHONY: test-install
+test-install: $(STAMP) ## build the wheel, install it in a venv outside the repo, run every command there (~2 min)
+	$(PY) -m pytest -q -n 0 -m "slow or not slow" tests/test_install.py
+
 bench: $(STAMP) ## simulator throughput -> results/bench/simulator.csv
 	$(PY) -m microbot_rl.cli.bench --out results/bench/simulator.csv
 
