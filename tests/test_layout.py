@@ -21,7 +21,7 @@ PACKAGE = ROOT / "microbot_rl"
 ROOMS: dict[str, int] = {"world": 0, "nav": 1, "control": 2, "evaluation": 3, "experiments": 4, "cli": 5}
 #: Base modules, importable from every room; they import base modules only.
 BASE_ROOM = -1
-BASE = {"errors", "io", "provenance", "plotting"}
+BASE = {"errors", "io", "locations", "provenance", "plotting"}
 #: The package itself (re-exports the world).
 EXEMPT = {"microbot_rl"}
 #: Top-level entry points (``python -m microbot_rl.view``): thin shims of a cli module.
