@@ -13,6 +13,7 @@ the same for every seed, so its seed is not checked.
 from __future__ import annotations
 
 import inspect
+import itertools
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -25,7 +26,7 @@ from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, uses_a
 from microbot_rl.nav.env import MicrobotNavEnv
 from microbot_rl.nav.registration import AUTHORS_MIXTURE
 from microbot_rl.provenance import resolve_repo_path
-from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.spec import SEED_BANDS, WorldSpec
 from tests.helpers import CONF, compose_cfg
 
 CONF_DIR = Path(CONF)
@@ -37,7 +38,9 @@ HEAVY = {
     "microbot_rl.evaluation.lowlevel.LowLevelEvaluator",
 }
 WORLD_SPEC = "microbot_rl.world.spec.WorldSpec"
-TRAINING, VALIDATION, TEST = range(0, 1000), range(2000, 3000), range(3000, 7000)
+#: The seed bands as ranges (world/spec.py ``SEED_BANDS``, bounds inclusive).
+BANDS = {name: range(lo, hi + 1) for name, (lo, hi) in SEED_BANDS.items()}
+TRAINING, VALIDATION, TEST = BANDS["training"], BANDS["validation"], BANDS["figure"]
 
 
 def options(group: str) -> list[str]:
@@ -249,10 +252,17 @@ def test_figure_seed_scan_reads_the_map_seeds():
 
 @pytest.mark.parametrize("figure", FIGURES, ids=lambda p: p.stem)
 def test_figure_maps_are_test_maps(figure: Path):
-    """Figure maps are test maps; a study that declares ``params.seed_range`` (the look-ahead
-    choice, on validation maps) is held to that band, which must be validation or test."""
-    declared = OmegaConf.load(figure).get("params", {}).get("seed_range")
-    band = TEST if declared is None else range(int(declared[0]), int(declared[1]) + 1)
-    assert band.start >= 2000 and band.stop <= 7000, f"{figure.stem}: seed_range {declared}"
+    """Figure maps are test maps; a study that declares ``params.seed_band`` (the look-ahead
+    and recovery choices, on validation maps) is held to that band, which must be validation."""
+    declared = OmegaConf.load(figure).get("params", {}).get("seed_band")
+    assert declared in (None, "validation"), f"{figure.stem}: seed_band {declared}"
+    band = TEST if declared is None else VALIDATION
     bad = out_of_band(seeds_of_figure(figure), band)
     assert not bad, f"{figure.stem}: " + "; ".join(bad)
+
+
+def test_seed_bands_are_apart_and_in_order():
+    """Training, validation and figure maps never share a seed, in that order."""
+    bands = [BANDS[name] for name in ("training", "validation", "figure")]
+    assert all(a.stop <= b.start for a, b in itertools.pairwise(bands))
+    assert all(len(b) > 0 for b in bands)

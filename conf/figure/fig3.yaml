@@ -4,6 +4,10 @@
 # R50 at 10 % also with moving RBCs (world.rbc_motion switched on) on the same maps. Variants
 # (the recovery rule, the previous policy) are conf/figure/fig3_variants.yaml.
 # Cases are listed longest first, so a 2-worker sweep ends with short jobs on both workers.
+defaults:
+  - recovery: sensed   # params.recovery: conf/figure/recovery/sensed.yaml
+  - oracle: path       # params.oracle: conf/figure/oracle/path.yaml
+  - _self_
 figure_name: fig3
 figure_module: microbot_rl.experiments.fig3
 params:
@@ -15,10 +19,6 @@ params:
   seed: 3000         # robot orientations and noise (map k uses seed + k)
   map_seeds: [3000, 3001, 3002, 3003, 3004]   # figure maps (3000-6999), never trained on
   end_tolerance: 3.0   # a: success = within this distance of the path's end
-  oracle: {lookahead: 3.0, corridor: 3.0, resolution: 0.5, clearance: 2.0, waypoint_spacing: null}
-  # the recovery rule of cases with recovery: true, chosen on validation maps (make recovery)
-  recovery: {mode: sensed, window: 15, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10,
-             seed: 0, sensed_range: 13.75, resolution: 1.0, carrot: 4.0}
 # d_s per vessel, chosen on validation maps (results/lookahead/metrics.csv: the highest success,
 # ties within 0.02 broken by speed); free space keeps params.d_s = 15 (chosen there too).
 _r12: &r12 {kind: path, radius: 12.0, rbc_fraction: 0.10, d_s: 13.0, map_seeds: [3001, 3002, 3003, 3004, 3005]}  # 3000 jams at 9.8 %

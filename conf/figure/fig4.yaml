@@ -3,6 +3,10 @@
 # learned against the direct-steering and oracle baselines; 10 % also with moving RBCs
 # (world.rbc_motion switched on) on the same maps. Variants (the recovery rule, the previous
 # policy) are conf/figure/fig4_variants.yaml. Cases are listed longest first (2-worker sweeps).
+defaults:
+  - recovery: sensed   # params.recovery: conf/figure/recovery/sensed.yaml
+  - oracle: patrol     # params.oracle: conf/figure/oracle/patrol.yaml
+  - _self_
 figure_name: fig4
 figure_module: microbot_rl.experiments.fig4
 params:
@@ -18,10 +22,6 @@ params:
   seed: 3000         # robot orientations and noise (map k uses seed + k)
   map_seeds: [3000, 3001, 3002, 3003, 3004]   # figure maps (3000-6999), never trained on
   end_tolerance: 3.0   # a
-  oracle: {lookahead: 3.0, corridor: 3.0, resolution: 1.0, clearance: 1.0, clearance_weight: 1.0, waypoint_spacing: 10.0}   # route through the Algorithm 1 trace
-  # the recovery rule of cases with recovery: true, chosen on validation maps (make recovery)
-  recovery: {mode: sensed, window: 15, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10,
-             seed: 0, sensed_range: 13.75, resolution: 1.0, carrot: 4.0}
 # d_s per fraction, chosen on validation maps (results/lookahead_patrol/metrics.csv): the highest
 # elevation ratio whose mean deviation keeps within 4.5 / 5.5 / 6.5 a at 0 / 5 / 10 %.
 _f0: &f0 {rbc_fraction: 0.0, d_s: 10.0}

@@ -2,6 +2,10 @@
 # Fig. S6: Algorithm 1 with the vessel policy along the axis of an R50 vessel with RBCs (5 and
 # 10 %) in a uniform flow of 0.2 and 0.5 v_sp along the axis (against the path) and across it,
 # remapped (control/flow.py FlowRemapped) against plain, on 5 figure maps per case.
+defaults:
+  - recovery: sensed   # unused: no recovery cases
+  - oracle: path       # unused: learned cases only
+  - _self_
 figure_name: figS6
 figure_module: microbot_rl.experiments.figS6
 params:
@@ -12,10 +16,6 @@ params:
   seed: 3000         # robot orientations and noise (map k uses seed + k)
   map_seeds: [3000, 3001, 3002, 3003, 3004]   # figure maps (3000-6999), never trained on
   end_tolerance: 3.0   # a: success = within this distance of the path's end
-  oracle: {lookahead: 3.0, corridor: 3.0, resolution: 0.5, clearance: 2.0, waypoint_spacing: null}   # unused: learned cases only
-  # the recovery rule (unused: no recovery cases)
-  recovery: {mode: sensed, window: 15, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10,
-             seed: 0, sensed_range: 13.75, resolution: 1.0, carrot: 4.0}
 _f5: &f5 {kind: path, radius: 50.0, rbc_fraction: 0.05}
 _f10: &f10 {kind: path, radius: 50.0, rbc_fraction: 0.10}
 cases:

@@ -1,6 +1,10 @@
 # @package _global_
 # Algorithm 1's look-ahead d_s per vessel, chosen on validation maps (seeds 2000-2999) with the
 # figures' vessel policy: make lookahead -> results/lookahead/{metrics.csv,lookahead.png}.
+defaults:
+  - recovery: sensed
+  - oracle: path
+  - _self_
 figure_name: lookahead
 figure_module: microbot_rl.experiments.lookahead
 params:
@@ -10,12 +14,8 @@ params:
   path_steps: 1000   # control steps (4x the optimum for 498 a)
   seed: 2000
   map_seeds: [2000, 2001, 2002]
-  seed_range: [2000, 2999]   # validation maps only
+  seed_band: validation      # validation maps only (world/spec.py SEED_BANDS)
   end_tolerance: 3.0
-  oracle: {lookahead: 3.0, corridor: 3.0, resolution: 0.5, clearance: 2.0, waypoint_spacing: null}
-  # the recovery rule of cases with recovery: true, chosen on validation maps (make recovery)
-  recovery: {mode: sensed, window: 15, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10,
-             seed: 0, sensed_range: 13.75, resolution: 1.0, carrot: 4.0}
 _r12: &r12 {kind: path, radius: 12.0, rbc_fraction: 0.10, map_seeds: [2001, 2004, 2005]}   # 2000, 2002, 2003 jam
 _r25: &r25 {kind: path, radius: 25.0, rbc_fraction: 0.10}
 _r50: &r50 {kind: path, radius: 50.0, rbc_fraction: 0.10}

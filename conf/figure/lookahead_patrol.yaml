@@ -2,6 +2,10 @@
 # Algorithm 1's look-ahead d_s for the patrol (Fig. 4), chosen on validation maps (seeds
 # 2000-2999): the highest elevation speed ratio whose mean DTW deviation stays within the
 # bound (4.5 / 5.5 / 6.5 a at 0 / 5 / 10 %). make lookahead -> results/lookahead_patrol/.
+defaults:
+  - recovery: sensed
+  - oracle: patrol
+  - _self_
 figure_name: lookahead_patrol
 figure_module: microbot_rl.experiments.fig4
 params:
@@ -16,12 +20,8 @@ params:
   max_steps: 4500    # control steps (optimal: 2700)
   seed: 2000         # robot orientations and noise (map k uses seed + k)
   map_seeds: [2000, 2001, 2002]   # validation maps
-  seed_range: [2000, 2999]         # validation maps only
+  seed_band: validation            # validation maps only (world/spec.py SEED_BANDS)
   end_tolerance: 3.0   # a
-  oracle: {lookahead: 3.0, corridor: 3.0, resolution: 1.0, clearance: 1.0, clearance_weight: 1.0, waypoint_spacing: 10.0}   # route through the Algorithm 1 trace
-  # the recovery rule of cases with recovery: true, chosen on validation maps (make recovery)
-  recovery: {mode: sensed, window: 15, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10,
-             seed: 0, sensed_range: 13.75, resolution: 1.0, carrot: 4.0}
 cases:
   f0_ds8: {rbc_fraction: 0.0, d_s: 8.0}
   f0_ds10: {rbc_fraction: 0.0, d_s: 10.0}

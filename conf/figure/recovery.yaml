@@ -4,6 +4,10 @@
 # Rules: none (plain Algorithm 1); random (a random free point 10 a away, the first rule);
 # sensed (a route planned on the free space within the sensor's reach); each with the stall
 # window of 30 or 15 control steps. The chosen rule is params.recovery of the figure configs.
+defaults:
+  - recovery: random   # the first rule (random, 30 steps); each case sets its own mode and window
+  - oracle: path
+  - _self_
 figure_name: recovery
 figure_module: microbot_rl.experiments.recovery
 params:
@@ -13,12 +17,8 @@ params:
   path_steps: 1000   # control steps (4x the optimum for 498 a)
   seed: 2000
   map_seeds: [2000, 2001, 2002, 2003, 2004]
-  seed_range: [2000, 2999]   # validation maps only
+  seed_band: validation      # validation maps only (world/spec.py SEED_BANDS)
   end_tolerance: 3.0
-  oracle: {lookahead: 3.0, corridor: 3.0, resolution: 0.5, clearance: 2.0, waypoint_spacing: null}
-  # the first rule (random, 30 steps); each case sets its own mode and window
-  recovery: {mode: random, window: 30, min_progress: 4.0, detour_distance: 10.0, detour_steps: 10,
-             seed: 0, sensed_range: 13.75, resolution: 1.0, carrot: 4.0}
 # d_s per vessel as the figures use it (results/lookahead/metrics.csv).
 _r12: &r12 {kind: path, radius: 12.0, rbc_fraction: 0.10, d_s: 13.0, map_seeds: [2001, 2004, 2005, 2006, 2008, 2010, 2011, 2012]}  # the others jam
 _r25: &r25 {kind: path, radius: 25.0, rbc_fraction: 0.10, d_s: 20.0}

@@ -22,40 +22,32 @@ beside_main`), and the plot compares them.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
-from hydra.utils import instantiate
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from microbot_rl.control.flow import FlowRemapped
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.rollout import rollout
-from microbot_rl.errors import ConfigError
-from microbot_rl.evaluation.metrics import first_arrival, path_progress, reached_end, speed_ratio
+from microbot_rl.evaluation.metrics import first_arrival, path_progress
 from microbot_rl.evaluation.stats import summarise_over_maps
+from microbot_rl.experiments import path_cases
 from microbot_rl.experiments.cases import (
     LATTICE,
-    beside_main,
-    case_record,
     case_records,
     configured,
-    drivers,
     finished_cases,
     map_of,
-    moving_vs_still,
-    policy_for,
-    rbc_motion_for,
     read_plot_data,
-    recovery_rule,
     run_case,
     trajectories_frame,
     write_metrics,
     write_plot_data,
 )
+from microbot_rl.experiments.path_cases import AxisPathCase, CaseInputs, finish_table, free_point_near, identity_columns
 from microbot_rl.experiments.plot_style import (
     RBC_COLOUR,
     WALL_COLOUR,
@@ -69,136 +61,63 @@ from microbot_rl.experiments.plot_style import (
     save_figure,
 )
 from microbot_rl.world.maps import placed_map
-from microbot_rl.world.paths import CenterlinePath, StraightPath
-from microbot_rl.world.rbc import random_axes
-from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
-from microbot_rl.world.spec import WorldSpec
-from microbot_rl.world.vessel import CurvedVessel, FreeSpace, StraightVessel, Vessel
+from microbot_rl.world.vessel import CurvedVessel
 
 
 @dataclass
-class Fig3Case:
-    """One case of Fig. 3 (keys of ``cases.<name>`` in ``conf/figure/fig3.yaml``)."""
+class Fig3Case(AxisPathCase):
+    """One case of Fig. 3 (keys of ``cases.<name>`` in ``conf/figure/fig3.yaml``): an axis path
+    case, or ``kind: lattice``, the 26 lattice targets about ``start`` on the first map."""
 
-    kind: str  # lattice | path | curved
-    rbc_fraction: float
-    length: float | None = None  # vessel length (a); None: params.length
-    radius: float | None = None  # straight vessel radius (a); None: free space
-    amplitude: float = 5.0  # curved vessel axis amplitude R1 (a)
-    controller: str = "learned"
+    KINDS: ClassVar[tuple[str, ...]] = ("lattice", "path", "curved")
+
     start: list[float] = field(default_factory=lambda: [0.0, 0.0, 50.0])  # lattice start
-    d_s: float | None = None  # Algorithm 1 look-ahead (a); None: params.d_s
-    n_robots: int | None = None  # robots a map; None: params.n_robots
-    map_seeds: list[int] | None = None  # None: params.map_seeds
-    recovery: bool | dict = False  # Algorithm 1 with the recovery rule (params.recovery; a
-    # mapping updates it for this case)
-    policy: str | None = None  # a policy directory for this case; None: policy_dir
-    flow: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # uniform, units of v_sp
-    remap: bool = False  # the low-level controller behind FlowRemapped (Fig. S6)
-    rbc_motion: bool = False  # RBCs in Brownian motion (world.rbc_motion, switched on)
 
-    def vessel(self) -> Vessel:
-        if self.kind == "curved":
-            return CurvedVessel(amplitude=self.amplitude, length=self.length)
-        if self.radius is None:
-            return FreeSpace(extent=self.length)
-        return StraightVessel(self.radius, self.length)
-
-    def waypoints(self, vessel: Vessel) -> np.ndarray:
-        if self.kind == "curved":
-            return CenterlinePath(vessel, 1.0, self.length - 1.0).sample(0.25)
-        return StraightPath([0.0, 0.0, 1.0], [0.0, 0.0, self.length - 1.0]).sample(0.25)
-
-
-def _check(case: str, spec: Fig3Case, p: DictConfig) -> list[int]:
-    if spec.kind not in ("lattice", "path", "curved"):
-        raise ConfigError(f"cases.{case}.kind", spec.kind, "one of ['lattice', 'path', 'curved']")
-    seeds = [int(s) for s in (spec.map_seeds or p.map_seeds)]
-    if spec.kind == "lattice" or spec.rbc_fraction == 0:
-        seeds = seeds[:1]  # one map: a lattice panel, or free space (no RBCs to vary)
-    lo, hi = p.get("seed_range", (3000, 6999))
-    bad = [s for s in seeds if not lo <= s <= hi]
-    if bad:
-        raise ConfigError(f"cases.{case}.map_seeds", bad, f"map seeds in [{lo}, {hi}]")
-    return seeds
-
-
-def free_point_near(scene: Scene, point: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """``point`` itself if free, else the nearest free point found around it."""
-    for radius in np.arange(0.0, 15.0, 0.5):
-        cand = point + rng.normal(size=(64, 3)) * radius * (radius > 0)
-        free = cand[~scene.blocked(cand)]
-        if len(free):
-            return free[np.argmin(np.linalg.norm(free - point, axis=1))]
-    raise RuntimeError(f"no free point within 15 a of {point.tolist()}")
+    def one_map(self) -> bool:
+        return self.kind == "lattice" or super().one_map()
 
 
 def compute_case(case: str, spec: Fig3Case, cfg: DictConfig) -> bool:
-    p = cfg.params
-    spec = dataclasses.replace(spec, length=float(spec.length or p.length))
+    """A path case as :func:`~microbot_rl.experiments.path_cases.compute_case` runs it, or a
+    lattice case (trajectories and the targets' arrival steps)."""
+    if spec.kind != "lattice":
+        return path_cases.compute_case(case, spec, cfg)
 
     def prepare():
-        seeds = _check(case, spec, p)
-        policy_dir = spec.policy or cfg.policy_dir
-        policy = policy_for(spec.controller, policy_dir)
-        sensor = policy.sensor if policy else instantiate(cfg.sensor)
-        base = policy.physics if policy else instantiate(cfg.physics)
-        physics = dataclasses.replace(base, noise=True, flow=tuple(base.v_sp * np.asarray(spec.flow)))
-        worlds = [WorldSpec(spec.vessel(), spec.rbc_fraction, s) for s in seeds]
-        n = int(spec.n_robots or p.n_robots)
-        d_s = float(spec.d_s or p.d_s)
-        motion = rbc_motion_for(spec, cfg)
-        record = case_record(
-            spec,
-            physics,
-            sensor,
-            policy_dir,
-            worlds=[w.to_dict() for w in worlds],
-            n_robots=n,
-            d_s=d_s,
-            seed=int(p.seed),
-            end_tolerance=float(p.end_tolerance),
-            rbc_motion=dataclasses.asdict(motion),
-        )
+        spec_, inputs, record = path_cases.prepare_axis_case(case, spec, cfg)
 
         def compute() -> dict[str, pd.DataFrame]:
             frames, targets = [], []
-            for k, world in enumerate(worlds):
-                scene = placed_map(world, cfg.paths.scene_dir)
-                rng = np.random.default_rng(int(p.seed) + k)
-                if spec.kind == "lattice":
-                    traj, tg = _lattice(scene, spec, physics, sensor, policy, rng, p, motion)
-                    targets.append(tg.assign(map_seed=world.seed))
-                else:
-                    traj = _path(scene, spec, physics, sensor, policy, rng, p, n, d_s, motion)
-                frames.append(trajectories_frame(traj, physics, map_seed=world.seed))
-            out = {"traj": pd.concat(frames, ignore_index=True)}
-            if targets:
-                out["targets"] = pd.concat(targets, ignore_index=True)
-            return out
+            for world, scene, seed in inputs.maps(cfg.paths.scene_dir):
+                rng = np.random.default_rng(seed)
+                traj, tg = _lattice(scene, spec_, inputs, rng, int(cfg.params.lattice_steps))
+                targets.append(tg.assign(map_seed=world.seed))
+                frames.append(trajectories_frame(traj, inputs.physics, map_seed=world.seed))
+            return {"traj": pd.concat(frames, ignore_index=True), "targets": pd.concat(targets, ignore_index=True)}
 
         return record, compute
 
     return run_case(Path(cfg.out_dir), case, prepare)
 
 
-def _lattice(scene, spec, physics, sensor, policy, rng, p, motion):
+def _lattice(scene: Scene, spec: Fig3Case, inputs: CaseInputs, rng: np.random.Generator, steps: int):
     start = free_point_near(scene, np.asarray(spec.start, float), rng)
     targets = start + LATTICE
     targets = targets[~scene.blocked(targets) & ~scene.vessel.outside(targets, 2.0, 2.0)]
     n = len(targets)
+    physics = inputs.physics
     traj = rollout(
-        LearnedController(policy),
+        LearnedController(inputs.policy),
         scene,
         np.repeat(start[None], n, 0),
         np.tile([1.0, 0.0, 0.0], (n, 1)),
         physics,
-        sensor,
+        inputs.sensor,
         lambda pos: targets,
-        int(p.lattice_steps),
+        steps,
         seed=int(rng.integers(2**31)),
-        rbc_motion=motion,
+        rbc_motion=inputs.rbc_motion,
     )
     arrival = first_arrival(traj, targets, 2.0)
     table = pd.DataFrame(
@@ -214,53 +133,25 @@ def _lattice(scene, spec, physics, sensor, policy, rng, p, motion):
     return traj, table
 
 
-def _path(scene, spec, physics, sensor, policy, rng, p, n, d_s, motion):
-    waypoints = spec.waypoints(scene.vessel)
-    oracle = OmegaConf.to_container(p.oracle, resolve=True)
-    recovery = recovery_rule(spec.recovery, OmegaConf.to_container(p.recovery, resolve=True))
-    low, high = drivers(spec.controller, scene, physics, policy, waypoints, n, d_s, oracle, recovery)
-    if spec.remap:
-        low = FlowRemapped(low, physics)
-    start = free_point_near(scene, waypoints[0], rng)
-    return rollout(
-        low,
-        scene,
-        np.repeat(start[None], n, 0),
-        random_axes(rng, n),
-        physics,
-        sensor,
-        high.targets,
-        int(p.path_steps),
-        seed=int(rng.integers(2**31)),
-        done=lambda pos: high.at_end(pos, float(p.end_tolerance)),
-        rbc_motion=motion,
+def _lattice_per_map(targets: pd.DataFrame, record: dict) -> pd.DataFrame:
+    """A lattice case's row: the fraction of targets reached, the straight-line over the
+    actual steps to them and the time to them, over the targets reached."""
+    ok = targets.arrival_step > 0
+    return pd.DataFrame(
+        [
+            {
+                "map_seed": targets.map_seed.iloc[0],
+                "success_fraction": float(ok.mean()),
+                "speed_ratio": float((targets.straight_line_steps[ok] / targets.arrival_step[ok]).mean()),
+                "mean_time": float(targets.arrival_step[ok].mean() * record["physics"]["t_c"]),
+            }
+        ]
     )
 
 
-def per_map(traj: pd.DataFrame, record: dict) -> pd.DataFrame:
-    """Success, speed ratio and time to the end of one path case, a row per map."""
-    spec = Fig3Case(**record["spec"])
-    physics = RobotParams(**record["physics"])
-    samples = spec.waypoints(spec.vessel())
-    rows = []
-    for seed, g in traj.groupby("map_seed"):
-        ok, speed, times = [], [], []
-        for _, r in g.groupby("robot"):
-            xyz = r[["x", "y", "z"]].to_numpy()
-            hit, step = reached_end(xyz, samples[-1], record["end_tolerance"])
-            ok.append(hit)
-            speed.append(speed_ratio(xyz, samples, physics.t_c, physics.v_sp, stop=step if hit else None))
-            if hit:
-                times.append(step * physics.t_c)
-        rows.append(
-            {
-                "map_seed": seed,
-                "success_fraction": float(np.mean(ok)),
-                "speed_ratio": float(np.mean(speed)),
-                "mean_time": float(np.mean(times)) if times else np.nan,
-            }
-        )
-    return pd.DataFrame(rows)
+def _optional(value: float | None) -> float:
+    """A vessel size as a float column entry (NaN where the vessel has none)."""
+    return np.nan if value is None else float(value)
 
 
 def aggregate(cfg: DictConfig) -> pd.DataFrame:
@@ -271,71 +162,37 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     targets, _ = finished_cases(out, "targets")
     records = case_records(out)
     rows, specs, maps = [], {}, {}
+    metrics = ["success_fraction", "speed_ratio", "mean_time"]
     for case, g in traj.groupby("case"):
         rec = records[case]
         spec = specs[case] = Fig3Case(**rec["spec"])
-        world = {
-            "case": case,
-            "kind": spec.kind,
-            "controller": spec.controller,
-            "recovery": bool(spec.recovery),
-            "policy": (rec["policy"] or {}).get("path"),
-            "main": not spec.recovery and spec.policy is None,
-            "rbc_motion": spec.rbc_motion,
-            "R": spec.radius if spec.kind != "curved" else None,
-            "R1": spec.amplitude if spec.kind == "curved" else None,
-            "rbc_fraction": spec.rbc_fraction,
-        }
         if spec.kind == "lattice":
-            tg = targets[targets.case == case]
-            ok = tg.arrival_step > 0
-            pm = pd.DataFrame(
-                [
-                    {
-                        "map_seed": tg.map_seed.iloc[0],
-                        "success_fraction": float(ok.mean()),
-                        "speed_ratio": float((tg.straight_line_steps[ok] / tg.arrival_step[ok]).mean()),
-                        "mean_time": float(tg.arrival_step[ok].mean() * rec["physics"]["t_c"]),
-                    }
-                ]
-            )
+            pm = _lattice_per_map(targets[targets.case == case], rec)
         else:
-            pm = per_map(g, rec)
+            pm = path_cases.per_map(g, spec, rec)
         maps[case] = pm
-        table = summarise_over_maps(pm.assign(case=case), ["case"], ["success_fraction", "speed_ratio", "mean_time"])
+        table = summarise_over_maps(pm.assign(case=case), ["case"], metrics)
         rows.append(
             {
-                **world,
-                "n_robots": rec.get("n_robots", g.robot.nunique()),
-                "d_s": rec.get("d_s"),
+                "case": case,
+                "kind": spec.kind,
+                **identity_columns(spec, rec),
+                # floats (NaN, not None) even where no row has one: the key of beside_main
+                "R": _optional(spec.radius if spec.kind != "curved" else None),
+                "R1": _optional(spec.amplitude if spec.kind == "curved" else None),
+                "rbc_fraction": spec.rbc_fraction,
+                "n_robots": rec["n_robots"],
+                "d_s": rec["d_s"],
                 **table.iloc[0].drop("case").to_dict(),
             }
         )
-    metrics = pd.DataFrame(rows)
-    _vs_oracle(metrics)
-    moving = moving_vs_still(specs, maps, ["success_fraction", "speed_ratio"])
-    metrics = metrics.merge(moving, on="case", how="left")
-    if cfg.get("main_metrics"):  # a table of variants: each row beside the figure's own
-        metrics = beside_main(metrics, cfg.main_metrics, WORLD_KEY, ["success_fraction", "speed_ratio"])
-    else:
+    table = finish_table(pd.DataFrame(rows), cfg, specs, maps, WORLD_KEY, ["success_fraction", "speed_ratio"])
+    if not cfg.get("main_metrics"):  # the figure's own table: its plot data too
         _plot_data(out, traj, records, cfg.paths.scene_dir)
-    return write_metrics(out, metrics, failed)
+    return write_metrics(out, table, failed)
 
 
 WORLD_KEY = ["kind", "R", "R1", "rbc_fraction"]
-
-
-def _vs_oracle(metrics: pd.DataFrame) -> None:
-    """Learned (and direct) over oracle, per world, for success and speed."""
-    oracle = metrics[metrics.controller == "oracle"].set_index(WORLD_KEY)
-    if "recovery" not in metrics:
-        metrics["recovery"] = False
-    for col in ("success_fraction", "speed_ratio"):
-        ref = metrics[WORLD_KEY].apply(
-            lambda r, col=col: oracle[col].get(tuple(r), np.nan) if len(oracle) else np.nan,
-            axis=1,
-        )
-        metrics[f"{col}_vs_oracle"] = np.where(metrics.controller == "oracle", np.nan, metrics[col] / ref)
 
 
 #: RBCs drawn under a path panel: those within this distance (a) of the projection plane.
@@ -384,8 +241,10 @@ def _plot_data(out: Path, traj: pd.DataFrame, records: dict, scene_dir: str | No
                     }
                 )
             )
-    write_plot_data(out, "trajectories", pd.concat(keep, ignore_index=True), 2)
-    write_plot_data(out, "progress", pd.concat(progress, ignore_index=True), 2)
+    if keep:  # a subset of the cases may hold no learned, still-RBC path
+        write_plot_data(out, "trajectories", pd.concat(keep, ignore_index=True), 2)
+    if progress:
+        write_plot_data(out, "progress", pd.concat(progress, ignore_index=True), 2)
     if cells:
         write_plot_data(out, "rbcs", pd.concat(cells, ignore_index=True), 2)
 

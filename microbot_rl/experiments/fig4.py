@@ -6,24 +6,20 @@ the oracle follows its planned route) until they are within ``end_tolerance`` of
 Metrics (:mod:`microbot_rl.evaluation.metrics`): the elevation speed as a fraction of the
 optimum (:func:`elevation_speed_ratio`: a robot moving at ``v_sp`` exactly along the path) and
 the mean DTW deviation Delta (Eq. 3, :func:`dtw_deviation` against the part of the path the
-robot reached), per map, then the mean over maps with a 95 % t-interval across maps. Moving
-RBCs (``rbc_motion: true``) and variants (``main_metrics``) as in :mod:`microbot_rl.experiments.
-fig3`.
+robot reached), per map, then the mean over maps with a 95 % t-interval across maps. Case
+set-up, moving RBCs (``rbc_motion: true``) and variants (``main_metrics``): the shared
+:mod:`microbot_rl.experiments.path_cases`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from microbot_rl.control.rollout import rollout
-from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.metrics import (
     dtw_deviation,
     elevation_speed_ratio,
@@ -32,23 +28,17 @@ from microbot_rl.evaluation.metrics import (
 )
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.experiments.cases import (
-    beside_main,
-    case_record,
     case_records,
     configured,
-    drivers,
     finished_cases,
     map_of,
-    moving_vs_still,
-    policy_for,
-    rbc_motion_for,
     read_plot_data,
-    recovery_rule,
     run_case,
     trajectories_frame,
     write_metrics,
     write_plot_data,
 )
+from microbot_rl.experiments.path_cases import PathCase, finish_table, follow_path, identity_columns, resolve
 from microbot_rl.experiments.plot_style import (
     RBC_COLOUR,
     WALL_COLOUR,
@@ -66,25 +56,15 @@ from microbot_rl.world.maps import placed_map
 from microbot_rl.world.paths import PatrolPath
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.robot import RobotParams
-from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import StraightVessel
 
 PAPER = {0.0: (0.859, 4.8), 0.05: (0.739, 6.0), 0.10: (0.642, 7.2)}
 
 
 @dataclass
-class Fig4Case:
-    """One case of Fig. 4 (keys of ``cases.<name>`` in ``conf/figure/fig4.yaml``)."""
-
-    rbc_fraction: float
-    controller: str = "learned"
-    n_robots: int | None = None  # robots a map; None: params.n_robots
-    d_s: float | None = None  # None: params.d_s
-    map_seeds: list[int] | None = None  # None: params.map_seeds
-    recovery: bool | dict = False  # Algorithm 1 with the recovery rule (params.recovery; a
-    # mapping updates it for this case)
-    policy: str | None = None  # a policy directory for this case; None: policy_dir
-    rbc_motion: bool = False  # RBCs in Brownian motion (world.rbc_motion, switched on)
+class Fig4Case(PathCase):
+    """One case of Fig. 4 (keys of ``cases.<name>`` in ``conf/figure/fig4.yaml``): the
+    :class:`~microbot_rl.experiments.path_cases.PathCase` keys, in the vessel of ``params``."""
 
 
 CASE = Fig4Case
@@ -98,61 +78,20 @@ def compute_case(case: str, spec: Fig4Case, cfg: DictConfig) -> bool:
     p = cfg.params
 
     def prepare():
-        seeds = [int(s) for s in (spec.map_seeds or p.map_seeds)]
-        if spec.rbc_fraction == 0:
-            seeds = seeds[:1]
-        lo, hi = p.get("seed_range", (3000, 6999))
-        bad = [s for s in seeds if not lo <= s <= hi]
-        if bad:
-            raise ConfigError(f"cases.{case}.map_seeds", bad, f"map seeds in [{lo}, {hi}]")
-        policy_dir = spec.policy or cfg.policy_dir
-        policy = policy_for(spec.controller, policy_dir)
-        sensor = policy.sensor if policy else instantiate(cfg.sensor)
-        physics = dataclasses.replace(policy.physics if policy else instantiate(cfg.physics), noise=True)
-        worlds = [WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction, s) for s in seeds]
-        n = int(spec.n_robots or p.n_robots)
-        d_s = float(spec.d_s or p.d_s)
-        params = OmegaConf.to_container(p, resolve=True)
-        motion = rbc_motion_for(spec, cfg)
-        record = case_record(
-            spec,
-            physics,
-            sensor,
-            policy_dir,
-            worlds=[w.to_dict() for w in worlds],
-            n_robots=n,
-            d_s=d_s,
-            params=params,
-            rbc_motion=dataclasses.asdict(motion),
-        )
+        inputs = resolve(case, spec, cfg, StraightVessel(p.radius, p.length))
+        record = inputs.record(params=OmegaConf.to_container(p, resolve=True))
 
         def compute() -> dict[str, pd.DataFrame]:
             samples = patrol_path(p).sample(0.25)
-            oracle = params["oracle"]
-            tol = float(p.end_tolerance)
             frames = []
-            for k, world in enumerate(worlds):
-                scene = placed_map(world, cfg.paths.scene_dir)
-                starts = np.repeat(samples[:1], n, axis=0)
-                if scene.blocked(starts).any():
+            for world, scene, seed in inputs.maps(cfg.paths.scene_dir):
+                if scene.blocked(samples[:1]).any():
                     raise RuntimeError(f"map {world.name}: the path start is inside an obstacle")
-                rule = recovery_rule(spec.recovery, params["recovery"])
-                low, high = drivers(spec.controller, scene, physics, policy, samples, n, d_s, oracle, rule)
-                rng = np.random.default_rng(int(p.seed) + k)
-                traj = rollout(
-                    low,
-                    scene,
-                    starts,
-                    random_axes(rng, n),
-                    physics,
-                    sensor,
-                    high.targets,
-                    int(p.max_steps),
-                    seed=int(p.seed) + k,
-                    done=lambda pos, h=high: h.at_end(pos, tol),
-                    rbc_motion=motion,
+                headings = random_axes(np.random.default_rng(seed), inputs.n_robots)
+                traj = follow_path(
+                    inputs, scene, samples, samples[0], headings, int(p.max_steps), float(p.end_tolerance), seed
                 )
-                frames.append(trajectories_frame(traj, physics, map_seed=world.seed))
+                frames.append(trajectories_frame(traj, inputs.physics, map_seed=world.seed))
             return {"traj": pd.concat(frames, ignore_index=True)}
 
         return record, compute
@@ -206,11 +145,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
             {
                 "case": case,
                 "rbc_fraction": spec.rbc_fraction,
-                "controller": spec.controller,
-                "recovery": bool(spec.recovery),
-                "policy": (rec["policy"] or {}).get("path"),
-                "main": not spec.recovery and spec.policy is None,
-                "rbc_motion": spec.rbc_motion,
+                **identity_columns(spec, rec),
                 "n_robots": rec["n_robots"],
                 "d_s": rec["d_s"],
                 **table.iloc[0].drop("case").to_dict(),
@@ -225,7 +160,7 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
         mean_z = wide.ffill().mean(axis=1)
         mean_z = mean_z[(np.arange(len(mean_z)) % 10) == 0]
         elevation.append(pd.DataFrame({"case": case, "t": mean_z.index, "z": mean_z.values}))
-        if learned and not spec.recovery and spec.policy is None and not spec.rbc_motion:
+        if learned and spec.is_main() and not spec.rbc_motion:
             seed = int(g.map_seed.min())
             first = g[(g.map_seed == seed) & (g.robot == 0) & (g.step % 2 == 0)]
             examples.append(first[["case", "map_seed", "t", "x", "y", "z"]])
@@ -233,17 +168,9 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
             if world.rbc_fraction > 0:
                 scene = placed_map(world, cfg.paths.scene_dir)
                 cells.append(cells_table(scene.centres, scene.axes, scene.scales).assign(case=case, map_seed=seed))
-    metrics = pd.DataFrame(rows)
-    oracle = metrics[metrics.controller == "oracle"].set_index("rbc_fraction")
-    ref = metrics.rbc_fraction.map(oracle["elevation_speed_ratio"]) if len(oracle) else np.nan
-    metrics["elevation_speed_ratio_vs_oracle"] = np.where(
-        metrics.controller == "oracle", np.nan, metrics.elevation_speed_ratio / ref
-    )
-    moving = moving_vs_still(specs, maps, ["elevation_speed_ratio", "mean_deviation_a"])
-    metrics = metrics.merge(moving, on="case", how="left")
-    if cfg.get("main_metrics"):  # a table of variants: each row beside the figure's own
-        metrics = beside_main(metrics, cfg.main_metrics, ["rbc_fraction"], ["elevation_speed_ratio", "mean_deviation_a"])
-    else:
+    columns = ["elevation_speed_ratio", "mean_deviation_a"]
+    metrics = finish_table(pd.DataFrame(rows), cfg, specs, maps, ["rbc_fraction"], columns, ["elevation_speed_ratio"])
+    if not cfg.get("main_metrics"):  # the figure's own table: its plot data too
         write_plot_data(out, "deviation", pd.concat(devs, ignore_index=True))
         write_plot_data(out, "elevation", pd.concat(elevation, ignore_index=True))
         if examples:

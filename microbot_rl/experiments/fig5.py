@@ -83,7 +83,7 @@ from microbot_rl.world.maps import make_scene
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.rbc_placement import OccupancyGrid
 from microbot_rl.world.scene import Scene
-from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.spec import WorldSpec, check_map_seeds
 from microbot_rl.world.vessel import FreeSpace, StraightVessel
 
 KINDS = ("toy", "vessel")
@@ -171,14 +171,7 @@ def compute_case(case: str, spec: Fig5Case, cfg: DictConfig) -> bool:
             raise ConfigError(f"cases.{case}.kind", spec.kind, f"one of {list(KINDS)}")
         worlds = []
         if spec.kind == "vessel":
-            lo, hi = p.get("seed_range", (3000, 6999))
-            bad = [s for s in spec.map_seeds if not lo <= s <= hi]
-            if bad or not spec.map_seeds:
-                raise ConfigError(
-                    f"cases.{case}.map_seeds",
-                    spec.map_seeds,
-                    f"one or more map seeds in [{lo}, {hi}]",
-                )
+            check_map_seeds(f"cases.{case}.map_seeds", spec.map_seeds, str(p.get("seed_band", "figure")))
             vessel = StraightVessel(spec.radius, spec.length)
             worlds = [WorldSpec(vessel, spec.rbc_fraction, int(s)) for s in spec.map_seeds]
         else:

@@ -1,13 +1,13 @@
 """Fig. S6: the vessel policy and Algorithm 1 in a uniform external flow, remapped and plain.
 
-Cases are Fig. 3 path cases (:class:`~microbot_rl.experiments.fig3.Fig3Case`, computed by
-:func:`microbot_rl.experiments.fig3.compute_case`): robots follow the axis of an R = 50 vessel
+Cases are axis path cases (:class:`~microbot_rl.experiments.path_cases.AxisPathCase`, computed
+by :func:`microbot_rl.experiments.path_cases.compute_case`): robots follow the axis of an R = 50 vessel
 with RBCs from ``z = 1`` to the top with Algorithm 1, in a uniform flow ``flow`` (units of
 v_sp) along the axis against the path (``-z``, upstream) or across it (``+x``), the RBCs still
 (they drift with the blood; the flow is the robot's extra drift, as in the paper). ``remap``
 puts the low-level policy behind :class:`~microbot_rl.control.flow.FlowRemapped`.
 
-Per map (:func:`~microbot_rl.experiments.fig3.per_map`): success (the path's end within
+Per map (:func:`~microbot_rl.experiments.path_cases.per_map`): success (the path's end within
 ``end_tolerance`` in ``path_steps``), speed ratio along the path, time to the end; and the
 **drift**, the mean offset (a) of the robots from the axis along the cross-flow direction over
 the middle half of the path. Physics to compare with: Algorithm 1 keeps the target ``d_s``
@@ -29,7 +29,7 @@ from omegaconf import DictConfig
 from microbot_rl.control.flow import ground_speed
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.stats import mean_ci, summarise_over_maps
-from microbot_rl.experiments import fig3
+from microbot_rl.experiments import path_cases
 from microbot_rl.experiments.cases import (
     case_records,
     finished_cases,
@@ -37,15 +37,15 @@ from microbot_rl.experiments.cases import (
     write_metrics,
     write_plot_data,
 )
-from microbot_rl.experiments.fig3 import Fig3Case, per_map
+from microbot_rl.experiments.path_cases import AxisPathCase, per_map
 from microbot_rl.experiments.plot_style import plt, save_figure
 
-CASE = Fig3Case
+CASE = AxisPathCase
 AXIS = np.array([0.0, 0.0, 1.0])  # the straight path's direction
 
 
-def compute_case(case: str, spec: Fig3Case, cfg: DictConfig) -> bool:
-    """Check the flow, then compute the case as Fig. 3 does."""
+def compute_case(case: str, spec: AxisPathCase, cfg: DictConfig) -> bool:
+    """Check the flow, then compute the axis path case."""
     if spec.kind != "path":
         raise ConfigError(f"cases.{case}.kind", spec.kind, "'path' (the straight axis path)")
     flow = np.asarray(spec.flow, dtype=np.float64)
@@ -53,7 +53,7 @@ def compute_case(case: str, spec: Fig3Case, cfg: DictConfig) -> bool:
         raise ConfigError(f"cases.{case}.flow", spec.flow, "three numbers (units of v_sp)")
     if not np.all(np.isfinite(flow)) or np.linalg.norm(flow) >= 1.0:
         raise ConfigError(f"cases.{case}.flow", spec.flow, "|flow| < 1 (units of v_sp)")
-    return fig3.compute_case(case, spec, cfg)
+    return path_cases.compute_case(case, spec, cfg)
 
 
 def _cross(flow: np.ndarray) -> np.ndarray | None:
@@ -63,7 +63,7 @@ def _cross(flow: np.ndarray) -> np.ndarray | None:
     return across / n if n > 1e-12 else None
 
 
-def drift_per_map(traj: pd.DataFrame, spec: Fig3Case) -> pd.DataFrame:
+def drift_per_map(traj: pd.DataFrame, spec: AxisPathCase) -> pd.DataFrame:
     """Per map: the mean offset (a) from the axis along the cross flow over the middle half of
     the path (``NaN`` without a cross flow)."""
     cross = _cross(np.asarray(spec.flow, dtype=np.float64))
@@ -90,8 +90,8 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     rows, keep = [], []
     for case, g in traj.groupby("case"):
         rec = records[case]
-        spec = Fig3Case(**rec["spec"])
-        pm = per_map(g, rec).merge(drift_per_map(g, spec), on="map_seed")
+        spec = AxisPathCase(**rec["spec"])
+        pm = per_map(g, spec, rec).merge(drift_per_map(g, spec), on="map_seed")
         metrics = ["success_fraction", "speed_ratio", "mean_time"]
         table = summarise_over_maps(pm.assign(case=case), ["case"], metrics)
         # the drift is a signed offset: its interval is not clipped at 0

@@ -1,6 +1,6 @@
 """Choosing Algorithm 1's look-ahead ``d_s`` per vessel on validation maps (never figure maps).
 
-Cases are Fig. 3 path cases (:class:`~microbot_rl.experiments.fig3.Fig3Case`), one per vessel
+Cases are axis path cases (:class:`~microbot_rl.experiments.path_cases.AxisPathCase`), one per vessel
 and ``d_s``, on validation maps (seeds 2000-2999). ``aggregate`` tabulates success and speed
 per vessel and ``d_s`` (mean over maps, 95 % interval) and marks the chosen ``d_s``: the
 highest mean success, ties (within 0.02) broken by the higher speed ratio. The figure configs
@@ -19,10 +19,10 @@ from omegaconf import DictConfig
 
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.experiments.cases import case_records, finished_cases, write_metrics
-from microbot_rl.experiments.fig3 import Fig3Case, compute_case, per_map
+from microbot_rl.experiments.path_cases import AxisPathCase, compute_case, per_map
 from microbot_rl.experiments.plot_style import plt, save_figure
 
-CASE = Fig3Case
+CASE = AxisPathCase
 METRICS = ["success_fraction", "speed_ratio"]
 __all__ = ["CASE", "METRICS", "aggregate", "compute_case", "plot", "validation_table"]
 
@@ -38,7 +38,7 @@ def validation_table(
     rows = []
     for case, g in traj.groupby("case"):
         keys = labels(case, records[case])
-        pm = per_map(g, records[case]).assign(**keys)
+        pm = per_map(g, AxisPathCase(**records[case]["spec"]), records[case]).assign(**keys)
         rows.append(summarise_over_maps(pm, list(keys), METRICS))
     return pd.concat(rows, ignore_index=True).sort_values(list(keys)), failed
 

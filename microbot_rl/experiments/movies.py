@@ -54,8 +54,8 @@ from microbot_rl.experiments.cases import (
     write_metrics,
 )
 from microbot_rl.experiments.fig2 import Fig2Case
-from microbot_rl.experiments.fig3 import Fig3Case
 from microbot_rl.experiments.fig4 import Fig4Case, patrol_path
+from microbot_rl.experiments.path_cases import AxisPathCase, case_map_seeds
 from microbot_rl.experiments.plot_style import plt, save_figure
 from microbot_rl.io import atomic_write
 from microbot_rl.nav.render import (
@@ -142,9 +142,9 @@ def _figure_cases(cfg: DictConfig, source: str) -> tuple[DictConfig, DictConfig]
 
 
 def _figure_case(source: str, case: str, params: DictConfig, cases: DictConfig):
-    """A figure case parsed into its figure's dataclass (Fig. 3: with its vessel length)."""
+    """A figure case parsed into its schema (Fig. 3: an axis path case, with its vessel length)."""
     node = OmegaConf.to_container(cases[case], resolve=False)
-    spec = parse_case(case, node, {"fig2": Fig2Case, "fig3": Fig3Case, "fig4": Fig4Case}[source])
+    spec = parse_case(case, node, {"fig2": Fig2Case, "fig3": AxisPathCase, "fig4": Fig4Case}[source])
     if source == "fig3":
         spec = dataclasses.replace(spec, length=float(spec.length or params.length))
     return spec
@@ -162,7 +162,7 @@ def _world(source: str, spec, params: DictConfig, rows: pd.DataFrame) -> WorldSp
             raise ValueError(f"{source}: a panel's rows come from maps {sorted(seeds)}, not one")
         seed = int(seeds[0])
     else:
-        seed = min(int(s) for s in (spec.map_seeds or params.map_seeds))
+        seed = min(case_map_seeds(spec, params))
     return WorldSpec(vessel, spec.rbc_fraction, seed)
 
 

@@ -1,6 +1,6 @@
 """Choosing the recovery rule on top of Algorithm 1 on validation maps (never figure maps).
 
-Cases are Fig. 3 path cases (:class:`~microbot_rl.experiments.fig3.Fig3Case`) named
+Cases are axis path cases (:class:`~microbot_rl.experiments.path_cases.AxisPathCase`) named
 ``<vessel>_<rule>``, each with its own ``recovery`` keywords (``false``: plain Algorithm 1).
 ``aggregate`` tabulates success and speed per vessel and rule (mean over maps, 95 % interval)
 and marks the chosen rule, one for every vessel: the highest success averaged over the
@@ -17,11 +17,11 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from microbot_rl.experiments.cases import write_metrics
-from microbot_rl.experiments.fig3 import Fig3Case, compute_case
 from microbot_rl.experiments.lookahead import METRICS, validation_table
+from microbot_rl.experiments.path_cases import AxisPathCase, compute_case
 from microbot_rl.experiments.plot_style import plt, save_figure
 
-CASE = Fig3Case
+CASE = AxisPathCase
 __all__ = ["CASE", "aggregate", "compute_case", "plot"]
 
 

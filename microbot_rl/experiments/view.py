@@ -28,12 +28,13 @@ from omegaconf import DictConfig
 from microbot_rl.errors import ConfigError
 from microbot_rl.experiments import fig2, fig3, fig4
 from microbot_rl.experiments.cases import LATTICE, parse_case, read_plot_data
+from microbot_rl.experiments.path_cases import AxisPathCase, PathCase, case_map_seeds
 from microbot_rl.io import atomic_write
 from microbot_rl.nav.render import wall_surface
 from microbot_rl.world.maps import make_scene
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.spec import WorldSpec
-from microbot_rl.world.vessel import StraightVessel
+from microbot_rl.world.vessel import StraightVessel, Vessel
 
 #: Figures with a view: those that save 3-D trajectories.
 FIGURES = ("fig2", "fig3", "fig4")
@@ -106,11 +107,6 @@ def rbc_surface(
     return verts, (tri[None] + offsets).reshape(-1, 3)
 
 
-def _first_map(seeds: list[int], one_map: bool) -> int:
-    """The map whose robots the plot data keeps: the lowest seed (the only one if one_map)."""
-    return int(seeds[0] if one_map else min(seeds))
-
-
 def _recorded_world(out_dir: Path, case: str) -> WorldSpec | None:
     """The first map of the case's record (``cases/<case>.json``), if the record exists."""
     record = Path(out_dir) / "cases" / f"{case}.json"
@@ -122,13 +118,16 @@ def _recorded_world(out_dir: Path, case: str) -> WorldSpec | None:
     return WorldSpec.from_dict(min(worlds, key=lambda w: w["seed"]))
 
 
-def _fig3(case: str, spec: fig3.Fig3Case, cfg: DictConfig):
+def _first_world(spec: PathCase, cfg: DictConfig, vessel: Vessel) -> WorldSpec:
+    """The map whose robots the plot data keeps: the case's lowest map seed."""
+    return WorldSpec(vessel, spec.rbc_fraction, min(case_map_seeds(spec, cfg.params)))
+
+
+def _fig3(case: str, spec: AxisPathCase, cfg: DictConfig):
     p = cfg.params
     spec = dataclasses.replace(spec, length=float(spec.length or p.length))
     vessel = spec.vessel()
-    seeds = [int(s) for s in (spec.map_seeds or p.map_seeds)]
-    one = spec.kind == "lattice" or spec.rbc_fraction == 0
-    world = WorldSpec(vessel, spec.rbc_fraction, _first_map(seeds, one))
+    world = _first_world(spec, cfg, vessel)
     if spec.kind == "lattice":
         return world, None, lambda scene, start: _lattice_targets(scene, start)
     path = spec.waypoints(vessel)
@@ -141,10 +140,9 @@ def _lattice_targets(scene: Scene, start: np.ndarray) -> np.ndarray:
     return targets[~scene.blocked(targets) & ~scene.vessel.outside(targets, 2.0, 2.0)]
 
 
-def _fig4(case: str, spec: fig4.Fig4Case, cfg: DictConfig):
+def _fig4(case: str, spec: PathCase, cfg: DictConfig):
     p = cfg.params
-    seeds = [int(s) for s in (spec.map_seeds or p.map_seeds)]
-    world = WorldSpec(StraightVessel(p.radius, p.length), spec.rbc_fraction, _first_map(seeds, spec.rbc_fraction == 0))
+    world = _first_world(spec, cfg, StraightVessel(p.radius, p.length))
     return world, fig4.patrol_path(p).sample(1.0), None
 
 

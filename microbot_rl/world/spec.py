@@ -10,14 +10,36 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Sequence
 from typing import Any
 
-from microbot_rl.errors import check_int, check_range
+from microbot_rl.errors import ConfigError, check_int, check_range
 from microbot_rl.world.vessel import Vessel
 
 #: Highest RBC volume fraction a spec accepts. Random sequential addition of these thin discs
 #: jams near 15 % in R50 and lower in narrow vessels; placement says so within seconds.
 MAX_RBC_FRACTION = 0.25
+#: Placement seeds by use, bounds inclusive: training maps; validation maps (model selection,
+#: the learning curve, the look-ahead and recovery studies); figure and test maps, never
+#: trained or selected on.
+SEED_BANDS: dict[str, tuple[int, int]] = {"training": (0, 999), "validation": (2000, 2999), "figure": (3000, 6999)}
+
+
+def check_map_seeds(key: str, seeds: Sequence[int], band: str = "figure", band_key: str = "params.seed_band") -> list[int]:
+    """``seeds`` as ints, if there is one or more and each lies in the :data:`SEED_BANDS` band
+    named ``band``.
+
+    :raises ConfigError: naming ``key`` for a seed outside the band (or none), ``band_key`` for
+        an unknown band
+    """
+    if band not in SEED_BANDS:
+        raise ConfigError(band_key, band, f"one of {list(SEED_BANDS)}")
+    lo, hi = SEED_BANDS[band]
+    seeds = [int(s) for s in seeds]
+    bad = [s for s in seeds if not lo <= s <= hi]
+    if bad or not seeds:
+        raise ConfigError(key, bad or seeds, f"one or more map seeds in [{lo}, {hi}] ({band} maps)")
+    return seeds
 
 
 class WorldSpec:
@@ -28,8 +50,8 @@ class WorldSpec:
 
     :param vessel: the lumen (any registered :class:`~microbot_rl.world.vessel.Vessel`)
     :param rbc_fraction: requested RBC volume / lumen volume, in ``[0, 0.25]``
-    :param seed: placement seed; training maps use seeds < 1000, validation 2000-2999,
-        figures and tests 3000-6999
+    :param seed: placement seed; :data:`SEED_BANDS` gives the band of each use (training maps
+        < 1000, validation 2000-2999, figures and tests 3000-6999)
     :param grid_fine: edge of the query grid's cells (a); speed and memory only
     :param placement_voxel: edge of the occupancy grid that keeps RBCs apart (a)
     """
