@@ -18,16 +18,19 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from hydra.utils import get_object, instantiate
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from microbot_rl.errors import ConfigError
 from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, uses_action_noise
 from microbot_rl.nav.env import MicrobotNavEnv
-from microbot_rl.nav.registration import AUTHORS_MIXTURE
+from microbot_rl.nav.registration import AUTHORS_MIXTURE, mixture, vessel_env
 from microbot_rl.provenance import resolve_repo_path
 from microbot_rl.world.spec import SEED_BANDS, WorldSpec
-from tests.helpers import CONF, compose_cfg
+from microbot_rl.world.vessel import StraightVessel
+from tests.helpers import CONF, ROOT, compose_cfg
 
 CONF_DIR = Path(CONF)
 TRAIN_GROUPS = ("physics", "sensor", "env", "policy", "algo", "curriculum", "callbacks")
@@ -127,6 +130,18 @@ def test_each_world_option_composes_into_a_world_spec(option: str, tmp_path: Pat
     assert cfg.out_dir == str(tmp_path / "scenes")
 
 
+# --- the training mixture ----------------------------------------------------------------------
+
+SHIPPED = ROOT / "results" / "policies"
+
+
+def mixture_of(env: DictConfig) -> list[tuple[dict, float]]:
+    """``(world spec, weight)`` of each map of an ``env`` config, in order (uniform: 1)."""
+    maps = env.get("maps")
+    specs, weights = mixture(None if maps is None else instantiate(maps), env.get("weights"))
+    return [(w.to_dict(), float(x)) for w, x in zip(specs, weights or [1.0] * len(specs), strict=True)]
+
+
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
 def test_each_experiment_composes(experiment: str, tmp_path: Path):
     cfg = compose_cfg("train", tmp_path, [f"experiment={experiment}"])
@@ -136,8 +151,25 @@ def test_each_experiment_composes(experiment: str, tmp_path: Path):
     if cfg.init_from:  # a warm start begins from a policy the repository ships
         assert resolve_repo_path(cfg.init_from).is_file(), cfg.init_from
     instantiate_light(cfg)  # world specs, noise, physics: cheap, and fails on a bad key
+    shipped = SHIPPED / experiment / "config.yaml"
+    if shipped.is_file():  # the mixture by name: the maps, order and weights its policy trained on
+        assert mixture_of(cfg.env) == mixture_of(OmegaConf.load(shipped).env)
     if experiment == "smoke":
         check_env(instantiate(cfg.env))
+
+
+def test_a_named_mixture_builds_the_env_of_its_lists():
+    worlds = [WorldSpec(StraightVessel(r, 60.0)) for r in (12.0, 25.0, 50.0)]
+    named = vessel_env({f"R{w.vessel.radius:g}": {"world": w, "weight": x} for w, x in zip(worlds, (2, 0.5, 1), strict=True)})
+    listed = vessel_env(worlds, [2, 0.5, 1])
+    assert [s.spec for s in named.scenes] == [s.spec for s in listed.scenes] == worlds
+    assert np.array_equal(named.weights, listed.weights) and named.weights[0] == pytest.approx(2 / 3.5)
+    with pytest.raises(ConfigError, match=r"env\.weights"):  # one place for a weight, not two
+        vessel_env({"R12": {"world": worlds[0]}}, [1.0])
+    with pytest.raises(ConfigError, match=r"env\.maps\.R12\.weight = -1"):
+        mixture({"R12": {"world": worlds[0], "weight": -1}})
+    with pytest.raises(ConfigError, match=r"env\.maps\.R12\.wieght"):
+        mixture({"R12": {"world": worlds[0], "wieght": 1}})
 
 
 def test_eval_lowlevel_composes(tmp_path: Path):

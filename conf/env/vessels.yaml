@@ -1,11 +1,13 @@
 # Vessels with RBCs. maps: null = the authors' mixture
 # (microbot_rl.nav.registration.AUTHORS_MIXTURE: free R50, R50 5 %, R50 10 %, R25 10 %, R12 10 %),
-# or a list of world specs (conf/world/); training seeds < 1000.
+# a mixture by name, {name: {world: <world spec>, weight: w}} (conf/env/maps/, e.g.
+# /env/maps: robust in an experiment's defaults), or a list of world specs (conf/world/) with
+# weights beside it; training seeds < 1000.
 # S_m is 40 a (not max(H, 2R) = 100-200 a as in the authors' code): the high-level controller
 # sets targets 13-30 a away, and the shorter episodes train faster on a CPU.
 _target_: microbot_rl.nav.registration.vessel_env
 maps: null
-weights: null
+weights: null     # relative frequencies of a list of maps (null: uniform)
 physics: ${physics}
 sensor: ${sensor}
 task:

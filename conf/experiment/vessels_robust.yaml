@@ -6,28 +6,13 @@
 #   microbot-train experiment=vessels_robust
 defaults:
   - vessels
+  - /env/maps: robust   # env.maps: the mixture by name, each map with its weight
   - _self_
 name: vessels_robust
 init_from: ${paths.root}/results/policies/vessels_finetune/policy.pt
 total_timesteps: 250_000
 physics:
   noise: true
-env:
-  maps:
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.0, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.05, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.10, seed: 1}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.14, seed: 1}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.12, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 12, length: 200}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 12, length: 200}, rbc_fraction: 0.10, seed: 1}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.CurvedVessel, amplitude: 5.0, length: 500.0}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.CurvedVessel, amplitude: 15.0, length: 500.0}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.CurvedVessel, amplitude: 15.0, length: 500.0}, rbc_fraction: 0.10, seed: 1}
-  # the hard vessels (R12, curved, dense) drawn about twice as often as the wide ones
-  weights: [0.5, 0.5, 1, 1, 1, 1, 1, 1.5, 1.5, 1, 1.5, 1.5]
 algo:
   learning_starts: 5_000
   noise:

@@ -12,7 +12,10 @@ init_from: ${paths.root}/results/policies/vessels_robust/policy.pt
 total_timesteps: 200_000
 max_wall_clock_s: 4860   # 81 min, as vessels_robust
 env:
-  weights: [0.5, 0.5, 1, 1, 1, 1, 1.5, 2.5, 2.5, 1, 1.5, 1.5]
+  maps:   # the narrow vessels drawn most
+    R25_f12_s0: {weight: 1.5}
+    R12_f10_s0: {weight: 2.5}
+    R12_f10_s1: {weight: 2.5}
 algo:
   learning_rate: 1.0e-4
   learning_starts: 5_000

@@ -11,22 +11,13 @@ defaults:
   - _self_
 name: vessels_robust_density
 env:
-  maps:
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.0, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.05, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.10, seed: 1}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.14, seed: 1}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.12, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 12, length: 200}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 12, length: 200}, rbc_fraction: 0.10, seed: 1}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.CurvedVessel, amplitude: 5.0, length: 500.0}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.CurvedVessel, amplitude: 15.0, length: 500.0}, rbc_fraction: 0.10, seed: 0}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.CurvedVessel, amplitude: 15.0, length: 500.0}, rbc_fraction: 0.10, seed: 1}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.14, seed: 2}
-    - {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.12, seed: 1}
-  weights: [0.5, 0.5, 1, 1, 1, 1, 1.5, 2.5, 2.5, 1, 1.5, 1.5, 1, 1.5]
+  maps:   # the chain's mixture and two denser maps
+    R50_f14_s2:
+      world: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 50, length: 100}, rbc_fraction: 0.14, seed: 2}
+      weight: 1
+    R25_f12_s1:
+      world: {_target_: microbot_rl.world.spec.WorldSpec, vessel: {_target_: microbot_rl.world.vessel.StraightVessel, radius: 25, length: 100}, rbc_fraction: 0.12, seed: 1}
+      weight: 1.5
 curriculum:
   density_start: 0.08
   density_end: 0.15

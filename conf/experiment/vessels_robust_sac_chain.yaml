@@ -13,7 +13,10 @@ name: vessels_robust_sac_chain
 init_from: ${paths.root}/results/policies/vessels_robust_sac/policy.pt
 total_timesteps: 250_000
 env:
-  weights: [0.5, 0.5, 1, 1, 1, 1, 1.5, 2.5, 2.5, 1, 1.5, 1.5]
+  maps:   # the narrow vessels drawn most
+    R25_f12_s0: {weight: 1.5}
+    R12_f10_s0: {weight: 2.5}
+    R12_f10_s1: {weight: 2.5}
 algo:
   learning_starts: 5_000
   ent_coef: auto_0.005

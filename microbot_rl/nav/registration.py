@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from microbot_rl.errors import ConfigError
 from microbot_rl.nav.env import MicrobotNavEnv
@@ -61,8 +62,41 @@ def freespace_env(
     )
 
 
+def mixture(
+    maps: Sequence[WorldSpec] | Mapping[str, Mapping[str, Any]] | None,
+    weights: Sequence[float] | None = None,
+) -> tuple[tuple[WorldSpec, ...], list[float] | None]:
+    """The world specs of a training mixture and their relative frequencies (None: uniform).
+
+    ``maps`` is None (:data:`AUTHORS_MIXTURE`), a sequence of world specs with ``weights``
+    beside it, or a mapping ``name -> {world: spec, weight: w}`` (``conf/env/maps/*.yaml``; a
+    missing weight is 1), in its order, where a config changes one map's weight by its name.
+
+    :raises ConfigError: naming ``env.maps`` (or the entry's key) or ``env.weights``
+    """
+    if maps is None:
+        return AUTHORS_MIXTURE, None if weights is None else list(weights)
+    if not isinstance(maps, Mapping):
+        return tuple(maps), None if weights is None else list(weights)
+    if weights is not None:
+        raise ConfigError("env.weights", list(weights), "null where env.maps is a mapping (each map has its weight)")
+    specs, frequencies = [], []
+    for name, entry in maps.items():
+        if not isinstance(entry, Mapping) or "world" not in entry:
+            raise ConfigError(f"env.maps.{name}", entry, "{world: a world spec, weight: a number >= 0}")
+        for key in entry:
+            if key not in ("world", "weight"):
+                raise ConfigError(f"env.maps.{name}.{key}", entry[key], "a key of ['weight', 'world']")
+        weight = entry.get("weight", 1.0)
+        if not isinstance(weight, int | float) or isinstance(weight, bool) or weight < 0:
+            raise ConfigError(f"env.maps.{name}.weight", weight, "a number >= 0")
+        specs.append(entry["world"])
+        frequencies.append(float(weight))
+    return tuple(specs), frequencies
+
+
 def vessel_env(
-    maps: Sequence[WorldSpec] | None = None,
+    maps: Sequence[WorldSpec] | Mapping[str, Mapping[str, Any]] | None = None,
     weights: Sequence[float] | None = None,
     physics: RobotParams | None = None,
     sensor: VoxelSensor | None = None,
@@ -73,14 +107,16 @@ def vessel_env(
     render_mode: str | None = None,
 ) -> MicrobotNavEnv:
     """Vessels with RBCs, one map per episode drawn from ``maps`` (world specs; default
-    :data:`AUTHORS_MIXTURE`) with relative frequencies ``weights``.
+    :data:`AUTHORS_MIXTURE`) with relative frequencies ``weights``, or from a named mixture
+    ``{name: {world: spec, weight: w}}`` (:func:`mixture`).
 
     Behind ``gymnasium.make("microbot_rl/VesselNav-v0", **kwargs)``, which takes these
     keyword arguments, and ``max_episode_steps=N`` for the episode length (default 100: the
     registered ``TimeLimit``; the env itself is made with ``max_episode_steps=None``).
 
-    :param maps: world specs of the maps (training seeds < 1000); None: the authors' mixture
-    :param weights: relative frequency of each map (None: uniform)
+    :param maps: world specs of the maps (training seeds < 1000), a list or a mapping by name
+        with each map's weight; None: the authors' mixture
+    :param weights: relative frequency of each map of a list (None: uniform)
     :param physics: robot parameters (default: noise off, as the authors trained)
     :param sensor: the voxel sensor (default 11^3 voxels of 2.5 a)
     :param task: target sampling and arrival rule (default: arrival within 3 a, inf-norm;
@@ -91,12 +127,14 @@ def vessel_env(
     :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``; default still)
     :param render_mode: None or ``"rgb_array"`` (:class:`MicrobotNavEnv`, Render)
     """
-    specs = AUTHORS_MIXTURE if maps is None else tuple(maps)
+    specs, weights = mixture(maps, weights)
     if not specs:
         raise ConfigError("env.maps", [], "null (the authors' mixture) or at least one world spec")
-    for i, spec in enumerate(specs):
+    names = list(maps) if isinstance(maps, Mapping) else [f"[{i}]" for i in range(len(specs))]
+    for name, spec in zip(names, specs, strict=True):
         if not isinstance(spec, WorldSpec):
-            raise TypeError(f"env.maps[{i}] must be a world spec, not {type(spec).__name__}")
+            where = f"env.maps{name}" if name.startswith("[") else f"env.maps.{name}.world"
+            raise TypeError(f"{where} must be a world spec, not {type(spec).__name__}")
     return MicrobotNavEnv(
         [placed_map(spec, None if scene_dir is None else str(scene_dir)) for spec in specs],
         weights,
