@@ -13,20 +13,24 @@ the same for every seed, so its seed is not checked.
 from __future__ import annotations
 
 import inspect
+import itertools
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from hydra.utils import get_object, instantiate
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from microbot_rl.errors import ConfigError
 from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, uses_action_noise
 from microbot_rl.nav.env import MicrobotNavEnv
-from microbot_rl.nav.registration import AUTHORS_MIXTURE
+from microbot_rl.nav.registration import AUTHORS_MIXTURE, mixture, vessel_env
 from microbot_rl.provenance import resolve_repo_path
-from microbot_rl.world.spec import WorldSpec
-from tests.helpers import CONF, compose_cfg
+from microbot_rl.world.spec import SEED_BANDS, WorldSpec
+from microbot_rl.world.vessel import StraightVessel
+from tests.helpers import CONF, ROOT, compose_cfg
 
 CONF_DIR = Path(CONF)
 TRAIN_GROUPS = ("physics", "sensor", "env", "policy", "algo", "curriculum", "callbacks")
@@ -37,7 +41,9 @@ HEAVY = {
     "microbot_rl.evaluation.lowlevel.LowLevelEvaluator",
 }
 WORLD_SPEC = "microbot_rl.world.spec.WorldSpec"
-TRAINING, VALIDATION, TEST = range(0, 1000), range(2000, 3000), range(3000, 7000)
+#: The seed bands as ranges (world/spec.py ``SEED_BANDS``, bounds inclusive).
+BANDS = {name: range(lo, hi + 1) for name, (lo, hi) in SEED_BANDS.items()}
+TRAINING, VALIDATION, TEST = BANDS["training"], BANDS["validation"], BANDS["figure"]
 
 
 def options(group: str) -> list[str]:
@@ -124,6 +130,18 @@ def test_each_world_option_composes_into_a_world_spec(option: str, tmp_path: Pat
     assert cfg.out_dir == str(tmp_path / "scenes")
 
 
+# --- the training mixture ----------------------------------------------------------------------
+
+SHIPPED = ROOT / "results" / "policies"
+
+
+def mixture_of(env: DictConfig) -> list[tuple[dict, float]]:
+    """``(world spec, weight)`` of each map of an ``env`` config, in order (uniform: 1)."""
+    maps = env.get("maps")
+    specs, weights = mixture(None if maps is None else instantiate(maps), env.get("weights"))
+    return [(w.to_dict(), float(x)) for w, x in zip(specs, weights or [1.0] * len(specs), strict=True)]
+
+
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
 def test_each_experiment_composes(experiment: str, tmp_path: Path):
     cfg = compose_cfg("train", tmp_path, [f"experiment={experiment}"])
@@ -133,8 +151,25 @@ def test_each_experiment_composes(experiment: str, tmp_path: Path):
     if cfg.init_from:  # a warm start begins from a policy the repository ships
         assert resolve_repo_path(cfg.init_from).is_file(), cfg.init_from
     instantiate_light(cfg)  # world specs, noise, physics: cheap, and fails on a bad key
+    shipped = SHIPPED / experiment / "config.yaml"
+    if shipped.is_file():  # the mixture by name: the maps, order and weights its policy trained on
+        assert mixture_of(cfg.env) == mixture_of(OmegaConf.load(shipped).env)
     if experiment == "smoke":
         check_env(instantiate(cfg.env))
+
+
+def test_a_named_mixture_builds_the_env_of_its_lists():
+    worlds = [WorldSpec(StraightVessel(r, 60.0)) for r in (12.0, 25.0, 50.0)]
+    named = vessel_env({f"R{w.vessel.radius:g}": {"world": w, "weight": x} for w, x in zip(worlds, (2, 0.5, 1), strict=True)})
+    listed = vessel_env(worlds, [2, 0.5, 1])
+    assert [s.spec for s in named.scenes] == [s.spec for s in listed.scenes] == worlds
+    assert np.array_equal(named.weights, listed.weights) and named.weights[0] == pytest.approx(2 / 3.5)
+    with pytest.raises(ConfigError, match=r"env\.weights"):  # one place for a weight, not two
+        vessel_env({"R12": {"world": worlds[0]}}, [1.0])
+    with pytest.raises(ConfigError, match=r"env\.maps\.R12\.weight = -1"):
+        mixture({"R12": {"world": worlds[0], "weight": -1}})
+    with pytest.raises(ConfigError, match=r"env\.maps\.R12\.wieght"):
+        mixture({"R12": {"world": worlds[0], "wieght": 1}})
 
 
 def test_eval_lowlevel_composes(tmp_path: Path):
@@ -249,10 +284,17 @@ def test_figure_seed_scan_reads_the_map_seeds():
 
 @pytest.mark.parametrize("figure", FIGURES, ids=lambda p: p.stem)
 def test_figure_maps_are_test_maps(figure: Path):
-    """Figure maps are test maps; a study that declares ``params.seed_range`` (the look-ahead
-    choice, on validation maps) is held to that band, which must be validation or test."""
-    declared = OmegaConf.load(figure).get("params", {}).get("seed_range")
-    band = TEST if declared is None else range(int(declared[0]), int(declared[1]) + 1)
-    assert band.start >= 2000 and band.stop <= 7000, f"{figure.stem}: seed_range {declared}"
+    """Figure maps are test maps; a study that declares ``params.seed_band`` (the look-ahead
+    and recovery choices, on validation maps) is held to that band, which must be validation."""
+    declared = OmegaConf.load(figure).get("params", {}).get("seed_band")
+    assert declared in (None, "validation"), f"{figure.stem}: seed_band {declared}"
+    band = TEST if declared is None else VALIDATION
     bad = out_of_band(seeds_of_figure(figure), band)
     assert not bad, f"{figure.stem}: " + "; ".join(bad)
+
+
+def test_seed_bands_are_apart_and_in_order():
+    """Training, validation and figure maps never share a seed, in that order."""
+    bands = [BANDS[name] for name in ("training", "validation", "figure")]
+    assert all(a.stop <= b.start for a, b in itertools.pairwise(bands))
+    assert all(len(b) > 0 for b in bands)
