@@ -6,6 +6,12 @@ Paper Eq. 6, in units of the robot radius ``a`` and ``tau = 1 / D_r``::
     dp/dt = (I - p p) . xi_p + w_max (u1 q1 + u2 q2)   <xi_p xi_p> = 2 D_r I delta
     q1 = e_z x p / |e_z x p|,   q2 = p x q1,           u1, u2 in [-1, 1]
 
+In a non-uniform flow (:mod:`microbot_rl.world.flow`) ``v_flow = u(r)`` is the local flow and
+the orientation also turns with half the local vorticity, ``dp/dt += (1/2) omega(r) x p``
+(Zöttl & Stark, PRL 108, 218104, 2012); both are read at the robot's position at the start of
+each sub-step, and the turn is applied as the exact rotation for that held ``omega``, after the
+control turn. A uniform flow has ``omega = 0`` and is integrated exactly as Eq. 6 alone.
+
 Integration. ``q1, q2`` are computed once per control step ``t_c`` (as in the authors' code).
 The control term is then integrated as a rigid rotation of ``p`` at the angular velocity
 ``Omega = p x w_max (u1 q1 + u2 q2)`` held over the control step: at the start of the step
@@ -34,6 +40,7 @@ import numpy as np
 from numba import njit
 
 from microbot_rl.errors import ConfigError, check_range
+from microbot_rl.world.flow import UNIFORM, flow_at
 from microbot_rl.world.scene import SceneArrays, blocked_points
 
 
@@ -48,7 +55,7 @@ class RobotParams:
     :param d_t: translational diffusivity (a^2/tau); 1.33 for a = 0.5 µm in blood plasma
     :param d_r: rotational diffusivity (1/tau)
     :param noise: Brownian noise on (evaluation) or off (training)
-    :param flow: uniform external flow velocity (a/tau), lab frame
+    :param flow: uniform external flow velocity (a/tau), lab frame (``world.flow`` sets others)
     """
 
     v_sp: float = 100.0
@@ -121,6 +128,23 @@ def frames(ori: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return q1, q2
 
 
+@njit(cache=True, _nrt=False)
+def _turn_with_vorticity(px: float, py: float, pz: float, wx: float, wy: float, wz: float, dt: float):
+    """``p`` rotated rigidly by ``dt`` at the angular velocity ``omega / 2`` (Rodrigues): the
+    exact step of ``dp/dt = (1/2) omega x p`` for a held ``omega``, so ``|p|`` stays 1."""
+    w = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if w == 0.0:
+        return px, py, pz
+    kx, ky, kz = wx / w, wy / w, wz / w
+    c, s = math.cos(0.5 * w * dt), math.sin(0.5 * w * dt)
+    kp = kx * px + ky * py + kz * pz
+    return (
+        px * c + (ky * pz - kz * py) * s + kx * kp * (1.0 - c),
+        py * c + (kz * px - kx * pz) * s + ky * kp * (1.0 - c),
+        pz * c + (kx * py - ky * px) * s + kz * kp * (1.0 - c),
+    )
+
+
 @njit(cache=True)
 def advance(
     sa: SceneArrays,
@@ -132,6 +156,7 @@ def advance(
     w_max: float,
     dt: float,
     n_sub: int,
+    flow_kind: int,
     flow: np.ndarray,
     sig_t: float,
     sig_r: float,
@@ -143,6 +168,8 @@ def advance(
     :param act: ``(N, 2)`` controls ``u1, u2``, clipped to ``[-1, 1]``
     :param noise: ``(N, n_sub, 6)`` standard normals (translation, rotation), or ``(0, 0, 6)``
         for no noise
+    :param flow_kind, flow: the flow field's kind and parameters (:func:`~microbot_rl.world.flow.flow_at`),
+        evaluated at each robot's position at the start of every sub-step
     :param sig_t, sig_r: ``sqrt(2 D_t dt)`` and ``sqrt(2 D_r dt)``
     :param collided: ``(N,)`` out: whether any sub-step was undone by a collision
     """
@@ -183,15 +210,20 @@ def advance(
             rx = px * c + (ky * pz - kz * py) * s + kx * kp * (1.0 - c)
             ry = py * c + (kz * px - kx * pz) * s + ky * kp * (1.0 - c)
             rz = pz * c + (kx * py - ky * px) * s + kz * kp * (1.0 - c)
+            if flow_kind == UNIFORM:
+                ux, uy, uz = flow[0], flow[1], flow[2]
+            else:
+                ux, uy, uz, wx, wy, wz = flow_at(flow_kind, flow, pos[b, 0], pos[b, 1], pos[b, 2])
+                rx, ry, rz = _turn_with_vorticity(rx, ry, rz, wx, wy, wz, dt)
             # Propel along the chord of the turn: full steering then traces the circle of
             # radius v_sp / w_max (to O(dt^2)), not one shifted by half a sub-step.
             mx, my, mz = px + rx, py + ry, pz + rz
             mn = math.sqrt(mx * mx + my * my + mz * mz)
             if mn > 0.0:
                 mx, my, mz = mx / mn, my / mn, mz / mn
-            tx = pos[b, 0] + (v_sp * mx + flow[0]) * dt
-            ty = pos[b, 1] + (v_sp * my + flow[1]) * dt
-            tz = pos[b, 2] + (v_sp * mz + flow[2]) * dt
+            tx = pos[b, 0] + (v_sp * mx + ux) * dt
+            ty = pos[b, 1] + (v_sp * my + uy) * dt
+            tz = pos[b, 2] + (v_sp * mz + uz) * dt
             if noisy:
                 tx += sig_t * noise[b, k, 0]
                 ty += sig_t * noise[b, k, 1]

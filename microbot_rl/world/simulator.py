@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from microbot_rl.errors import check_int
+from microbot_rl.world.flow import UniformFlow, VelocityField
 from microbot_rl.world.rbc_motion import RBCMotion
 from microbot_rl.world.robot import RobotParams, advance
 from microbot_rl.world.scene import Scene
@@ -27,6 +28,8 @@ class Simulator:
     :param seed: seed of the ``numpy.random.Generator`` that draws all noise; the same seed and
         the same actions give the same trajectory bit for bit
     :param motion: optional Monte Carlo motion of the RBCs, one sweep per control step
+    :param flow: the flow the robots are advected and turned by; None: the uniform
+        ``params.flow``. A non-uniform field needs ``params.flow`` zero.
     """
 
     def __init__(
@@ -36,6 +39,7 @@ class Simulator:
         n_robots: int = 1,
         seed: int | None = None,
         motion: RBCMotion | None = None,
+        flow: VelocityField | None = None,
     ) -> None:
         self.scene = scene
         self.params = params or RobotParams()
@@ -45,7 +49,9 @@ class Simulator:
         self.pos = np.zeros((self.n, 3))
         self.ori = np.tile([1.0, 0.0, 0.0], (self.n, 1))
         self.collided = np.zeros(self.n, dtype=np.bool_)
-        self._flow = np.asarray(self.params.flow, dtype=np.float64)
+        if flow is not None and not flow.uniform and any(self.params.flow):
+            raise ValueError(f"Simulator: physics.flow = {list(self.params.flow)} must be zero in a non-uniform flow field")
+        self.flow = flow if flow is not None else UniformFlow(self.params.flow)
         self._sig_t = math.sqrt(2.0 * self.params.d_t * self.params.dt)
         self._sig_r = math.sqrt(2.0 * self.params.d_r * self.params.dt)
 
@@ -89,7 +95,8 @@ class Simulator:
             p.w_max,
             p.dt,
             p.n_substeps,
-            self._flow,
+            self.flow.kind,
+            self.flow.params,
             self._sig_t,
             self._sig_r,
             self.collided,
