@@ -14,6 +14,10 @@ Only cells within ``active_radius`` of a robot are tried: the others can neither
 nor enter its sensor during the step, and a frozen cell is as random a sample of the placement
 as a diffused one, so freezing them changes nothing a robot can tell while it saves most of the
 grid updates.
+
+``world.rbc_motion.mode = flow`` (``world/rbc_motion=flow``) instead carries every RBC with the
+blood flow (:class:`RBCFlowMotion`): once per control step each RBC moves by the flow velocity
+at its centre times ``t_c``, keeping its axis, under the same no-overlap invariant.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import numpy as np
 from numba import njit
 
 from microbot_rl.errors import ConfigError, check_int, check_range
+from microbot_rl.world.flow import UniformFlow, VelocityField
 from microbot_rl.world.rbc import (
     H_PAD_FACTOR,
     bounding_radius,
@@ -35,7 +40,7 @@ from microbot_rl.world.rbc import (
 )
 from microbot_rl.world.rbc_placement import OccupancyGrid, footprint_box
 from microbot_rl.world.scene import CELL_MIXED, ROBOT_RADIUS, Scene, SceneArrays
-from microbot_rl.world.vessel import FREE, lumen_outside
+from microbot_rl.world.vessel import FREE, StraightVessel, lumen_outside
 
 #: How far (a) a cell may drift from where the coarse lists last placed it before they are
 #: rebuilt: the lists hold every cell whose bounding sphere grown by this may reach a coarse
@@ -272,11 +277,104 @@ class RBCMotion:
             sa.cells[moved] = pack_cells(sc.centres[moved], sc.axes[moved], sc.scales[moved])
 
 
+class RBCFlowMotion(RBCMotion):
+    """RBCs carried by the flow along the straight vessel, re-entering at its inlet.
+
+    Each control step every RBC is offered the move ``u(c) t_c`` (``u`` the flow velocity at its
+    centre ``c``; the Poiseuille profile carries an RBC at the speed of its centre's radius). The
+    RBCs are offered their moves downstream first, so an RBC moves into the room its leader has
+    just left. A move that would overlap another RBC (their conservative rasters, the invariant of
+    :mod:`microbot_rl.world.rbc_placement`), leave the lumen or cover a robot centre is shortened to
+    a half, then a quarter, and else dropped: the RBC waits. An RBC whose moved centre passes
+    ``H - e`` leaves through the outlet (``e``: how far its raster reaches along ``z`` plus the
+    grid's wall padding, so an RBC never pokes through the closed end) and re-enters at the inlet
+    with its centre the same distance past ``e``, same radial position and axis (``z -> z - H + 2 e``):
+    the number of RBCs is conserved. In the robot's frame nothing else changes.
+
+    :param scene: the scene to move (modified in place); a straight vessel
+    :param flow: the flow (:mod:`microbot_rl.world.flow`) that carries the RBCs
+    :param t_c: control interval (tau): one move per RBC per control step
+    :param voxel: edge of the occupancy grid (a); the spec's ``placement_voxel``
+    """
+
+    #: Fractions of the flow's move tried in turn before an RBC waits.
+    SHORTEN = (1.0, 0.5, 0.25)
+
+    def __init__(self, scene: Scene, flow: VelocityField, t_c: float, voxel: float = 0.4) -> None:
+        if not isinstance(scene.vessel, StraightVessel):
+            raise ConfigError(
+                "world.rbc_motion.mode", "flow", f"brownian in a {type(scene.vessel).__name__} (flow: straight vessels)"
+            )
+        super().__init__(scene, step=0.0, tilt=0.0, moves_per_step=0, voxel=voxel)
+        self.flow = flow
+        self.t_c = check_range("RBCFlowMotion: t_c", t_c, 0.0, low_inclusive=False, argument=True)
+        self.reentered = 0  # RBCs that left through the outlet and came back at the inlet
+
+    def _exit_reach(self, axis: np.ndarray, scale: float) -> float:
+        """``e``: how far (a) the RBC's raster reaches along ``z`` from its centre, plus the
+        grid's wall padding and a voxel."""
+        g = self.grid
+        along = abs(axis[2])
+        return (
+            (4 * scale + g.delta) * math.sqrt(max(0.0, 1.0 - along**2))
+            + (1.3 * scale + 1.2 * g.delta) * along
+            + g.wall_pad
+            + g.voxel
+        )
+
+    def sweep(self, rng: np.random.Generator, robot_positions: np.ndarray) -> int:
+        """One control step of advection; returns how many RBCs moved."""
+        sc = self.scene
+        if sc.n_rbc == 0:
+            return 0
+        robots = np.asarray(robot_positions, float).reshape(-1, 3)
+        moves = self.flow.velocity(sc.centres) * self.t_c
+        length = sc.vessel.length
+        occ = self.grid.occ.reshape(-1)
+        first_pose: dict[int, tuple] = {}
+        for j in np.argsort(-sc.centres[:, 2], kind="stable"):
+            if not moves[j].any():
+                continue
+            c0, a0, s = sc.centres[j].copy(), sc.axes[j], sc.scales[j]
+            old = self._voxels.get(int(j))
+            if old is None:
+                old, _ = self._raster(c0, a0, s)
+            occ[old] = 0
+            reach = self._exit_reach(a0, s)
+            for fraction in self.SHORTEN:
+                c1 = c0 + fraction * moves[j]
+                left = c1[2] > length - reach
+                if left:
+                    c1[2] -= length - 2 * reach
+                new, inside = self._raster(c1, a0, s)
+                if inside and not occ[new].any() and not cells_contain(c1, a0, s, robots).any():
+                    occ[new] = 1
+                    self._voxels[int(j)] = new
+                    sc.centres[j] = c1
+                    first_pose.setdefault(int(j), (c0, a0.copy()))
+                    self.reentered += int(left)
+                    break
+            else:
+                occ[old] = 1
+                self._voxels[int(j)] = old
+        if first_pose:
+            moved = np.array(sorted(first_pose))
+            old_poses = [first_pose[j] for j in moved]
+            self._update_grids(moved, np.array([c for c, _ in old_poses]), np.array([a for _, a in old_poses]))
+        return len(first_pose)
+
+
+#: How the RBCs move when ``world.rbc_motion.enabled``.
+RBC_MOTION_MODES = ("brownian", "flow")
+
+
 @dataclass(frozen=True)
 class RBCMotionParams:
     """``world.rbc_motion``: whether the cells move, and their Brownian motion (module doc).
 
     :param enabled: move the cells (False: still, as in the paper's main results)
+    :param mode: ``brownian`` (Monte Carlo diffusion) or ``flow`` (RBCs carried by the blood flow,
+        :class:`RBCFlowMotion`; the diffusion keys are then unused)
     :param diffusion: translational diffusion coefficient of a cell (a^2/tau)
     :param rotational_diffusion: rotational diffusion coefficient of its axis (1/tau)
     :param step: standard deviation of a trial displacement per axis (a)
@@ -288,10 +386,13 @@ class RBCMotionParams:
     rotational_diffusion: float = 0.0074
     step: float = 0.5
     active_radius: float = 20.0
+    mode: str = "brownian"
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
             raise ConfigError("world.rbc_motion.enabled", self.enabled, "true or false")
+        if self.mode not in RBC_MOTION_MODES:
+            raise ConfigError("world.rbc_motion.mode", self.mode, f"one of {list(RBC_MOTION_MODES)}")
         check_range("world.rbc_motion.diffusion", self.diffusion, 0.0)
         check_range("world.rbc_motion.rotational_diffusion", self.rotational_diffusion, 0.0)
         check_range("world.rbc_motion.step", self.step, 0.0, 5.0, low_inclusive=False)
@@ -301,12 +402,17 @@ class RBCMotionParams:
         """Trial moves per cell per control step of ``t_c`` (tau) that give the diffusion."""
         return 2.0 * self.diffusion * t_c / self.step**2
 
-    def start(self, scene: Scene, t_c: float) -> tuple[Scene, RBCMotion | None]:
+    def start(self, scene: Scene, t_c: float, flow: VelocityField | None = None) -> tuple[Scene, RBCMotion | None]:
         """The scene an episode or rollout runs in, and the motion that moves it: the placed
         ``scene`` itself and None while the cells are still, else a fresh copy of it (so
-        nothing leaks into the next episode or rollout) with its motion."""
+        nothing leaks into the next episode or rollout) with its motion. ``flow`` is the flow
+        that ``mode: flow`` carries the RBCs with (None: still fluid, the RBCs stay put)."""
         if not self.enabled or scene.n_rbc == 0:
             return scene, None
+        voxel = scene.spec.placement_voxel if scene.spec is not None else 0.4
+        if self.mode == "flow":
+            run = fresh_copy(scene)
+            return run, RBCFlowMotion(run, flow if flow is not None else UniformFlow(), t_c, voxel=voxel)
         rate = self.move_rate(t_c)
         if rate > 1.0:
             raise ConfigError(
@@ -317,7 +423,6 @@ class RBCMotionParams:
                 "and control step at most)",
             )
         run = fresh_copy(scene)
-        voxel = scene.spec.placement_voxel if scene.spec is not None else 0.4
         tilt = self.step * math.sqrt(self.rotational_diffusion / self.diffusion) if rate else 0.0
         motion = RBCMotion(run, self.step, tilt, voxel=voxel, move_rate=rate, active_radius=self.active_radius)
         return run, motion

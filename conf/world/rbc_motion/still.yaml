@@ -6,3 +6,4 @@ diffusion: 0.26              # a^2/tau: Stokes-Einstein for a cell (mean-volume 
 rotational_diffusion: 0.0074 # 1/tau: the same for its axis
 step: 0.5                    # a: Monte Carlo trial displacement per axis (std)
 active_radius: 20.0          # a: cells farther than this from every robot stay put
+mode: brownian               # when enabled: brownian (Monte Carlo diffusion) or flow (carried by world.flow)
