@@ -4,6 +4,7 @@ defaults:
   - physics: default
   - sensor: authors
   - world/rbc_motion: still   # world.rbc_motion: RBCs still (brownian: moving)
+  - world/flow: uniform       # world.flow: physics.flow everywhere (poiseuille: the vessel's Poiseuille flow)
   - _self_
   - figure: fig4      # after _self_: a figure may override policy_dir and the rest
 

@@ -3,6 +3,7 @@ defaults:
   - physics: default
   - sensor: authors
   - world/rbc_motion: still   # world.rbc_motion: RBCs still (brownian: moving)
+  - world/flow: uniform       # world.flow: physics.flow everywhere (poiseuille: the vessel's Poiseuille flow)
   - env: freespace
   - policy: cpu
   - algo: ddpg_her

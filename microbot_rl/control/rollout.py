@@ -7,6 +7,7 @@ from collections.abc import Callable
 import numpy as np
 
 from microbot_rl.control.controller import Controller
+from microbot_rl.world.flow import UNIFORM_FLOW, FlowParams
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
@@ -28,6 +29,7 @@ def rollout(
     record_targets: list | None = None,
     record_orientations: list | None = None,
     rbc_motion: RBCMotionParams = STILL,
+    flow: FlowParams = UNIFORM_FLOW,
 ) -> np.ndarray:
     """Step ``len(starts)`` robots together for up to ``max_steps`` control steps.
 
@@ -39,10 +41,13 @@ def rollout(
         step, as the policy saw them) are appended to it
     :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``); moving ones move a
         fresh copy of ``scene``, which stays the placed map
+    :param flow: the flow the robots (and RBCs carried by the flow) are in (``world.flow``;
+        default: the uniform ``physics.flow``)
     :return: positions ``(T + 1, N, 3)``, ``T <= max_steps``
     """
-    moving_scene, motion = rbc_motion.start(scene, physics.t_c)
-    sim = Simulator(moving_scene, physics, n_robots=len(starts), seed=seed, motion=motion)
+    field = flow.field(scene.vessel, physics.flow, physics.v_sp)
+    moving_scene, motion = rbc_motion.start(scene, physics.t_c, field)
+    sim = Simulator(moving_scene, physics, n_robots=len(starts), seed=seed, motion=motion, flow=field)
     sim.reset(starts, orientations)
     traj = [sim.pos.copy()]
     for _ in range(max_steps):

@@ -351,10 +351,11 @@ def check_training_config(cfg: DictConfig) -> None:
     check_node("curriculum", _plain(cfg.get("curriculum")), CURRICULUM)
     env = _plain(cfg.get("env"))
     check_node("env", env, {"max_episode_steps": integer(1)}, closed=False)
-    # These validate themselves (physics.*, sensor.*, env.task.*, world.rbc_motion.*) and cost
-    # microseconds.
+    # These validate themselves (physics.*, sensor.*, env.task.*, world.rbc_motion.*,
+    # world.flow.*) and cost microseconds.
     motion = OmegaConf.select(cfg, "world.rbc_motion")
-    for node in (cfg.get("physics"), cfg.get("sensor"), cfg.env.get("task"), motion):
+    flow = OmegaConf.select(cfg, "world.flow")
+    for node in (cfg.get("physics"), cfg.get("sensor"), cfg.env.get("task"), motion, flow):
         if node is not None:
             _build(node)
 

@@ -155,7 +155,7 @@ class MicrobotNavEnv(gym.Env):
         self._sim = self._sims[self._scene_index]
         self._sim.rng = rng
         placed = self.scenes[self._scene_index]
-        self._sim.scene, self._sim.motion = self.rbc_motion.start(placed, self.physics.t_c)
+        self._sim.scene, self._sim.motion = self.rbc_motion.start(placed, self.physics.t_c, self._sim.flow)
         scene = self._sim.scene
         start = None
         while start is None:

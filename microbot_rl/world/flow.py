@@ -300,24 +300,23 @@ def _per_node(key: str, value: np.ndarray | float, n: int) -> np.ndarray:
 
 def _check_graph(n, edges, radius, length, inlets, outlets) -> None:
     """Refuse a graph the solver cannot solve, naming the network (``world.vessel``)."""
-    key = "world.vessel"
     if len(edges) == 0 or edges.min() < 0 or edges.max() >= n:
-        raise ConfigError(f"{key}.edges", edges.tolist(), f"at least one edge, node indices in [0, {n - 1}]")
+        raise ConfigError("world.vessel", f"edges {edges.tolist()}", f"at least one edge, node indices in [0, {n - 1}]")
     if np.any(edges[:, 0] == edges[:, 1]):
-        raise ConfigError(f"{key}.edges", edges.tolist(), "no edge from a node to itself")
-    for name, values in (("edge_radius", radius), ("edge_length", length)):
+        raise ConfigError("world.vessel", f"edges {edges.tolist()}", "no edge from a node to itself")
+    for name, values in (("edge radii", radius), ("edge lengths", length)):
         if values.shape != (len(edges),) or not np.all(values > 0) or not np.all(np.isfinite(values)):
-            raise ConfigError(f"{key}.{name}", values.tolist(), f"{len(edges)} positive numbers, one per edge")
+            raise ConfigError("world.vessel", f"{name} {values.tolist()}", f"{len(edges)} positive numbers, one per edge")
     for name, ends in (("inlets", inlets), ("outlets", outlets)):
         if len(ends) == 0 or ends.min() < 0 or ends.max() >= n:
-            raise ConfigError(f"{key}.{name}", ends.tolist(), f"at least one node index in [0, {n - 1}]")
+            raise ConfigError("world.vessel", f"{name} {ends.tolist()}", f"at least one node index in [0, {n - 1}]")
     if np.intersect1d(inlets, outlets).size:
-        raise ConfigError(f"{key}.outlets", outlets.tolist(), "no node that is also an inlet")
+        raise ConfigError("world.vessel", f"outlets {outlets.tolist()}", "no node that is also an inlet")
     adjacency = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
     _, label = connected_components(adjacency, directed=False)
     unanchored = np.setdiff1d(np.arange(n), np.flatnonzero(np.isin(label, label[outlets])))
     if unanchored.size:
-        raise ConfigError(f"{key}.edges", edges.tolist(), f"every node connected to an outlet (not {unanchored[:5].tolist()})")
+        raise ConfigError("world.vessel", f"nodes {unanchored[:5].tolist()}", "every node connected to an outlet by edges")
 
 
 #: Flow kinds of ``world.flow.kind``.
