@@ -28,6 +28,7 @@ API_ONLY: dict[str, str] = {}
 DYNAMIC: dict[str, str] = {
     "nav/config_checks.py": "fields are the keys of its tables (tests/test_config_checks.py)",
     "nav/policy.py": "check_device(field, value): each caller names its own device key",
+    "world/flow.py": "_per_node(key, value, n): each caller names its own world.flow key",
 }
 
 _INDEX = re.compile(r"\[(\d+|\{\})\]")
