@@ -19,6 +19,7 @@ from microbot_rl.world.flow import (
     solve_network,
 )
 from microbot_rl.world.rbc_motion import RBCFlowMotion, RBCMotionParams
+from microbot_rl.world.rbc_placement import OccupancyGrid
 from microbot_rl.world.robot import RobotParams
 from tests.helpers import compose_cfg
 from tests.test_rbc_motion import assert_apart_and_inside
@@ -326,17 +327,22 @@ def test_rbcs_carried_by_the_flow_keep_their_count_never_overlap_and_re_enter_at
 def test_a_lone_rbc_moves_at_the_flow_speed_of_its_centre_and_wraps_round_the_outlet():
     vessel = StraightVessel(15, 60)
     scene = Scene(vessel, [[4.0, 0.0, 20.0]], [[0.0, 0.0, 1.0]], [1.6])
-    field = PoiseuilleTube(50.0, 15.0)
-    motion = RBCFlowMotion(scene, field, 0.02)
+    motion = RBCFlowMotion(scene, PoiseuilleTube(50.0, 15.0), 0.02)
     step = 2 * 50.0 * (1 - (4.0 / 15.0) ** 2) * 0.02
-    z = 20.0
-    reach = motion._exit_reach(scene.axes[0], 1.6)
-    for _ in range(40):
+    wrap = vessel.length - 2 * motion._exit_reach(scene.axes[0], 1.6)
+    travelled = 0.0
+    for k in range(1, 41):
+        before = scene.centres[0].copy()
         motion.sweep(np.random.default_rng(0), np.array([[0.0, 0.0, -100.0]]))
-        z += step
-        if z > vessel.length - reach:
-            z -= vessel.length - 2 * reach
-        assert scene.centres[0, 2] == pytest.approx(z, abs=1e-9)
+        dz = scene.centres[0, 2] - before[2]
+        if dz < 0:
+            dz += wrap
+        # Whole voxels per step, the rest carried over: never more than half a voxel behind.
+        assert dz / motion.grid.voxel == pytest.approx(round(dz / motion.grid.voxel), abs=1e-9)
+        travelled += dz
+        assert abs(travelled - k * step) <= 0.5 * motion.grid.voxel + 1e-9
+        assert np.array_equal(scene.centres[0, :2], before[:2])
+        assert OccupancyGrid(vessel, 0.4).fits(scene.centres[0], scene.axes[0], 1.6)  # in the lumen
     assert motion.reentered == 1
 
 

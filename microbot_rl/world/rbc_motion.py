@@ -281,7 +281,10 @@ class RBCFlowMotion(RBCMotion):
     """RBCs carried by the flow along the straight vessel, re-entering at its inlet.
 
     Each control step every RBC is offered the move ``u(c) t_c`` (``u`` the flow velocity at its
-    centre ``c``; the Poiseuille profile carries an RBC at the speed of its centre's radius). The
+    centre ``c``; the Poiseuille profile carries an RBC at the speed of its centre's radius). A move
+    along the axis is made in whole voxels of the occupancy grid, the remainder carried over to the
+    next step (so the mean speed is exact): the RBC's raster is then its old one shifted, which
+    costs no new raster (any other move is rasterised afresh). The
     RBCs are offered their moves downstream first, so an RBC moves into the room its leader has
     just left. A move that would overlap another RBC (their conservative rasters, the invariant of
     :mod:`microbot_rl.world.rbc_placement`), leave the lumen or cover a robot centre is shortened to
@@ -309,6 +312,7 @@ class RBCFlowMotion(RBCMotion):
         self.flow = flow
         self.t_c = check_range("RBCFlowMotion: t_c", t_c, 0.0, low_inclusive=False, argument=True)
         self.reentered = 0  # RBCs that left through the outlet and came back at the inlet
+        self._carry = np.zeros((scene.n_rbc, 3))  # each RBC's flow travel not yet made (a)
 
     def _exit_reach(self, axis: np.ndarray, scale: float) -> float:
         """``e``: how far (a) the RBC's raster reaches along ``z`` from its centre, plus the
@@ -328,12 +332,17 @@ class RBCFlowMotion(RBCMotion):
         if sc.n_rbc == 0:
             return 0
         robots = np.asarray(robot_positions, float).reshape(-1, 3)
-        moves = self.flow.velocity(sc.centres) * self.t_c
-        length = sc.vessel.length
+        vox = self.grid.voxel
+        if len(self._carry) != sc.n_rbc:
+            self._carry = np.zeros((sc.n_rbc, 3))
+        moves = self.flow.velocity(sc.centres) * self.t_c + self._carry
+        whole = np.rint(moves / vox)
+        axial = (whole[:, 0] == 0) & (whole[:, 1] == 0)
+        self._carry = np.where(axial[:, None], moves - whole * vox, 0.0)
         occ = self.grid.occ.reshape(-1)
         first_pose: dict[int, tuple] = {}
         for j in np.argsort(-sc.centres[:, 2], kind="stable"):
-            if not moves[j].any():
+            if axial[j] and whole[j, 2] == 0:
                 continue
             c0, a0, s = sc.centres[j].copy(), sc.axes[j], sc.scales[j]
             old = self._voxels.get(int(j))
@@ -341,20 +350,26 @@ class RBCFlowMotion(RBCMotion):
                 old, _ = self._raster(c0, a0, s)
             occ[old] = 0
             reach = self._exit_reach(a0, s)
+            placed = False
             for fraction in self.SHORTEN:
-                c1 = c0 + fraction * moves[j]
-                left = c1[2] > length - reach
+                # Along the axis by whole voxels the raster is the old one shifted: no re-raster.
+                shift = int(whole[j, 2] * fraction) if axial[j] else 0
+                if axial[j] and shift == 0:
+                    break
+                c1 = c0 + (np.array([0.0, 0.0, shift * vox]) if axial[j] else fraction * moves[j])
+                left = c1[2] > sc.vessel.length - reach
                 if left:
-                    c1[2] -= length - 2 * reach
-                new, inside = self._raster(c1, a0, s)
-                if inside and not occ[new].any() and not cells_contain(c1, a0, s, robots).any():
+                    c1[2] -= sc.vessel.length - 2 * reach
+                new, inside = self._raster(c1, a0, s) if left or not axial[j] else self._shifted(old, shift)
+                if inside and not occ[new].any() and not self._covers_robot(c1, a0, s, robots):
                     occ[new] = 1
                     self._voxels[int(j)] = new
                     sc.centres[j] = c1
-                    first_pose.setdefault(int(j), (c0, a0.copy()))
+                    first_pose[int(j)] = (c0, a0.copy())
                     self.reentered += int(left)
+                    placed = True
                     break
-            else:
+            if not placed:
                 occ[old] = 1
                 self._voxels[int(j)] = old
         if first_pose:
@@ -362,6 +377,24 @@ class RBCFlowMotion(RBCMotion):
             old_poses = [first_pose[j] for j in moved]
             self._update_grids(moved, np.array([c for c, _ in old_poses]), np.array([a for _, a in old_poses]))
         return len(first_pose)
+
+    def _shifted(self, voxels: np.ndarray, shift: int) -> tuple[np.ndarray, bool]:
+        """An RBC's raster moved by ``shift`` voxels along ``z`` (the grid's last axis), and
+        whether it stays in the lumen: the side wall does not change along a straight vessel, so
+        only the ends are tested, as :func:`_raster` tests them."""
+        g = self.grid
+        nz = g.occ.shape[2]
+        iz = voxels % nz + shift
+        lo, hi = int(iz.min()), int(iz.max())
+        z_lo, z_hi = g.origin[2] + (lo + 0.5) * g.voxel, g.origin[2] + (hi + 0.5) * g.voxel
+        inside = 0 <= lo and hi < nz and z_lo >= g.wall_pad and z_hi <= self.scene.vessel.length - g.wall_pad
+        return voxels + shift, bool(inside)
+
+    @staticmethod
+    def _covers_robot(centre: np.ndarray, axis: np.ndarray, scale: float, robots: np.ndarray) -> bool:
+        """Whether a robot centre lies in the RBC (only robots within its bounding sphere are tested)."""
+        near = ((robots - centre) ** 2).sum(axis=1) < bounding_radius(scale, 1.0) ** 2
+        return bool(near.any() and cells_contain(centre, axis, scale, robots[near]).any())
 
 
 #: How the RBCs move when ``world.rbc_motion.enabled``.
