@@ -320,13 +320,7 @@ class RBCFlowMotion(RBCMotion):
         """``e``: how far (a) the RBC's raster reaches along ``z`` from its centre, plus the
         grid's wall padding and a voxel."""
         g = self.grid
-        along = abs(axis[2])
-        return (
-            (4 * scale + g.delta) * math.sqrt(max(0.0, 1.0 - along**2))
-            + (1.3 * scale + 1.2 * g.delta) * along
-            + g.wall_pad
-            + g.voxel
-        )
+        return float(padded_extent(scale, g.delta, np.asarray(axis, dtype=np.float64))[2]) + g.wall_pad + g.voxel
 
     def sweep(self, rng: np.random.Generator, robot_positions: np.ndarray) -> int:
         """One control step of advection; returns how many RBCs moved."""
