@@ -12,3 +12,4 @@ rbc_fraction: 0.1
 seed: 0
 grid_fine: 0.5
 placement_voxel: 0.4
+placement: sequential

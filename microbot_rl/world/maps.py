@@ -6,13 +6,15 @@ import functools
 from pathlib import Path
 
 from microbot_rl.errors import CheckpointError
+from microbot_rl.world.rbc_packing import place_rbcs_packed
 from microbot_rl.world.rbc_placement import place_rbcs
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.spec import WorldSpec
 
 
 def make_scene(spec: WorldSpec, scene_dir: str | Path | None = None) -> Scene:
-    """The scene ``spec`` asks for: RBCs placed at ``spec.rbc_fraction`` by ``spec.seed``.
+    """The scene ``spec`` asks for: RBCs placed at ``spec.rbc_fraction`` by ``spec.seed``, by
+    random sequential addition or packed (``spec.placement``).
 
     With ``scene_dir`` set, the map is cached as ``<scene_dir>/<spec.name>.npz``. The name is
     derived from every field of the spec and a cached file is used only if the spec stored in
@@ -30,7 +32,8 @@ def make_scene(spec: WorldSpec, scene_dir: str | Path | None = None) -> Scene:
                 scene = None
             if scene is not None and scene.spec == spec:
                 return scene
-    scene = place_rbcs(spec.vessel, spec.rbc_fraction, spec.seed, voxel=spec.placement_voxel, grid_fine=spec.grid_fine)
+    place = place_rbcs_packed if spec.placement == "packed" else place_rbcs
+    scene = place(spec.vessel, spec.rbc_fraction, spec.seed, voxel=spec.placement_voxel, grid_fine=spec.grid_fine)
     if scene_dir is not None:
         scene.save(scene_dir)
     return scene

@@ -1,7 +1,8 @@
 """The world spec: the one description of a map, from which its name and its scene follow.
 
 A :class:`WorldSpec` holds everything that determines a placed scene (the vessel and every
-parameter of it, the requested RBC fraction, the placement seed and the grid settings). Its
+parameter of it, the requested RBC fraction, the placement method and seed and the grid
+settings). Its
 :attr:`~WorldSpec.name` is derived from every field, so two specs share a map file only if
 they ask for the same scene; :func:`microbot_rl.world.maps.make_scene` builds or loads it.
 """
@@ -12,12 +13,31 @@ import hashlib
 import json
 from typing import Any
 
-from microbot_rl.errors import check_int, check_range
+from microbot_rl.errors import ConfigError, check_int, check_range
 from microbot_rl.world.vessel import Vessel
 
 #: Highest RBC volume fraction a spec accepts. Random sequential addition of these thin discs
 #: jams near 15 % in R50 and lower in narrow vessels; placement says so within seconds.
 MAX_RBC_FRACTION = 0.25
+#: Highest fraction the packed placement accepts (:mod:`microbot_rl.world.rbc_packing`: the
+#: growth reaches it in R25 and R50 well within its sweep budget; narrower vessels jam lower).
+MAX_PACKED_FRACTION = 0.35
+#: ``world.placement``: how RBCs are placed, with the highest fraction each accepts.
+#: ``sequential`` (the default, every published map) is random sequential addition
+#: (:mod:`~microbot_rl.world.rbc_placement`); ``packed`` grows them from small
+#: (:mod:`~microbot_rl.world.rbc_packing`) and reaches physiological hematocrit.
+PLACEMENTS = {"sequential": MAX_RBC_FRACTION, "packed": MAX_PACKED_FRACTION}
+
+
+def _check_fraction(rbc_fraction: float, placement: str) -> float:
+    """``world.rbc_fraction`` within what ``placement`` can reach, else a ConfigError saying so."""
+    fraction = check_range("world.rbc_fraction", rbc_fraction, 0.0)
+    ceiling = PLACEMENTS[placement]
+    if fraction > ceiling:
+        better = [k for k, v in PLACEMENTS.items() if v >= fraction]
+        hint = f"; world.placement={better[0]} reaches it" if better else ""
+        raise ConfigError("world.rbc_fraction", rbc_fraction, f"[0.0, {ceiling}] with world.placement={placement}{hint}")
+    return fraction
 
 
 class WorldSpec:
@@ -27,19 +47,23 @@ class WorldSpec:
     config back into a config node, while a spec must stay a spec.)
 
     :param vessel: the lumen (any registered :class:`~microbot_rl.world.vessel.Vessel`)
-    :param rbc_fraction: requested RBC volume / lumen volume, in ``[0, 0.25]``
+    :param rbc_fraction: requested RBC volume / lumen volume, in ``[0, PLACEMENTS[placement]]``
     :param seed: placement seed; training maps use seeds < 1000, validation 2000-2999,
         figures and tests 3000-6999
     :param grid_fine: edge of the query grid's cells (a); speed and memory only
     :param placement_voxel: edge of the occupancy grid that keeps RBCs apart (a)
+    :param placement: ``sequential`` or ``packed`` (:data:`PLACEMENTS`); a sequential spec's
+        dict, digest and name are those it had before the field existed, so every map placed
+        then keeps its file
     """
 
-    __slots__ = ("grid_fine", "placement_voxel", "rbc_fraction", "seed", "vessel")
+    __slots__ = ("grid_fine", "placement", "placement_voxel", "rbc_fraction", "seed", "vessel")
     vessel: Vessel
     rbc_fraction: float
     seed: int
     grid_fine: float
     placement_voxel: float
+    placement: str
 
     def __init__(
         self,
@@ -48,12 +72,16 @@ class WorldSpec:
         seed: int = 0,
         grid_fine: float = 0.5,
         placement_voxel: float = 0.4,
+        placement: str = "sequential",
     ) -> None:
         if not isinstance(vessel, Vessel):
             raise TypeError(f"world.vessel must be a Vessel, not {type(vessel).__name__}")
+        if placement not in PLACEMENTS:
+            raise ConfigError("world.placement", placement, " or ".join(PLACEMENTS))
         values = {
             "vessel": vessel,
-            "rbc_fraction": check_range("world.rbc_fraction", rbc_fraction, 0.0, MAX_RBC_FRACTION),
+            "placement": placement,
+            "rbc_fraction": _check_fraction(rbc_fraction, placement),
             "seed": check_int("world.seed", seed, 0),
             "grid_fine": check_range("world.grid_fine", grid_fine, 0.1, 10.0),
             "placement_voxel": check_range("world.placement_voxel", placement_voxel, 0.05, 2.0),
@@ -74,28 +102,34 @@ class WorldSpec:
         return (
             f"WorldSpec({self.vessel!r}, rbc_fraction={self.rbc_fraction!r}, "
             f"seed={self.seed!r}, grid_fine={self.grid_fine!r}, "
-            f"placement_voxel={self.placement_voxel!r})"
+            f"placement_voxel={self.placement_voxel!r}"
+            + ("" if self.placement == "sequential" else f", placement={self.placement!r}")
+            + ")"
         )
 
     def __reduce__(self):
-        return (WorldSpec, (self.vessel, self.rbc_fraction, self.seed, self.grid_fine, self.placement_voxel))
+        return (WorldSpec, (self.vessel, self.rbc_fraction, self.seed, self.grid_fine, self.placement_voxel, self.placement))
 
     def replace(self, **changes: Any) -> WorldSpec:
         """A copy with some fields changed (validated again)."""
-        fields = {k: getattr(self, k) for k in ("vessel", "rbc_fraction", "seed", "grid_fine", "placement_voxel")}
+        fields = {k: getattr(self, k) for k in ("vessel", "rbc_fraction", "seed", "grid_fine", "placement_voxel", "placement")}
         unknown = set(changes) - set(fields)
         if unknown:
             raise TypeError(f"WorldSpec has no field {sorted(unknown)[0]!r}")
         return WorldSpec(**{**fields, **changes})
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        """The fields; ``placement`` only where it is not the default ``sequential``."""
+        d = {
             "vessel": self.vessel.to_dict(),
             "rbc_fraction": self.rbc_fraction,
             "seed": self.seed,
             "grid_fine": self.grid_fine,
             "placement_voxel": self.placement_voxel,
         }
+        if self.placement != "sequential":
+            d["placement"] = self.placement
+        return d
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> WorldSpec:

@@ -1,0 +1,227 @@
+"""Packed RBC placement (world.placement=packed): physiological hematocrit without overlaps."""
+
+import math
+
+import numpy as np
+import pytest
+
+from microbot_rl import ConfigError, CurvedVessel, PlacementError, Scene, StraightVessel, WorldSpec, make_scene, place_rbcs
+from microbot_rl.world.rbc import SCALE_MIN, rbc_volume
+from microbot_rl.world.rbc_motion import RBCMotion
+from microbot_rl.world.rbc_packing import overlapping_pairs, pack_rbc_arrays, place_rbcs_packed
+from microbot_rl.world.rbc_placement import OccupancyGrid, draw_scales
+from microbot_rl.world.vessel import Vessel
+
+
+class YVessel(Vessel):
+    """A bifurcation known only through the generic API (no compiled kind): a parent tube of
+    radius ``r0`` along z from 0 to ``h``, two children of Murray radius ``r0 / 2^(1/3)``
+    leaving its end at +-``angle`` in the xz plane, each of length ``h``; lumen = the union of
+    the three capsules, clipped to the parent's inlet plane ``z >= 0``."""
+
+    kind = -1
+    name = "test_y"
+
+    def __init__(self, r0: float = 25.0, h: float = 100.0, angle: float = 0.5) -> None:
+        self.r0, self.h, self.angle = r0, h, angle
+        self.r1 = r0 / 2 ** (1 / 3)
+        top = np.array([0.0, 0.0, h])
+        self.segments = [(np.zeros(3), top, r0)] + [
+            (top, top + h * np.array([math.sin(a), 0.0, math.cos(a)]), self.r1) for a in (angle, -angle)
+        ]
+
+    @property
+    def params(self) -> np.ndarray:
+        return np.zeros(1)
+
+    def _depth(self, pts: np.ndarray) -> np.ndarray:
+        """Signed distance inside the lumen (> 0 inside), exact for the union of capsules."""
+        best = np.full(len(pts), -np.inf)
+        for p, q, r in self.segments:
+            u = q - p
+            t = np.clip((pts - p) @ u / (u @ u), 0.0, 1.0)
+            best = np.maximum(best, r - np.linalg.norm(pts - p - t[:, None] * u, axis=1))
+        return np.minimum(best, pts[:, 2])
+
+    def outside(self, points: np.ndarray, wall_pad: float = 1.0, end_pad: float = 0.0) -> np.ndarray:
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        return (self._depth(pts) < max(wall_pad, end_pad)).reshape(np.shape(points)[:-1])
+
+    def volume(self) -> float:
+        rng = np.random.default_rng(0)
+        low, high = self.bounds()
+        pts = rng.uniform(low, high, (400_000, 3))
+        return float(np.prod(high - low) * np.mean(self._depth(pts) > 0))
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        ends = np.array([q for _, q, _ in self.segments])
+        return np.array([ends[:, 0].min() - self.r0, -self.r0, 0.0]), np.array(
+            [ends[:, 0].max() + self.r0, self.r0, ends[:, 2].max() + self.r0]
+        )
+
+    def to_dict(self) -> dict:
+        return {"type": self.name, "r0": self.r0, "h": self.h, "angle": self.angle}
+
+    def label(self) -> str:
+        return f"Y{self.r0:g}"
+
+
+def in_rbc(pts: np.ndarray, centre: np.ndarray, axis: np.ndarray, scale: float) -> np.ndarray:
+    """The unpadded shape (rbc.py's rule, written again in numpy): ``rho < 4 s`` and
+    ``|h| < 0.5 s + 0.2 rho``."""
+    d = pts - centre
+    h = d @ axis
+    rho = np.sqrt(np.maximum((d * d).sum(axis=1) - h * h, 0.0))
+    return (rho < 4 * scale) & (np.abs(h) < 0.5 * scale + 0.2 * rho)
+
+
+def assert_no_overlap(vessel: Vessel, centres, axes, scales, rng, per_rbc: int = 60, grid_replay: bool = True) -> None:
+    """No RBC overlaps another or crosses the wall: (1) pairwise, the placement's own test (the
+    conservative rasters of every pair share no voxel); (2) the occupancy grid rebuilt from
+    scratch accepts every RBC in turn (what RBCMotion starts from); (3) brute force: points
+    drawn inside each RBC lie in no other RBC and inside the lumen."""
+    assert len(overlapping_pairs(vessel, centres, axes, scales)) == 0
+    if grid_replay:
+        grid = OccupancyGrid(vessel, 0.4)
+        for c, a, s in zip(centres, axes, scales, strict=True):
+            assert grid.fits(c, a, s)
+            grid.mark(c, a, s)
+    pts, owner = [], []
+    for j, (c, a, s) in enumerate(zip(centres, axes, scales, strict=True)):
+        cand = c + rng.uniform(-4 * s, 4 * s, size=(per_rbc * 10, 3))
+        cand = cand[in_rbc(cand, c, a, s)][:per_rbc]
+        pts.append(cand)
+        owner.append(np.full(len(cand), j))
+    pts, owner = np.concatenate(pts), np.concatenate(owner)
+    assert len(pts) > 0.9 * per_rbc * len(scales)
+    for j, (c, a, s) in enumerate(zip(centres, axes, scales, strict=True)):
+        near = np.linalg.norm(pts - c, axis=1) < 4.2 * s
+        hit = in_rbc(pts[near], c, a, s) & (owner[near] != j)
+        assert not hit.any(), f"RBC {j} overlaps RBC {owner[near][hit][0]}"
+    assert not vessel.outside(pts, wall_pad=0.0, end_pad=0.0).any()
+
+
+def assert_fraction_met(vessel: Vessel, scales: np.ndarray, fraction: float) -> None:
+    """Within half the smallest RBC's volume of the request."""
+    achieved = float(np.sum(rbc_volume(scales)) / vessel.volume())
+    assert abs(achieved - fraction) <= 0.5 * rbc_volume(SCALE_MIN) / vessel.volume() + 1e-12
+
+
+@pytest.mark.parametrize(
+    "radius, length, fraction, seed",
+    [(12, 100, 0.10, 0), (12, 100, 0.10, 3), (25, 60, 0.25, 0)],
+    ids=["R12_f10_s0", "R12_f10_s3", "R25_f25"],
+)
+def test_packed_reaches_hematocrit_without_overlap(radius, length, fraction, seed, rng):
+    vessel = StraightVessel(radius, length)
+    scene = place_rbcs_packed(vessel, fraction, seed)
+    assert scene.spec == WorldSpec(vessel, fraction, seed, placement="packed")
+    assert np.all((scene.scales >= 1.5) & (scene.scales <= 2.0))
+    assert_fraction_met(vessel, scene.scales, fraction)
+    assert_no_overlap(vessel, scene.centres, scene.axes, scene.scales, rng)
+
+
+def test_packed_fills_a_curved_vessel(rng):
+    vessel = CurvedVessel(amplitude=15.0, length=80.0)
+    scene = place_rbcs_packed(vessel, 0.20, seed=2)
+    assert_fraction_met(vessel, scene.scales, 0.20)
+    assert_no_overlap(vessel, scene.centres, scene.axes, scene.scales, rng)
+
+
+def test_packed_works_on_any_vessel_through_its_generic_api(rng):
+    """A bifurcation the compiled kernels know nothing about (kind -1): the packing reads it only
+    through outside, sample_inside, volume and bounds."""
+    vessel = YVessel(r0=20.0, h=60.0)
+    packed = pack_rbc_arrays(vessel, 0.20, seed=1)
+    assert_fraction_met(vessel, packed.scales, 0.20)
+    assert_no_overlap(vessel, packed.centres, packed.axes, packed.scales, rng, grid_replay=False)
+    # RBCs sit in both children, not only in the parent.
+    assert np.sum(packed.centres[:, 0] > 25) > 3 and np.sum(packed.centres[:, 0] < -25) > 3
+
+
+def test_packing_is_deterministic_for_a_seed_with_the_sequential_sizes():
+    vessel = StraightVessel(12.0, 60.0)
+    a = pack_rbc_arrays(vessel, 0.1, seed=5)
+    b = pack_rbc_arrays(vessel, 0.1, seed=5)
+    c = pack_rbc_arrays(vessel, 0.1, seed=6)
+    for x, y in ((a.centres, b.centres), (a.axes, b.axes), (a.scales, b.scales)):
+        assert np.array_equal(x, y)
+    assert not np.array_equal(a.centres[: len(c.centres)], c.centres[: len(a.centres)])
+    # the same scales the sequential placement draws for the seed
+    np.testing.assert_array_equal(a.scales, draw_scales(np.random.default_rng(5), 0.1 * vessel.volume()))
+
+
+def test_sequential_stays_the_default_with_the_same_names_and_maps(tmp_path):
+    vessel = StraightVessel(25.0, 60.0)
+    spec = WorldSpec(vessel, 0.05, 3)
+    assert spec.placement == "sequential" and "placement" not in spec.to_dict()
+    assert spec == WorldSpec(vessel, 0.05, 3, placement="sequential")
+    assert spec.name == WorldSpec(vessel, 0.05, 3, placement="sequential").name
+    seq = make_scene(spec)
+    ref = place_rbcs(vessel, 0.05, seed=3)
+    assert np.array_equal(seq.centres, ref.centres) and np.array_equal(seq.scales, ref.scales)
+    packed_spec = spec.replace(placement="packed")
+    assert packed_spec.name != spec.name and packed_spec.to_dict()["placement"] == "packed"
+    assert "placement='packed'" in repr(packed_spec) and "placement=" not in repr(spec)
+    packed = make_scene(packed_spec, tmp_path)
+    ref = place_rbcs_packed(vessel, 0.05, seed=3)
+    assert np.array_equal(packed.centres, ref.centres) and not np.array_equal(packed.centres[:3], seq.centres[:3])
+    back = Scene.load(tmp_path / f"{packed_spec.name}.npz")
+    assert back.spec == packed_spec and WorldSpec.from_dict(packed_spec.to_dict()) == packed_spec
+
+
+@pytest.mark.parametrize(
+    "make, field, words",
+    [
+        (lambda: WorldSpec(StraightVessel(50, 100), 0.4, 0, placement="packed"), "world.rbc_fraction", "packed"),
+        (lambda: place_rbcs_packed(StraightVessel(50, 100), 0.5, 0), "world.rbc_fraction", "packed"),
+        (lambda: WorldSpec(StraightVessel(50, 100), 0.3, 0), "world.rbc_fraction", "world.placement=packed reaches it"),
+        (lambda: WorldSpec(StraightVessel(50, 100), 0.1, 0, placement="lattice"), "world.placement", "sequential or packed"),
+    ],
+    ids=["packed_above_ceiling", "packed_half", "sequential_above_ceiling", "unknown_method"],
+)
+def test_an_impossible_request_is_a_config_error_before_work(make, field, words):
+    with pytest.raises(ConfigError) as e:
+        make()
+    assert e.value.field == field and words in str(e.value)
+
+
+def test_a_jammed_growth_names_the_fraction_it_reached():
+    with pytest.raises(PlacementError, match=r"world\.rbc_fraction = 0\.3 cannot be reached.*world\.rbc_fraction <= 0\.\d+"):
+        place_rbcs_packed(StraightVessel(12.0, 40.0), 0.3, seed=0, max_sweeps=20)
+
+
+def test_moving_rbcs_keep_a_packed_map_free_of_overlaps(rng):
+    scene = place_rbcs_packed(StraightVessel(12.0, 60.0), 0.15, seed=4)
+    motion = RBCMotion(scene, step=0.3, tilt=0.05, moves_per_step=40)
+    accepted = sum(motion.sweep(rng, np.array([[0.0, 0.0, -50.0]])) for _ in range(5))
+    assert accepted > 0
+    assert_no_overlap(scene.vessel, scene.centres, scene.axes, scene.scales, rng, per_rbc=30)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", list(range(12)) + list(range(3000, 3006)))
+def test_r12_reaches_ten_percent_on_every_seed(seed, rng):
+    """Random sequential addition jams at 9.4-9.8 % on half of these; the figure maps use
+    H = 500 and seeds 3000-3005."""
+    vessel = StraightVessel(12.0, 500.0)
+    packed = pack_rbc_arrays(vessel, 0.10, seed)
+    assert_fraction_met(vessel, packed.scales, 0.10)
+    assert_no_overlap(vessel, packed.centres, packed.axes, packed.scales, rng, per_rbc=30)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "vessel, fraction",
+    [
+        (StraightVessel(25.0, 200.0), 0.25),
+        (StraightVessel(50.0, 100.0), 0.25),
+        (CurvedVessel(amplitude=15.0), 0.20),
+        (YVessel(r0=25.0, h=100.0), 0.20),
+    ],
+    ids=["R25_f25", "R50_f25", "curved_f20", "Y_f20"],
+)
+def test_packed_reaches_physiological_hematocrit(vessel, fraction, rng):
+    packed = pack_rbc_arrays(vessel, fraction, seed=0)
+    assert_fraction_met(vessel, packed.scales, fraction)
+    assert_no_overlap(vessel, packed.centres, packed.axes, packed.scales, rng, per_rbc=20, grid_replay=vessel.kind >= 0)
