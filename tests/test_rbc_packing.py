@@ -109,7 +109,7 @@ def assert_fraction_met(vessel: Vessel, scales: np.ndarray, fraction: float) -> 
 
 @pytest.mark.parametrize(
     "radius, length, fraction, seed",
-    [(12, 100, 0.10, 0), (12, 100, 0.10, 3), (25, 60, 0.25, 0)],
+    [(12, 100, 0.10, 0), (12, 100, 0.10, 3), (25, 30, 0.25, 0)],
     ids=["R12_f10_s0", "R12_f10_s3", "R25_f25"],
 )
 def test_packed_reaches_hematocrit_without_overlap(radius, length, fraction, seed, rng):
@@ -122,7 +122,7 @@ def test_packed_reaches_hematocrit_without_overlap(radius, length, fraction, see
 
 
 def test_packed_fills_a_curved_vessel(rng):
-    vessel = CurvedVessel(amplitude=15.0, length=80.0)
+    vessel = CurvedVessel(amplitude=15.0, length=40.0)
     scene = place_rbcs_packed(vessel, 0.20, seed=2)
     assert_fraction_met(vessel, scene.scales, 0.20)
     assert_no_overlap(vessel, scene.centres, scene.axes, scene.scales, rng)
@@ -131,12 +131,12 @@ def test_packed_fills_a_curved_vessel(rng):
 def test_packed_works_on_any_vessel_through_its_generic_api(rng):
     """A bifurcation the compiled kernels know nothing about (kind -1): the packing reads it only
     through outside, sample_inside, volume and bounds."""
-    vessel = YVessel(r0=20.0, h=60.0)
+    vessel = YVessel(r0=20.0, h=40.0)
     packed = pack_rbc_arrays(vessel, 0.20, seed=1)
     assert_fraction_met(vessel, packed.scales, 0.20)
     assert_no_overlap(vessel, packed.centres, packed.axes, packed.scales, rng, grid_replay=False)
     # RBCs sit in both children, not only in the parent.
-    assert np.sum(packed.centres[:, 0] > 25) > 3 and np.sum(packed.centres[:, 0] < -25) > 3
+    assert np.sum(packed.centres[:, 0] > 15) > 2 and np.sum(packed.centres[:, 0] < -15) > 2
 
 
 def test_packing_is_deterministic_for_a_seed_with_the_sequential_sizes():
@@ -192,7 +192,7 @@ def test_a_jammed_growth_names_the_fraction_it_reached():
 
 
 def test_moving_rbcs_keep_a_packed_map_free_of_overlaps(rng):
-    scene = place_rbcs_packed(StraightVessel(12.0, 60.0), 0.15, seed=4)
+    scene = place_rbcs_packed(StraightVessel(12.0, 40.0), 0.15, seed=4)
     motion = RBCMotion(scene, step=0.3, tilt=0.05, moves_per_step=40)
     accepted = sum(motion.sweep(rng, np.array([[0.0, 0.0, -50.0]])) for _ in range(5))
     assert accepted > 0

@@ -15,7 +15,9 @@ Lubachevsky-Stillinger compression:
    factor (grown 1.5x on success, halved on failure); growth is capped at ``(lambda_min +
    GROWTH_LEAD) s_j``, ``lambda_min`` the smallest ``sigma_j / s_j``, so the RBCs grow
    together and none is caged by full-size neighbours; the step adapts to 30-50 % acceptance;
-4. it stops when every RBC has its full scale, or raises :class:`PlacementError` when
+4. while ``lambda_min`` stalls, the few smallest RBCs try random poses elsewhere in the lumen
+   at 2 % more than their scale (:data:`RELOCATE_AFTER`): a caged RBC may find a larger hole;
+5. it stops when every RBC has its full scale, or raises :class:`PlacementError` when
    ``lambda_min`` stalls for :data:`STALL_SWEEPS` sweeps (the packing has jammed).
 
 Why growth rather than inserting every RBC at full size and relaxing the overlaps away: a move
@@ -63,6 +65,10 @@ START_FRACTION = 0.05
 GROWTH_LEAD = 0.05
 #: Sweeps without growth of the smallest RBC (by 1e-3 of its scale) that count as jammed.
 STALL_SWEEPS = 300
+#: While the smallest RBC stalls, every this many sweeps the smallest :data:`RELOCATE_COUNT`
+#: RBCs try random poses elsewhere (a caged RBC may find a larger hole than its neighbours open).
+RELOCATE_AFTER = 10
+RELOCATE_COUNT = 3
 #: Highest growth factor per trial.
 MAX_GROWTH = 0.2
 #: Margin (a) by which the cylinder bounding an RBC's raster is grown before a voxel column is
@@ -285,6 +291,8 @@ def pack_rbc_arrays(
             best, stalled = lam, 0
         else:
             stalled += 1
+            if stalled % RELOCATE_AFTER == 0:
+                _relocate_laggards(vessel, rng, args, rbcs, full)
         cap = min(1.0, lam + GROWTH_LEAD)
         order = rng.permutation(n)
         noise = rng.standard_normal((n, 6))
@@ -293,6 +301,20 @@ def pack_rbc_arrays(
         step = min(3.0, max(0.02, step * (1.1 if rate > 0.5 else 0.9 if rate < 0.3 else 1.0)))
         sweeps += 1
     return PackingResult(rbcs[:, :3].copy(), rbcs[:, 3:6].copy(), full, sweeps)
+
+
+def _relocate_laggards(vessel: Vessel, rng: np.random.Generator, args: tuple, rbcs: np.ndarray, full: np.ndarray) -> None:
+    """Move each of the :data:`RELOCATE_COUNT` smallest RBCs (relative to full size), caged
+    where it is, to the first of random poses in the lumen where it fits 2 % larger (it stays
+    where it was if none does)."""
+    for j in np.argsort(rbcs[:, 6] / full, kind="stable")[:RELOCATE_COUNT]:
+        old = rbcs[j : j + 1].copy()
+        _visit(*args, old, j + 1, 2)
+        rbcs[j, 6] = min(full[j], 1.02 * old[0, 6])
+        candidates = np.hstack([vessel.sample_inside(rng, 1024, 0.0), random_axes(rng, 1024)])
+        if _insert(*args, rbcs, j, candidates) < 0:
+            rbcs[j] = old[0]
+            _visit(*args, old, j + 1, 1)
 
 
 def _insert_all(vessel: Vessel, rng: np.random.Generator, args: tuple, rbcs: np.ndarray, fraction: float, seed: int) -> None:
