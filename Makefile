@@ -11,7 +11,7 @@ export OMP_NUM_THREADS ?= 1
 # glibc keeps freed buffers mapped instead of returning them to the OS on every torch op.
 TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296 NUMBA_NUM_THREADS=1
 
-.PHONY: help install test test-slow lint bench bench-training bench-figures clean train-freespace train-vessel eval-lowlevel validate \
+.PHONY: help install test test-slow lint bench bench-placement bench-training bench-figures clean train-freespace train-vessel eval-lowlevel validate \
 	figures fig2 fig3 fig4 lookahead recovery train-robust
 # A figure: its cases as parallel Hydra jobs (joblib, 2 workers), then aggregate, then plot.
 cases = $(shell $(PY) -c "from omegaconf import OmegaConf as O; print(','.join(O.load('conf/figure/$(1).yaml').cases))" 2>/dev/null)
@@ -51,6 +51,9 @@ test-slow: $(STAMP) ## the slow end-to-end checks (marker `slow`)
 
 bench: $(STAMP) ## simulator throughput -> results/bench/simulator.csv
 	$(PY) -m microbot_rl.cli.bench --out results/bench/simulator.csv
+
+bench-placement: $(STAMP) ## RBC placement times (sequential, packed hematocrit) on one core -> results/bench/placement.csv
+	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.bench_placement --out results/bench/placement.csv
 
 bench-training: $(STAMP) ## DDPG+HER gradient steps/s vs batch, threads, allocator -> results/bench/training.csv
 	$(PY) -m microbot_rl.cli.bench_training --out results/bench/training.csv
