@@ -4,7 +4,7 @@ vessel:
   _target_: microbot_rl.world.vessel.StraightVessel
   radius: 50.0
   length: 100.0
-rbc_fraction: 0.1      # RBC volume / lumen volume: sequential <= 0.25 (jams near 0.15 in R50), packed <= 0.35
+rbc_fraction: 0.1      # RBC volume / lumen volume: sequential <= 0.25 (jams near 0.15 in R50), packed <= 0.30
 seed: 0                # placement seed: training < 1000, validation 2000-2999, figures 3000-6999
 grid_fine: 0.5         # a; query grid (speed/memory only, never changes an answer)
 placement_voxel: 0.4   # a; occupancy grid used to keep RBCs apart

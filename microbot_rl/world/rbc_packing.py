@@ -24,7 +24,9 @@ Why growth rather than inserting every RBC at full size and relaxing the overlap
 is accepted only if the RBC overlaps nothing, so the state is overlap-free after every move,
 the test of a move is the same exact one as sequential addition's (a partial packing is valid
 at any time), and only one overlap test is needed, not an overlap measure for these nonconvex
-discs. Compression from a dilute fluid keeps it an isotropic fluid up to well above 25 %.
+discs. Growth from a dilute fluid reaches 25 % in R25 and R50 and 10 % in R12 on every seed
+tested (``tests/test_rbc_packing.py``); above :data:`~microbot_rl.world.spec.MAX_PACKED_FRACTION`
+a request is refused before any work.
 
 The overlap test is the occupancy grid's (:class:`OccupancyGrid`, the same voxel edge, origin,
 conservative raster and wall rule): each RBC marks every voxel whose centre lies within half a

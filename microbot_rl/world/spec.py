@@ -19,9 +19,10 @@ from microbot_rl.world.vessel import Vessel
 #: Highest RBC volume fraction a spec accepts. Random sequential addition of these thin discs
 #: jams near 15 % in R50 and lower in narrow vessels; placement says so within seconds.
 MAX_RBC_FRACTION = 0.25
-#: Highest fraction the packed placement accepts (:mod:`microbot_rl.world.rbc_packing`: the
-#: growth reaches it in R25 and R50 well within its sweep budget; narrower vessels jam lower).
-MAX_PACKED_FRACTION = 0.35
+#: Highest fraction the packed placement accepts (:mod:`microbot_rl.world.rbc_packing`). It
+#: reaches 25 % in R25 and R50 (tested); above, the growth may jam first (a short R25 H40
+#: jammed near 28 %), which :class:`PlacementError` reports with the fraction reached.
+MAX_PACKED_FRACTION = 0.30
 #: ``world.placement``: how RBCs are placed, with the highest fraction each accepts.
 #: ``sequential`` (the default, every published map) is random sequential addition
 #: (:mod:`~microbot_rl.world.rbc_placement`); ``packed`` grows them from small
