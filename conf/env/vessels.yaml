@@ -19,4 +19,5 @@ task:
 max_episode_steps: 100
 render_mode: null        # rgb_array: env.render() returns a frame (RecordVideo)
 scene_dir: ${paths.scene_dir}
+history: 0               # control steps of motion memory in the observation (0: none, the paper's)
 rbc_motion: ${world.rbc_motion}   # still unless world/rbc_motion=brownian

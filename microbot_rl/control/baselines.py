@@ -48,6 +48,9 @@ class DirectSteering:
     def __init__(self, physics: RobotParams) -> None:
         self.physics = physics
 
+    def reset(self, pos: np.ndarray) -> None:
+        """Stateless: nothing to forget."""
+
     def act(self, pos, ori, voxels, targets):
         return steer_towards(ori, targets - pos, self.physics)
 
@@ -215,6 +218,9 @@ class PointRouteOracle:
             return np.concatenate([r.targets(pos[b : b + 1]) for b, r in enumerate(routes)])
 
         return targets
+
+    def reset(self, pos: np.ndarray) -> None:
+        """Stateless: nothing to forget."""
 
     def act(self, pos, ori, voxels, targets):
         return steer_towards(ori, targets - pos, self.physics)

@@ -12,4 +12,7 @@ class Controller(Protocol):
 
     needs_voxels: bool
 
+    def reset(self, pos: np.ndarray) -> None:
+        """A new batch of robots starts at ``pos`` (a controller with memory forgets)."""
+
     def act(self, pos: np.ndarray, ori: np.ndarray, voxels: np.ndarray | None, targets: np.ndarray) -> np.ndarray: ...

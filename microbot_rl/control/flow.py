@@ -63,6 +63,9 @@ class FlowRemapped:
         self.flow = np.asarray(physics.flow, dtype=np.float64)
         self.v_sp = physics.v_sp
 
+    def reset(self, pos: np.ndarray) -> None:
+        self.controller.reset(pos)
+
     def act(self, pos, ori, voxels, targets):
         rel = targets - pos
         dist = np.linalg.norm(rel, axis=1, keepdims=True)

@@ -7,20 +7,51 @@ import torch
 from stable_baselines3.common.policies import BasePolicy
 
 from microbot_rl.errors import check_int
-from microbot_rl.nav.observation import build_observation
+from microbot_rl.nav.observation import MotionHistory, build_observation, history_length
 from microbot_rl.nav.policy import LoadedPolicy
+from microbot_rl.world.robot import RobotParams
 
 
 class LearnedController:
-    """The trained low-level policy (a :class:`LoadedPolicy` or an SB3 policy)."""
+    """The trained low-level policy (a :class:`LoadedPolicy` or an SB3 policy).
+
+    A policy with memory (an observation space with a ``history`` key) gets each robot's
+    :class:`~microbot_rl.nav.observation.MotionHistory`, kept here from the positions it is
+    shown and the actions it returned: :meth:`reset` starts a new batch (the rollout calls it),
+    and a batch of another size starts one too.
+
+    :param policy: the policy
+    :param physics: the episodes' robot parameters (their ``v_sp t_c`` is the history's unit);
+        default: a loaded policy's training physics
+    """
 
     needs_voxels = True
 
-    def __init__(self, policy: LoadedPolicy | BasePolicy) -> None:
+    def __init__(self, policy: LoadedPolicy | BasePolicy, physics: RobotParams | None = None) -> None:
         self.policy = policy
+        k = history_length(getattr(policy, "model", policy).observation_space)
+        physics = physics or getattr(policy, "physics", None) or RobotParams()
+        self.history = MotionHistory(k, physics.step_length) if k else None
+        self._last_actions: np.ndarray | None = None
+
+    def reset(self, pos: np.ndarray) -> None:
+        if self.history is not None:
+            self.history.reset(pos)
+        self._last_actions = None
+
+    def observe(self, pos, ori, voxels, targets) -> dict[str, np.ndarray]:
+        """The observation the policy acts on (recording the robots' last step first)."""
+        if self.history is None:
+            return build_observation(pos, ori, voxels, targets)
+        if self.history.n_robots != len(pos) or self._last_actions is None:
+            self.history.reset(pos)
+        else:
+            self.history.record(pos, self._last_actions)
+        return build_observation(pos, ori, voxels, targets, self.history)
 
     def act(self, pos, ori, voxels, targets):
-        actions, _ = self.policy.predict(build_observation(pos, ori, voxels, targets), deterministic=True)
+        actions, _ = self.policy.predict(self.observe(pos, ori, voxels, targets), deterministic=True)
+        self._last_actions = np.clip(actions, -1.0, 1.0)
         return actions
 
 
@@ -51,7 +82,7 @@ class CriticSearchController(LearnedController):
         self.physics = getattr(policy, "physics", None)
 
     def act(self, pos, ori, voxels, targets):
-        obs = build_observation(pos, ori, voxels, targets)
+        obs = self.observe(pos, ori, voxels, targets)
         model = self.model
         model.set_training_mode(False)
         with torch.no_grad():
@@ -67,4 +98,5 @@ class CriticSearchController(LearnedController):
             i = q.argmax(1)
             i = torch.where(q[torch.arange(n), i] > q[:, 0] + self.margin, i, torch.zeros_like(i))
             best = cand[torch.arange(n), i]
-        return best.cpu().numpy().astype(np.float32)
+        self._last_actions = best.cpu().numpy().astype(np.float32)
+        return self._last_actions

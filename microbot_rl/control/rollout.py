@@ -44,6 +44,7 @@ def rollout(
     moving_scene, motion = rbc_motion.start(scene, physics.t_c)
     sim = Simulator(moving_scene, physics, n_robots=len(starts), seed=seed, motion=motion)
     sim.reset(starts, orientations)
+    controller.reset(sim.pos)
     traj = [sim.pos.copy()]
     for _ in range(max_steps):
         tgt = targets(sim.pos)

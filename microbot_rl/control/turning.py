@@ -83,6 +83,9 @@ class TurningRescaled:
         self.needs_voxels = controller.needs_voxels
         self.scale = turning_scale(trained, physics)
 
+    def reset(self, pos: np.ndarray) -> None:
+        self.controller.reset(pos)
+
     def act(self, pos, ori, voxels, targets):
         virtual = pos + (targets - pos) / self.scale
         return self.controller.act(pos, ori, voxels, virtual)

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 
 from microbot_rl.errors import ConfigError, check_int
-from microbot_rl.nav.observation import build_observation, observation_space
+from microbot_rl.nav.observation import MotionHistory, build_observation, observation_space
 from microbot_rl.nav.render import FrameCanvas, render_state
 from microbot_rl.nav.task import ReachTarget
 from microbot_rl.world.rbc import random_axes
@@ -36,7 +36,10 @@ class MicrobotNavEnv(gym.Env):
     - ``voxels``: the sensor cube (default 11^3 voxels of 2.5 a, aligned with ``p, q1, q2``),
       bit-packed uint8 (see :mod:`microbot_rl.nav.observation`);
     - ``achieved_goal``: robot position (a, lab frame);
-    - ``desired_goal``: target position (a, lab frame).
+    - ``desired_goal``: target position (a, lab frame);
+    - ``history`` (with ``history = k > 0``): the last ``k`` displacements (in free steps
+      ``v_sp t_c``, current steering frame) and actions, most recent first
+      (:class:`~microbot_rl.nav.observation.MotionHistory`).
 
     **Reward** ``-1`` per control step (``t_c = 0.02 tau``) while the inf-norm distance to the
     target is ``>= arrival_threshold`` (3 a in training), ``0`` when within it. Computed by the
@@ -70,6 +73,7 @@ class MicrobotNavEnv(gym.Env):
     :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``; default still);
         each episode moves a fresh copy of its placed map
     :param render_mode: None or ``"rgb_array"`` (see Render)
+    :param history: control steps of motion memory in the observation (0: none, the paper's)
     """
 
     # 16 fps, a power of two: RecordVideo's moviepy places frames at k / fps, exact only then;
@@ -88,6 +92,7 @@ class MicrobotNavEnv(gym.Env):
         max_episode_steps: int | None = 150,
         rbc_motion: RBCMotionParams = STILL,
         render_mode: str | None = None,
+        history: int = 0,
     ) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -110,7 +115,8 @@ class MicrobotNavEnv(gym.Env):
         self.max_episode_steps = max_episode_steps
         if max_episode_steps is not None:
             self.max_episode_steps = check_int("env.max_episode_steps", max_episode_steps, 1)
-        self.observation_space = observation_space(self.sensor)
+        self.observation_space = observation_space(self.sensor, history=history)
+        self._history = MotionHistory(history, self.physics.step_length) if history else None
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self._sims = [Simulator(s, self.physics, n_robots=1) for s in self.scenes]
         self._sim = self._sims[0]
@@ -137,7 +143,8 @@ class MicrobotNavEnv(gym.Env):
     def _obs(self) -> dict[str, np.ndarray]:
         sim = self._sim
         voxels = self.sensor.sense(sim.scene.arrays, sim.pos, sim.ori)
-        return {k: v[0] for k, v in build_observation(sim.pos, sim.ori, voxels, self._target).items()}
+        obs = build_observation(sim.pos, sim.ori, voxels, self._target, self._history)
+        return {k: v[0] for k, v in obs.items()}
 
     def _info(self, collided: bool = False) -> dict[str, Any]:
         d = float(self.task.distance(self._sim.pos[0], self._target[0]))
@@ -164,11 +171,16 @@ class MicrobotNavEnv(gym.Env):
             start = free[0] if len(free) else None
         self._target = self.task.sample_target(rng, scene, start)[None]
         self._sim.reset(start[None], random_axes(rng, 1))
+        if self._history is not None:
+            self._history.reset(self._sim.pos)
         self._steps = 0
         return self._obs(), self._info()
 
     def step(self, action):
-        collided = bool(self._sim.step(np.asarray(action, dtype=np.float64)[None])[0])
+        action = np.asarray(action, dtype=np.float64)[None]
+        collided = bool(self._sim.step(action)[0])
+        if self._history is not None:
+            self._history.record(self._sim.pos, np.clip(action, -1.0, 1.0))
         self._steps += 1
         obs = self._obs()
         reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], {}))

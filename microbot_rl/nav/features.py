@@ -77,10 +77,11 @@ def conv_trunk(arch: str, size: int) -> nn.Sequential:
 
 
 class VoxelTargetExtractor(BaseFeaturesExtractor):
-    """Voxel cube -> conv trunk; ``[p, target in robot frame]`` -> dense branch; concatenated.
+    """Voxel cube -> conv trunk; ``[p, target in robot frame, history]`` -> dense branch;
+    concatenated.
 
     :param observation_space: the env's Dict space (keys ``observation``, ``voxels``,
-        ``achieved_goal``, ``desired_goal``)
+        ``achieved_goal``, ``desired_goal`` and, for a policy with memory, ``history``)
     :param sensor_size: voxels per cube edge
     :param arch: conv trunk, ``cpu`` (default) or ``paper``
     :param vector_dim: width of the dense branch (authors: 256)
@@ -99,10 +100,13 @@ class VoxelTargetExtractor(BaseFeaturesExtractor):
         super().__init__(observation_space, features_dim=n_conv + vector_dim)
         self.sensor_size = sensor_size
         self.conv = trunk
-        self.vector = nn.Sequential(nn.Linear(6, vector_dim), nn.ReLU())
+        history = observation_space.spaces.get("history")
+        self.history_dim = 0 if history is None else int(history.shape[0])
+        self.vector = nn.Sequential(nn.Linear(6 + self.history_dim, vector_dim), nn.ReLU())
 
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
         p = obs["observation"]
         local = robot_frame_target(obs["achieved_goal"], obs["desired_goal"], p)
         grid = unpack_bits(obs["voxels"], self.sensor_size)
-        return torch.cat([self.conv(grid), self.vector(torch.cat([p, local], -1))], -1)
+        vector = [p, local, obs["history"]] if self.history_dim else [p, local]
+        return torch.cat([self.conv(grid), self.vector(torch.cat(vector, -1))], -1)

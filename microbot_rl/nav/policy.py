@@ -109,7 +109,8 @@ def export_model_zip(path: str | Path, out: str | Path | None = None) -> Path:
     cfg = OmegaConf.load(cfg_path)
     sensor = VoxelSensor(int(cfg.sensor.size), float(cfg.sensor.voxel_width))
     # Any env with the policy's sensor has its observation and action spaces.
-    env = DummyVecEnv([lambda: freespace_env(sensor=sensor)])
+    history = int(cfg.env.get("history", 0) or 0)
+    env = DummyVecEnv([lambda: freespace_env(sensor=sensor, history=history)])
     model = build_model(OmegaConf.merge(cfg, {"device": "cpu"}), env)
     init_weights(model, policy_pt, cfg.algo.get("name", "ddpg"))
     summary = policy_pt.parent / "summary.json"

@@ -36,6 +36,7 @@ def freespace_env(
     task: ReachTarget | None = None,
     max_episode_steps: int | None = 100,
     render_mode: str | None = None,
+    history: int = 0,
 ) -> MicrobotNavEnv:
     """Free space, targets up to 45 a (inf-norm) once the curriculum is complete.
 
@@ -50,6 +51,7 @@ def freespace_env(
     :param max_episode_steps: control steps before the env truncates the episode; None: never
         (left to gymnasium's ``TimeLimit``)
     :param render_mode: None or ``"rgb_array"`` (:class:`MicrobotNavEnv`, Render)
+    :param history: control steps of motion memory in the observation (0: none)
     """
     return MicrobotNavEnv(
         [placed_map(WorldSpec(FreeSpace(100.0)))],
@@ -58,6 +60,7 @@ def freespace_env(
         task=task or ReachTarget(3.0, 2.0, 45.0),
         max_episode_steps=max_episode_steps,
         render_mode=render_mode,
+        history=history,
     )
 
 
@@ -71,6 +74,7 @@ def vessel_env(
     scene_dir: str | None = None,
     rbc_motion: RBCMotionParams = STILL,
     render_mode: str | None = None,
+    history: int = 0,
 ) -> MicrobotNavEnv:
     """Vessels with RBCs, one map per episode drawn from ``maps`` (world specs; default
     :data:`AUTHORS_MIXTURE`) with relative frequencies ``weights``.
@@ -90,6 +94,7 @@ def vessel_env(
     :param scene_dir: cache of placed maps (None: place them afresh)
     :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``; default still)
     :param render_mode: None or ``"rgb_array"`` (:class:`MicrobotNavEnv`, Render)
+    :param history: control steps of motion memory in the observation (0: none)
     """
     specs = AUTHORS_MIXTURE if maps is None else tuple(maps)
     if not specs:
@@ -106,4 +111,5 @@ def vessel_env(
         max_episode_steps=max_episode_steps,
         rbc_motion=rbc_motion,
         render_mode=render_mode,
+        history=history,
     )

@@ -147,9 +147,27 @@ def init_weights(model: OffPolicyAlgorithm, policy_path: Path, algo_name: str) -
         raise CheckpointError(f"init_from = {policy_path} does not exist")
     try:
         state = policy_class(algo_name).load(policy_path, device=model.device).state_dict()
-        model.policy.load_state_dict(state)
+        model.policy.load_state_dict(widened_state(model.policy.state_dict(), state))
     except Exception as e:
         raise CheckpointError(f"init_from = {policy_path}: not a compatible policy ({e})") from e
+
+
+def widened_state(target: dict[str, torch.Tensor], parent: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """``parent``'s weights for a network that reads more inputs: a dense branch's weight
+    matrix that is wider than the parent's (``env.history`` adds inputs after ``[p, target]``)
+    gets the parent's columns first and zeros for the new inputs, so the warm-started policy
+    and critic act exactly as the parent's until training uses the new inputs. Every other
+    tensor must match in shape."""
+    out = {}
+    for key, value in parent.items():
+        want = target.get(key)
+        if want is not None and want.ndim == 2 and value.ndim == 2 and key.endswith("vector.0.weight"):
+            if want.shape[0] == value.shape[0] and want.shape[1] > value.shape[1]:
+                wide = torch.zeros_like(want)
+                wide[:, : value.shape[1]] = value
+                value = wide
+        out[key] = value
+    return out
 
 
 def _parent(cfg: DictConfig, resumed_from: Path | None) -> dict[str, Any] | None:
