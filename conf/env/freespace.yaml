@@ -11,4 +11,5 @@ task:
   lookahead: [13.0, 30.0]  # a: the range of that d_s
   blocked_fraction: 0.0    # share of targets behind a cell (the straight line passes through one)
 max_episode_steps: 100
+history: 0               # control steps of motion memory in the observation (0: none, the paper's)
 render_mode: null        # rgb_array: env.render() returns a frame (RecordVideo)
