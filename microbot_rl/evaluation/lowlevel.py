@@ -200,10 +200,12 @@ def per_map_rows(
     max_steps: int,
     arrival_threshold: float,
     seed: int,
+    noise: bool = True,
 ) -> list[dict]:
-    """One row per map: :func:`evaluate_lowlevel` of ``policy`` (noise on) on each of
-    ``scenes`` (map ``k`` with seed ``seed + k``), with ``steps_over_optimal``."""
-    physics = dataclasses.replace(policy.physics, noise=True)
+    """One row per map: :func:`evaluate_lowlevel` of ``policy`` (Brownian noise on unless
+    ``noise`` is false: the authors' noise-free world, where a robot held behind an RBC stays
+    held) on each of ``scenes`` (map ``k`` with seed ``seed + k``), with ``steps_over_optimal``."""
+    physics = dataclasses.replace(policy.physics, noise=bool(noise))
     rows = []
     for k, scene in enumerate(scenes):
         r = evaluate_lowlevel(
@@ -253,7 +255,8 @@ def lowlevel_table(
     n_jobs: int = 1,
 ) -> pd.DataFrame:
     """``make eval-lowlevel``'s table: each case (``policy``, ``world_name``, ``world`` spec,
-    ``distance``) on every map of ``map_seeds`` (noise on); per row the mean over maps of
+    ``distance``, optionally ``noise: false``) on every map of ``map_seeds`` (noise on unless
+    the case says otherwise; name such a case's world apart, e.g. ``R50_f10_noiseless``); per row the mean over maps of
     success and steps, with 95 % intervals across maps (:mod:`microbot_rl.evaluation.stats`).
 
     :param n_jobs: processes the (case, map) pairs are spread over (joblib); every pair is
@@ -279,6 +282,7 @@ def lowlevel_table(
             arrival_threshold,
             seed,
             scene_dir,
+            bool(c.get("noise", True)),
         )
         for c, w, k in jobs
     )
@@ -286,7 +290,7 @@ def lowlevel_table(
 
 
 def _case_on_map(
-    policy_name, policy, world_name, world, k, distance, n_episodes, max_steps, arrival_threshold, seed, scene_dir
+    policy_name, policy, world_name, world, k, distance, n_episodes, max_steps, arrival_threshold, seed, scene_dir, noise
 ) -> list[dict]:
     # map k of a case uses seed + k, as per_map_rows numbers its maps
     return per_map_rows(
@@ -299,6 +303,7 @@ def _case_on_map(
         max_steps,
         arrival_threshold,
         seed + k,
+        noise,
     )
 
 
