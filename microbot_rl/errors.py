@@ -29,6 +29,11 @@ class CheckpointError(RuntimeError):
     """A checkpoint or saved scene is missing or unreadable."""
 
 
+class NetworkError(ValueError):
+    """A vessel network (from a config or a file, which the message names) is not a valid graph
+    of centrelines, or its file is missing or unreadable."""
+
+
 def _reject(field: str, value: object, allowed: str, argument: bool) -> NoReturn:
     if argument:
         raise ValueError(f"{field} = {value!r} is out of range; allowed: {allowed}")

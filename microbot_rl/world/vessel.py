@@ -1,4 +1,4 @@
-"""Vessel lumens: free space, a straight cylinder and a curved vessel of varying radius.
+"""Vessel lumens: free space, a straight cylinder, a curved vessel of varying radius, a network.
 
 All lengths are in robot radii ``a`` (1 a = 0.5 µm). Every vessel answers one question for
 arrays of points, :meth:`Vessel.outside`: is the point outside the lumen shrunk by a padding?
@@ -7,6 +7,8 @@ robot centre (``rho > R - 1`` or ``z`` outside ``[0, H]``).
 
 The same test is compiled for the simulator's kernels as :func:`lumen_outside`; vessels only
 carry a kind code and a parameter vector for it, so there is one implementation of each shape.
+A vessel network (:mod:`microbot_rl.world.network`) is the ``NETWORK`` kind, compiled in
+:mod:`microbot_rl.world.round_cones`.
 """
 
 from __future__ import annotations
@@ -19,8 +21,9 @@ import numpy as np
 from numba import njit
 
 from microbot_rl.errors import ConfigError, check_range
+from microbot_rl.world.round_cones import network_outside
 
-FREE, STRAIGHT, CURVED = 0, 1, 2
+FREE, STRAIGHT, CURVED, NETWORK = 0, 1, 2, 3
 
 
 @njit(cache=True, _nrt=False)
@@ -38,6 +41,8 @@ def lumen_outside(kind: int, vp: np.ndarray, x: float, y: float, z: float, wall_
     if kind == STRAIGHT:
         r = vp[0] - wall_pad
         return x * x + y * y > r * r or z < end_pad or z > vp[1] - end_pad
+    if kind == NETWORK:
+        return network_outside(vp, x, y, z, wall_pad, end_pad)
     yc, radius = curved_axis(vp, z)
     r = radius - wall_pad
     dy = y - yc
