@@ -149,6 +149,10 @@ fig5: $(STAMP) ## Fig. 5 (t-SNE of the critic, V against the shortest-path V_est
 held: $(STAMP) ## the critic where robots are held behind cells (V against the return that followed) -> results/held/
 	$(call figure,held)
 
+.PHONY: network-example
+network-example: $(STAMP) ## the example vessel network file and its figure -> microbot_rl/data/networks/, results/networks/
+	$(PY) -m microbot_rl.experiments.network_example
+
 .PHONY: export-policies view zoo-enjoy
 export-policies: $(STAMP) ## write model.zip (SB3's model file: DDPG.load, the RL Zoo) beside each shipped policy.pt
 	$(PY) -m microbot_rl.cli.export_model $(wildcard results/policies/*)

@@ -91,7 +91,7 @@ def known() -> set[str]:
     keys: set[str] = set()
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
         cfgs = [compose("train", overrides=["experiment=vessels"])]
-        cfgs += [compose("make_scene", overrides=[f"world={w}"]) for w in ("straight", "curved", "free")]
+        cfgs += [compose("make_scene", overrides=[f"world={w}"]) for w in ("straight", "curved", "free", "network")]
     for cfg in cfgs:
         keys |= set(config_keys(OmegaConf.to_container(cfg, resolve=False)))
     return keys
