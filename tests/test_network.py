@@ -346,21 +346,21 @@ def test_files_round_trip_the_generated_tree(tree, tmp_path, suffix):
 
 def test_vtk_lines_with_varying_radius_and_units(tmp_path):
     net = VesselNetwork(
-        [[0, 0, 0], [0, 0, 0.05], [0.02, 0, 0.08], [-0.02, 0, 0.08]],
+        [[0, 0, 0], [0, 0, 100], [40, 0, 160], [-40, 0, 160]],
         [[0, 1], [1, 2], [1, 3]],
-        [[0.010, 0.009, 0.008], 0.006, [0.006, 0.005]],
-        [[[0, 0, 0.025]], [], []],
+        [[20.0, 18.0, 16.0], 12.0, [12.0, 10.0]],
+        [[[0, 0, 50]], [], []],
     )
-    save_vtk(net, tmp_path / "mm.vtp", radius_array="Radius")
-    back = load_network(tmp_path / "mm.vtp", scale=2000.0, radius_array="Radius")  # mm -> a
-    np.testing.assert_allclose(back.nodes, net.nodes * 2000)
-    np.testing.assert_allclose(back.piece_radius, net.piece_radius * 2000)
+    save_vtk(net, tmp_path / "half.vtp", radius_array="Radius")
+    back = load_network(tmp_path / "half.vtp", scale=0.5, radius_array="Radius")  # 1 file unit = 0.5 a
+    np.testing.assert_allclose(back.nodes, net.nodes * 0.5)
+    np.testing.assert_allclose(back.piece_radius, net.piece_radius * 0.5)
     # a varying radius becomes its Poiseuille equivalent: int dl / r^4 over the edge is kept
-    r0, r1, r2, half = 20.0, 18.0, 16.0, 50.0
+    r0, r1, r2, half = 10.0, 9.0, 8.0, 25.0
     resistance = half * (r0**-3 - r1**-3) / (3 * (r1 - r0)) + half * (r1**-3 - r2**-3) / (3 * (r2 - r1))
     np.testing.assert_allclose(back.edge_length[0] / back.edge_radius[0] ** 4, resistance, rtol=1e-12)
-    with pytest.raises(NetworkError, match=r"mm\.vtp has no point array 'MaximumInscribedSphereRadius'"):
-        load_network(tmp_path / "mm.vtp")
+    with pytest.raises(NetworkError, match=r"half\.vtp has no point array 'MaximumInscribedSphereRadius'"):
+        load_network(tmp_path / "half.vtp")
 
 
 def test_the_shipped_example_is_the_generator_s_and_valid(tmp_path):
@@ -425,7 +425,7 @@ def test_missing_unknown_and_corrupt_files(tmp_path):
 def test_a_network_is_a_vessel_like_the_others(tree):
     d = tree.to_dict()
     assert Vessel.from_dict(json.loads(json.dumps(d))) == tree and hash(Vessel.from_dict(d)) == hash(tree)
-    assert tree.label().startswith("tree_g3_seed1_") and "network" in repr(tree)
+    assert tree.label().startswith("tree_g3_seed1_") and repr(tree).startswith("VesselNetwork(")
     assert tree.pieces.shape == (len(tree.piece_edge), 2, 3) and tree.piece_radius.shape == (len(tree.piece_edge), 2)
     assert len(tree.edge_radius) == len(tree.edge_length) == len(tree.edges) == 15
     # curved edges are split into pieces whose lengths add up to the centreline length
