@@ -52,7 +52,7 @@ import numpy as np
 from numba import njit
 
 from microbot_rl.errors import PlacementError, check_int
-from microbot_rl.world.rbc import H_PAD_FACTOR, random_axes, rbc_contains, rbc_volume
+from microbot_rl.world.rbc import H_PAD_FACTOR, HALF_HEIGHT, RIM_RADIUS, random_axes, rbc_contains, rbc_volume
 from microbot_rl.world.rbc_placement import OccupancyGrid, draw_scales, footprint_box
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.spec import WorldSpec
@@ -126,8 +126,8 @@ def _visit(labels, origin, vox, delta, rbc, me, mode):
     if mode == 0 and not inside:
         return False
     s = rbc[0, 6]
-    r_lim = 4.0 * s + delta + _COLUMN_MARGIN
-    h_lim = 1.3 * s + 1.25 * delta + _COLUMN_MARGIN  # the test reaches |h| < 1.3 s + 1.22 delta
+    r_lim = RIM_RADIUS * s + delta + _COLUMN_MARGIN
+    h_lim = HALF_HEIGHT * s + 1.25 * delta + _COLUMN_MARGIN  # the test reaches |h| < 1.3 s + 1.22 delta
     cz = rbc[0, 2]
     for ix in range(lo[0], hi[0] + 1):
         x = origin[0] + (ix + 0.5) * vox
@@ -366,8 +366,8 @@ def _overlapping_pairs(rows, origin, vox, delta, shape, pairs):
     b = np.empty((1, 7))
     for i in range(n):
         for j in range(i + 1, n):
-            r_i = math.hypot(4.0 * rows[i, 6] + delta, 1.3 * rows[i, 6] + 1.25 * delta)
-            r_j = math.hypot(4.0 * rows[j, 6] + delta, 1.3 * rows[j, 6] + 1.25 * delta)
+            r_i = math.hypot(RIM_RADIUS * rows[i, 6] + delta, HALF_HEIGHT * rows[i, 6] + 1.25 * delta)
+            r_j = math.hypot(RIM_RADIUS * rows[j, 6] + delta, HALF_HEIGHT * rows[j, 6] + 1.25 * delta)
             d2 = 0.0
             for d in range(3):
                 d2 += (rows[i, d] - rows[j, d]) ** 2
