@@ -69,10 +69,10 @@ train-robust: $(STAMP) ## the robust vessel policies, DDPG (warm start) and TD3 
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_robust $(ARGS) & \
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_robust_td3 $(ARGS); wait
 
-eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv
+eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv (ablation rows: kept unless trained)
 	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.eval_lowlevel
 
-validate: $(STAMP) ## model selection: the candidate vessel policies on validation maps -> results/lowlevel/validation.csv
+validate: $(STAMP) ## model selection: the candidate vessel policies on validation maps -> results/lowlevel/validation.csv (ablation rows: kept unless trained)
 	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.eval_lowlevel --config-name eval_validation
 
 fig2: $(STAMP) ## Fig. 2 (free space) -> results/fig2/
@@ -146,11 +146,11 @@ figS6: $(STAMP) ## Fig. S6 (R50 vessel with RBCs in a uniform flow, remapped and
 fig5: $(STAMP) ## Fig. 5 (t-SNE of the critic, V against the shortest-path V_est; toy and R50 10 %) -> results/fig5/
 	$(call figure,fig5)
 
-held: $(STAMP) ## the critic where robots are held behind cells (V against the return that followed) -> results/held/
+held: $(STAMP) ## the critic where robots are held behind cells (V against the return that followed) -> results/held/ (ablation rows: kept unless trained)
 	$(call figure,held)
 
 .PHONY: export-policies view zoo-enjoy
-export-policies: $(STAMP) ## write model.zip (SB3's model file: DDPG.load, the RL Zoo) beside each shipped policy.pt
+export-policies: $(STAMP) ## write model.zip (SB3's model file: DDPG.load, the RL Zoo; a pickle, not in git) beside each shipped policy.safetensors
 	$(PY) -m microbot_rl.cli.export_model $(wildcard results/policies/*)
 
 FIG ?= fig3
@@ -163,8 +163,7 @@ POLICY ?= vessels_robust
 ZOO_ALGO ?= ddpg
 ZOO_ENV ?= VesselNav-v0
 zoo-enjoy: $(STAMP) ## replay a shipped policy with rl_zoo3.enjoy (POLICY=, ZOO_ALGO=, ZOO_ENV=; needs .[zoo])
-	mkdir -p outputs/zoo/$(ZOO_ALGO)
-	cp results/policies/$(POLICY)/model.zip outputs/zoo/$(ZOO_ALGO)/microbot_rl-$(ZOO_ENV).zip
+	$(PY) -m microbot_rl.cli.export_model results/policies/$(POLICY) --out outputs/zoo/$(ZOO_ALGO)/microbot_rl-$(ZOO_ENV).zip
 	$(PY) -m rl_zoo3.enjoy --algo $(ZOO_ALGO) --env microbot_rl/$(ZOO_ENV) --gym-packages microbot_rl \
 		-f outputs/zoo --exp-id -1 --no-render --deterministic -n 1000
 

@@ -17,18 +17,18 @@ distance: [10, 25]    # a, start-target distance on your own map
 
 policies:
   freespace: ${paths.root}/results/policies/freespace
-  vessels: ${paths.root}/results/policies/vessels
+  vessels: ${paths.root}/results/ablation/vessels
   vessels_finetune: ${paths.root}/results/policies/vessels_finetune
   vessels_robust: ${paths.root}/results/policies/vessels_robust
   vessels_robust_td3: ${paths.root}/results/policies/vessels_robust_td3
-  vessels_robust_chain: ${paths.root}/results/policies/vessels_robust_chain
+  vessels_robust_chain: ${paths.root}/results/ablation/vessels_robust_chain
   vessels_robust_sac: ${paths.root}/results/policies/vessels_robust_sac
-  vessels_robust_path: ${paths.root}/results/policies/vessels_robust_path
-  vessels_robust_hard: ${paths.root}/results/policies/vessels_robust_hard
-  vessels_robust_nstep3: ${paths.root}/results/policies/vessels_robust_nstep3
-  vessels_robust_heldreplay: ${paths.root}/results/policies/vessels_robust_heldreplay
-  vessels_robust_heldreplay2: ${paths.root}/results/policies/vessels_robust_heldreplay2
-  vessels_robust_sac_chain: ${paths.root}/results/policies/vessels_robust_sac_chain
+  vessels_robust_path: ${paths.root}/results/ablation/vessels_robust_path
+  vessels_robust_hard: ${paths.root}/results/ablation/vessels_robust_hard
+  vessels_robust_nstep3: ${paths.root}/results/ablation/vessels_robust_nstep3
+  vessels_robust_heldreplay: ${paths.root}/results/ablation/vessels_robust_heldreplay
+  vessels_robust_heldreplay2: ${paths.root}/results/ablation/vessels_robust_heldreplay2
+  vessels_robust_sac_chain: ${paths.root}/results/ablation/vessels_robust_sac_chain
 # The reference row: the route oracle (knows the map; control/baselines.PointRouteOracle) on
 # the same episodes (same starts, targets, orientations and noise seed as every policy).
 route_oracle:

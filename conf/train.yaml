@@ -21,7 +21,7 @@ threads: 1            # torch intra-op threads; 1 per process is fastest on thes
 progress_bar: true
 device: auto          # torch device of the learner: auto = the GPU when present, else CPU
 resume: null          # <run_dir>/checkpoint (its newest step_*) or one step_* directory
-init_from: null       # a policy.pt whose weights a fresh run starts from (warm start)
+init_from: null       # a policy.safetensors (or its directory) whose weights a fresh run starts from (warm start)
 max_wall_clock_s: null  # stop (and finish normally) after this much training, resumes included
 ship: false           # copy the final policy, config, provenance and curve to ship_dir
 ship_dir: ${paths.root}/results/policies/${name}

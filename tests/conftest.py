@@ -48,5 +48,5 @@ def smoke_training(request: pytest.FixtureRequest, tmp_path_factory) -> SmokeTra
 
 @pytest.fixture(scope="session")
 def smoke_policy_dir(smoke_training: SmokeTraining) -> Path:
-    """A shipped policy directory (``policy.pt``, ``config.yaml``, ...) from the smoke run."""
+    """A shipped policy directory (``policy.safetensors``, ``config.yaml``, ...) from the smoke run."""
     return smoke_training.ship

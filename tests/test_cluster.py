@@ -28,6 +28,7 @@ from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
+from safetensors.torch import load_file
 
 from tests.helpers import CONF, ROOT
 from tests.test_experiments import run_cli
@@ -190,8 +191,7 @@ def training_runs(sweep: Path) -> list[tuple[pd.DataFrame, dict, dict[str, torch
         curve = pd.read_csv(run / "learning_curve.csv").drop(columns="wall_s")
         final = json.loads((run / "summary.json").read_text())["final_eval"]
         final.pop("wall_s")
-        weights = torch.load(run / "policy.pt", map_location="cpu", weights_only=False)
-        runs.append((curve, final, weights["state_dict"]))
+        runs.append((curve, final, load_file(run / "policy.safetensors")))
     return runs
 
 

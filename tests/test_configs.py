@@ -17,16 +17,18 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import pandas as pd
 import pytest
 from hydra.utils import get_object, instantiate
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
 from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, uses_action_noise
 from microbot_rl.nav.env import MicrobotNavEnv
+from microbot_rl.nav.policy import WEIGHTS
 from microbot_rl.nav.registration import AUTHORS_MIXTURE
 from microbot_rl.provenance import resolve_repo_path
 from microbot_rl.world.spec import WorldSpec
-from tests.helpers import CONF, compose_cfg
+from tests.helpers import CONF, ROOT, compose_cfg
 
 CONF_DIR = Path(CONF)
 TRAIN_GROUPS = ("physics", "sensor", "env", "policy", "algo", "curriculum", "callbacks")
@@ -45,7 +47,7 @@ def options(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml"))
 
 
-EXPERIMENTS = options("experiment")
+EXPERIMENTS = options("experiment") + [f"ablation/{name}" for name in options("experiment/ablation")]
 
 
 def instantiate_light(node: Any, where: str = "") -> list[str]:
@@ -127,11 +129,16 @@ def test_each_world_option_composes_into_a_world_spec(option: str, tmp_path: Pat
 @pytest.mark.parametrize("experiment", EXPERIMENTS)
 def test_each_experiment_composes(experiment: str, tmp_path: Path):
     cfg = compose_cfg("train", tmp_path, [f"experiment={experiment}"])
-    # name picks ship_dir: two experiments sharing one would overwrite each other's policy
-    assert cfg.name == experiment
-    assert cfg.ship_dir == f"{cfg.paths.root}/results/policies/{experiment}"
-    if cfg.init_from:  # a warm start begins from a policy the repository ships
-        assert resolve_repo_path(cfg.init_from).is_file(), cfg.init_from
+    # name picks ship_dir: two experiments sharing one would overwrite each other's policy;
+    # an ablation run ships beside its committed provenance (results/ablation/, no weights)
+    home, name = experiment.split("/") if "/" in experiment else ("policies", experiment)
+    assert cfg.name == name
+    assert cfg.ship_dir == f"{cfg.paths.root}/results/{home}/{name}"
+    if cfg.init_from:  # a warm start begins from shipped weights, or from an ablation run's
+        parent = resolve_repo_path(cfg.init_from)
+        assert parent.name == WEIGHTS, cfg.init_from
+        assert parent.is_file() or parent.parent.parent.name == "ablation", cfg.init_from
+        assert (parent.parent / "config.yaml").is_file(), cfg.init_from
     instantiate_light(cfg)  # world specs, noise, physics: cheap, and fails on a bad key
     if experiment == "smoke":
         check_env(instantiate(cfg.env))
@@ -139,8 +146,12 @@ def test_each_experiment_composes(experiment: str, tmp_path: Path):
 
 def test_eval_lowlevel_composes(tmp_path: Path):
     cfg = compose_cfg("eval_lowlevel", tmp_path)
+    shipped = pd.read_csv(ROOT / "results" / "lowlevel" / "metrics.csv")
     for name, path in cfg.policies.items():
-        assert (Path(path) / "policy.pt").is_file(), name
+        if Path(path).parent.name == "ablation":  # no weights: its committed rows are kept
+            assert (Path(path) / "config.yaml").is_file() and (shipped.policy == name).any(), name
+        else:
+            assert (Path(path) / WEIGHTS).is_file(), name
     cases = instantiate(cfg.cases)
     # every shipped policy, the route oracle as the reference on the same episodes, and the
     # controllers built on a shipped policy

@@ -27,7 +27,7 @@ from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.lowlevel import SHIPPED_TABLE, own_map_out, own_map_table
 from microbot_rl.nav import registration
 from microbot_rl.nav.observation import build_observation
-from microbot_rl.nav.policy import load_policy
+from microbot_rl.nav.policy import WEIGHTS, load_policy
 from microbot_rl.nav.replay import NStepHerReplayBuffer
 from microbot_rl.nav.training import SHIPPED_FILES
 from microbot_rl.world.maps import make_scene
@@ -60,11 +60,13 @@ def algo_of(policy_dir: Path) -> str:
 # --- SB3 model files -----------------------------------------------------------------------------
 
 
-def test_learn_ship_load_model_zip_acts_as_the_policy(smoke_training: SmokeTraining, tmp_path):
-    """learn -> save (the shipped model.zip) -> DDPG.load -> the same actions as policy.pt."""
+def test_learn_ship_export_model_zip_acts_as_the_policy(smoke_training: SmokeTraining, tmp_path):
+    """learn -> ship (policy.safetensors) -> export model.zip on request -> DDPG.load -> the
+    same actions as the shipped weights."""
     ship = smoke_training.ship
-    assert "model.zip" in SHIPPED_FILES and (ship / "model.zip").is_file()
-    model = DDPG.load(ship / "model.zip", device="cpu")  # no env needed
+    assert "model.zip" not in SHIPPED_FILES and not (ship / "model.zip").exists()  # a pickle: on request only
+    zipped = export_model(ship, tmp_path)
+    model = DDPG.load(zipped, device="cpu")  # no env needed
     policy = load_policy(ship, device="cpu")
     obs = observations(policy.sensor)
     actions, _ = model.predict(obs, deterministic=True)
@@ -72,28 +74,38 @@ def test_learn_ship_load_model_zip_acts_as_the_policy(smoke_training: SmokeTrain
     np.testing.assert_array_equal(actions, policy.predict(obs, deterministic=True)[0])
     assert model.num_timesteps == smoke_training.summary["total_timesteps"]
     # Small: the weights and hyperparameters, no replay buffer.
-    names = zipfile.ZipFile(ship / "model.zip").namelist()
+    names = zipfile.ZipFile(zipped).namelist()
     assert "policy.pth" in names and not any("replay" in n for n in names)
-    assert (ship / "model.zip").stat().st_size < 1.2 * (ship / "policy.pt").stat().st_size + 50e3
+    assert zipped.stat().st_size < 1.2 * (ship / WEIGHTS).stat().st_size + 50e3
     # Training continues from it with HER, given an env.
     cfg = smoke_cfg(tmp_path)
     env = registration.freespace_env(sensor=policy.sensor, max_episode_steps=10)
     her = {"replay_buffer_class": NStepHerReplayBuffer, "replay_buffer_kwargs": {**cfg.algo.her, "gamma": cfg.algo.gamma}}
     # learning_starts: HER samples only finished episodes
-    more = DDPG.load(ship / "model.zip", env=env, device="cpu", **her, learning_starts=model.num_timesteps + 15)
+    more = DDPG.load(zipped, env=env, device="cpu", **her, learning_starts=model.num_timesteps + 15)
     more.learn(40, reset_num_timesteps=False)
     assert more.num_timesteps == model.num_timesteps + 40
 
 
+def export_model(policy_dir: Path, tmp_path: Path) -> Path:
+    """``python -m microbot_rl.cli.export_model <policy_dir> --out ...`` (``make export-policies``)."""
+    from microbot_rl.cli.export_model import main as export_main
+
+    out = tmp_path / f"{policy_dir.name}.zip"
+    export_main([str(policy_dir), "--out", str(out)])
+    return out
+
+
 @pytest.mark.parametrize("policy_dir", POLICIES, ids=lambda p: p.name)
-def test_shipped_model_zip_opens_with_its_algorithm_and_acts_as_policy_pt(policy_dir: Path):
-    model = LOADERS[algo_of(policy_dir)].load(policy_dir / "model.zip", device="cpu")
+def test_exported_model_zip_opens_with_its_algorithm_and_acts_as_the_shipped_weights(policy_dir: Path, tmp_path):
+    zipped = export_model(policy_dir, tmp_path)
+    model = LOADERS[algo_of(policy_dir)].load(zipped, device="cpu")
     policy = load_policy(policy_dir, device="cpu")
     obs = observations(policy.sensor)
     np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], policy.predict(obs, deterministic=True)[0])
     summary = json.loads((policy_dir / "summary.json").read_text())
     assert model.num_timesteps == summary["total_timesteps"]
-    assert (policy_dir / "model.zip").stat().st_size < 3e6
+    assert zipped.stat().st_size < 3e6
 
 
 # --- the zoo's hyperparameters ---------------------------------------------------------------
@@ -135,7 +147,7 @@ def _run(args: list[str], cwd: Path, timeout: int = 900) -> subprocess.Completed
 @pytest.mark.slow
 def test_zoo_trains_and_replays_a_shipped_policy(tmp_path):
     """``rl_zoo3.train`` with hyperparams/ddpg.py for 300 steps, and ``rl_zoo3.enjoy`` of the
-    shipped vessels_robust model.zip (``pip install -e '.[zoo]'``)."""
+    shipped vessels_robust exported as model.zip (``pip install -e '.[zoo]'``)."""
     pytest.importorskip("rl_zoo3")
     zoo = [sys.executable, "-m"]
     common = ["--algo", "ddpg", "--env", "microbot_rl/VesselNav-v0", "--gym-packages", "microbot_rl", "--device", "cpu"]
@@ -171,7 +183,8 @@ def test_zoo_trains_and_replays_a_shipped_policy(tmp_path):
     # enjoy reads <folder>/<algo>/<env name>.zip (--exp-id -1): lay the shipped file out so.
     layout = tmp_path / "zoo" / "ddpg"
     layout.mkdir(parents=True)
-    shutil.copy(ROOT / "results/policies/vessels_robust/model.zip", layout / "microbot_rl-VesselNav-v0.zip")
+    export_model(ROOT / "results/policies/vessels_robust", tmp_path)  # make zoo-enjoy's step
+    shutil.copy(tmp_path / "vessels_robust.zip", layout / "microbot_rl-VesselNav-v0.zip")
     out = _run(
         [
             *zoo,

@@ -39,7 +39,13 @@ def run_cli(*args: str, ok: bool = True) -> subprocess.CompletedProcess:
 
 
 def test_every_training_experiment_runs_in_a_smoke_multirun(tmp_path):
-    experiments = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("*.yaml"))
+    conf = ROOT / "conf" / "experiment"
+    ablations = [f"ablation/{p.stem}" for p in sorted((conf / "ablation").glob("*.yaml"))]
+    # an ablation link warm-started from another ablation run needs that run trained first
+    # (its weights are not shipped): tests/test_policy_safety.py checks that it says so
+    after_ablation = {"ablation/vessels_robust_heldreplay2"}
+    assert after_ablation <= set(ablations)
+    experiments = sorted(p.stem for p in conf.glob("*.yaml")) + [a for a in ablations if a not in after_ablation]
     run_cli(
         "microbot_rl.cli.train",
         "-m",
@@ -158,7 +164,7 @@ def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy)
     assert (cases / "f0_direct.done").is_file()
     assert "does not exist" in (cases / "f0_learned.failed").read_text()
     # The reason itself is printed, not only where it was written.
-    assert "case f0_learned failed: CheckpointError: policy file" in proc.stdout
+    assert "case f0_learned failed: CheckpointError: policy weights /nonexistent/policy.safetensors" in proc.stdout
 
 
 def test_invalid_inputs_keep_a_case_s_previous_results(tmp_path, smoke_policy):
@@ -176,7 +182,7 @@ def test_invalid_inputs_keep_a_case_s_previous_results(tmp_path, smoke_policy):
     run_cli(*common, f"policy_dir={smoke_policy}")
     before = (out / "cases" / "f0_learned.traj.csv").read_bytes()
     proc = run_cli(*common, "policy_dir=/nonexistent", ok=False)
-    assert "policy file" in proc.stdout
+    assert "policy weights /nonexistent/policy.safetensors do not exist" in proc.stdout
     assert (out / "cases" / "f0_learned.traj.csv").read_bytes() == before
     assert (out / "cases" / "f0_learned.json").is_file()
 

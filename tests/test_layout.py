@@ -205,8 +205,32 @@ def test_every_policy_a_config_names_is_shipped():
     named = {
         m.group(1) for f in (ROOT / "conf").rglob("*.yaml") for m in re.finditer(r"results/policies/(\w+)", f.read_text())
     }
-    assert named >= {"freespace", "vessels", "vessels_finetune"}
+    assert named >= {"freespace", "vessels_finetune", "vessels_robust"}
     assert named <= {p.name for p in POLICIES}
+    # the ablation runs keep their provenance and curves, not their weights
+    ablation = {
+        m.group(1) for f in (ROOT / "conf").rglob("*.yaml") for m in re.finditer(r"results/ablation/(\w+)", f.read_text())
+    }
+    for name in ablation:
+        run = ROOT / "results" / "ablation" / name
+        assert all((run / f).is_file() for f in ("config.yaml", "summary.json", "learning_curve.csv")), name
+
+
+def test_shipped_policies_are_one_weights_format_and_nothing_pickled():
+    from microbot_rl.nav.policy import WEIGHTS
+
+    assert {p.name for p in POLICIES} == {
+        "freespace",
+        "vessels_finetune",
+        "vessels_robust",
+        "vessels_robust_td3",
+        "vessels_robust_sac",
+    }
+    assert all((p / WEIGHTS).is_file() for p in POLICIES)
+    tracked = subprocess.run(
+        ["git", "ls-files", "results"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert not [f for f in tracked if f.endswith((".pt", ".zip", ".pkl", ".pth"))]  # pickles: never shipped
 
 
 @pytest.mark.parametrize("policy_dir", POLICIES, ids=lambda p: p.name)

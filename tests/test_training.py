@@ -18,7 +18,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from microbot_rl.errors import CheckpointError
 from microbot_rl.evaluation.lowlevel import evaluate_lowlevel
 from microbot_rl.nav.checkpoint import latest_checkpoint
-from microbot_rl.nav.policy import load_policy
+from microbot_rl.nav.policy import WEIGHTS, load_policy
 from microbot_rl.nav.training import SHIPPED_FILES, train
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.vessel import FreeSpace
@@ -36,10 +36,11 @@ def test_smoke_training_run_writes_everything(smoke_training: SmokeTraining):
         "progress.csv",
         "learning_curve.csv",
         "learning_curve.png",
-        "policy.pt",
+        WEIGHTS,
         "summary.json",
     ):
         assert (run / name).is_file(), name
+    assert not (run / "policy.pt").exists() and not (run / "model.zip").exists()  # no pickled policy
     ckpt = latest_checkpoint(run / "checkpoint")
     assert ckpt.name == "step_0000000300"
     for name in ("model.zip", "replay_buffer.pkl", "state.json"):
@@ -106,8 +107,12 @@ def test_resume_from_missing_or_corrupt_checkpoint_is_a_clear_error(tmp_path):
         train(smoke_cfg(tmp_path, f"resume={bad}"), tmp_path / "r2")
     with pytest.raises(CheckpointError, match="does not exist"):
         load_policy(tmp_path / "nowhere")
-    with pytest.raises(CheckpointError, match="init_from"):
+    with pytest.raises(CheckpointError, match=r"^init_from = .*none\.pt: only policy\.safetensors"):
         train(smoke_cfg(tmp_path, f"init_from={tmp_path / 'none.pt'}"), tmp_path / "r3")
+    with pytest.raises(
+        CheckpointError, match=r"^init_from = .*nowhere: policy weights .*nowhere/policy\.safetensors do not exist"
+    ):
+        train(smoke_cfg(tmp_path, f"init_from={tmp_path / 'nowhere'}"), tmp_path / "r4")
 
 
 def test_learn_save_load_gives_identical_deterministic_actions(tmp_path, smoke_training: SmokeTraining):

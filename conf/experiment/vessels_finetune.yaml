@@ -4,7 +4,7 @@
 defaults:
   - vessels
 name: vessels_finetune
-init_from: ${paths.root}/results/policies/freespace/policy.pt
+init_from: ${paths.root}/results/policies/freespace/policy.safetensors
 total_timesteps: 120_000
 algo:
   learning_starts: 5_000

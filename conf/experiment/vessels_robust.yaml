@@ -8,7 +8,7 @@ defaults:
   - vessels
   - _self_
 name: vessels_robust
-init_from: ${paths.root}/results/policies/vessels_finetune/policy.pt
+init_from: ${paths.root}/results/policies/vessels_finetune/policy.safetensors
 total_timesteps: 250_000
 physics:
   noise: true

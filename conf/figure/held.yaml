@@ -19,12 +19,12 @@ cases:
   R50_f10: {policy: *robust, radius: 50.0}
   R12_f10: {policy: *robust, radius: 12.0}
   # the chain link (its control) and the candidates trained against the held tail
-  R50_f10_chain: {policy: "${paths.root}/results/policies/vessels_robust_chain", radius: 50.0}
-  R50_f10_path: {policy: "${paths.root}/results/policies/vessels_robust_path", radius: 50.0}
-  R50_f10_hard: {policy: "${paths.root}/results/policies/vessels_robust_hard", radius: 50.0}
+  R50_f10_chain: {policy: "${paths.root}/results/ablation/vessels_robust_chain", radius: 50.0}
+  R50_f10_path: {policy: "${paths.root}/results/ablation/vessels_robust_path", radius: 50.0}
+  R50_f10_hard: {policy: "${paths.root}/results/ablation/vessels_robust_hard", radius: 50.0}
   # the chain links with n-step targets (3 steps) and with held transitions replayed more
-  R50_f10_nstep3: {policy: "${paths.root}/results/policies/vessels_robust_nstep3", radius: 50.0}
-  R50_f10_heldreplay: {policy: "${paths.root}/results/policies/vessels_robust_heldreplay", radius: 50.0}
+  R50_f10_nstep3: {policy: "${paths.root}/results/ablation/vessels_robust_nstep3", radius: 50.0}
+  R50_f10_heldreplay: {policy: "${paths.root}/results/ablation/vessels_robust_heldreplay", radius: 50.0}
   # more held replay (0.5, from vessels_robust_heldreplay) and the SAC run continued
-  R50_f10_heldreplay2: {policy: "${paths.root}/results/policies/vessels_robust_heldreplay2", radius: 50.0}
-  R50_f10_sac_chain: {policy: "${paths.root}/results/policies/vessels_robust_sac_chain", radius: 50.0}
+  R50_f10_heldreplay2: {policy: "${paths.root}/results/ablation/vessels_robust_heldreplay2", radius: 50.0}
+  R50_f10_sac_chain: {policy: "${paths.root}/results/ablation/vessels_robust_sac_chain", radius: 50.0}

@@ -16,7 +16,7 @@ from microbot_rl.control.baselines import PointRouteOracle
 from microbot_rl.control.controller import Controller
 from microbot_rl.control.learned import LearnedController
 from microbot_rl.control.rollout import rollout
-from microbot_rl.errors import ConfigError, check_int, check_range
+from microbot_rl.errors import CheckpointError, ConfigError, check_int, check_range
 from microbot_rl.evaluation.metrics import first_arrival
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.nav.policy import LoadedPolicy
@@ -283,6 +283,33 @@ def lowlevel_table(
         for c, w, k in jobs
     )
     return summarise_rows([r for rs in rows for r in rs], n_episodes)
+
+
+def committed_rows(committed: Path, kept: Mapping[str, str], cases: Sequence[Mapping]) -> pd.DataFrame:
+    """The rows of the policies in ``kept`` (name -> why it cannot run now, e.g. its weights
+    are not shipped) in the ``committed`` table, each kept policy reported on stdout. Called
+    before anything runs.
+
+    :raises CheckpointError: if the committed table lacks a row of a kept policy's cases (the
+        reason names its directory and how to train it)
+    """
+    old = pd.read_csv(committed) if Path(committed).is_file() else pd.DataFrame(columns=["policy", "world"])
+    have = set(zip(old.policy, old.world, strict=True))
+    for name, why in kept.items():
+        worlds = [c["world_name"] for c in cases if c["policy"] == name]
+        lacking = [w for w in worlds if (name, w) not in have]
+        if lacking:
+            raise CheckpointError(f"{name} cannot run: {why}; {committed} has no row for it on {', '.join(lacking)}")
+        print(f"{name}: committed rows kept ({', '.join(worlds)}) from {committed}: {why}")
+    return old[old.policy.isin(list(kept))]
+
+
+def in_case_order(tables: Sequence[pd.DataFrame], cases: Sequence[Mapping]) -> pd.DataFrame:
+    """The rows of ``tables`` (one per case, keyed by ``policy`` and ``world``) in the order of
+    ``cases``."""
+    merged = pd.concat([t for t in tables if len(t)], ignore_index=True)
+    keys = list(zip(merged.policy, merged.world, strict=True))
+    return merged.iloc[[keys.index((c["policy"], c["world_name"])) for c in cases]].reset_index(drop=True)
 
 
 def _case_on_map(

@@ -7,8 +7,9 @@ with ``side_by_side`` run two such processes at once: with numba's default threa
 worker per core), with one numba thread, and pinned to a core each.
 
 Writes ``results/bench/time_to_quality.csv`` (and the figure ``time_to_quality.png``) from the
-shipped policies' learning curves
-(validation maps): for each policy, the wall clock (its warm-start ancestors' included) at
+learning curves of the shipped policies and of the ablation runs (``results/policies/`` and
+``results/ablation/``, whose runs keep their curves without their weights; validation maps),
+in the order of their names: for each policy, the wall clock (its warm-start ancestors' included) at
 which R50 10 % success first reaches 0.95 at <= 1.3x the optimal steps, the same without the
 step bound, and the env steps and gradient updates per second the run achieved.
 """
@@ -22,7 +23,7 @@ import os
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -67,12 +68,18 @@ def measure(batch_size: int, threads: int, steps: int, core: int | None = None) 
     return {"gradient_steps_per_s": round(grad, 1), "env_steps_per_s": round(2000 / (time.perf_counter() - t0), 1)}
 
 
-def shipped_curves(policies: Path, world: str) -> Iterator[tuple]:
-    """``(run dir, summary, learning curve, algo config, ancestors' training s)`` of each
-    shipped policy under ``policies`` whose learning curve scores ``world``."""
+#: Where the runs of the time-to-quality table keep their learning curves.
+RUNS = (Path("results/policies"), Path("results/ablation"))
+
+
+def shipped_curves(policies: Path | Sequence[Path], world: str) -> Iterator[tuple]:
+    """``(run dir, summary, learning curve, algo config, ancestors' training s)`` of each run
+    under ``policies`` (one directory or several) whose learning curve scores ``world``, in
+    the order of the runs' names."""
     from omegaconf import OmegaConf
 
-    for summary_file in sorted(policies.glob("*/summary.json")):
+    roots = [policies] if isinstance(policies, Path) else list(policies)
+    for summary_file in sorted((f for root in roots for f in root.glob("*/summary.json")), key=lambda f: f.parent.name):
         run = summary_file.parent
         curve = pd.read_csv(run / "learning_curve.csv")
         if f"{world}/success" not in curve:
@@ -83,7 +90,7 @@ def shipped_curves(policies: Path, world: str) -> Iterator[tuple]:
         yield run, summary, curve, OmegaConf.load(run / "config.yaml").algo, ancestors
 
 
-def quality_table(policies: Path, world: str = "R50_f10", max_ratio: float = 1.3) -> pd.DataFrame:
+def quality_table(policies: Path | Sequence[Path], world: str = "R50_f10", max_ratio: float = 1.3) -> pd.DataFrame:
     """One row per shipped policy under ``policies`` whose learning curve scores ``world``."""
     rows = []
     for run, summary, curve, algo, ancestors in shipped_curves(policies, world):
@@ -111,7 +118,9 @@ def quality_table(policies: Path, world: str = "R50_f10", max_ratio: float = 1.3
     return pd.DataFrame(rows)
 
 
-def plot_time_to_quality(policies: Path, out: Path, world: str = "R50_f10", max_ratio: float = 1.3) -> list[str]:
+def plot_time_to_quality(
+    policies: Path | Sequence[Path], out: Path, world: str = "R50_f10", max_ratio: float = 1.3
+) -> list[str]:
     """The time-to-quality figure: each shipped policy's validation success and step ratio on
     ``world`` against its training wall clock (warm-start ancestors included, so a chain link
     starts where its parent's clock stopped), with the bars (success 0.95, ``max_ratio``).
@@ -161,7 +170,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--one", nargs=2, type=int, help=argparse.SUPPRESS)
     ap.add_argument("--core", type=int, default=None, help=argparse.SUPPRESS)
-    ap.add_argument("--policies", type=Path, default=Path("results/policies"))
+    ap.add_argument("--policies", type=Path, nargs="+", default=list(RUNS), help="directories of run directories")
     ap.add_argument(
         "--quality-only",
         action="store_true",

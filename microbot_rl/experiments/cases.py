@@ -31,7 +31,7 @@ from microbot_rl.control.learned import LearnedController
 from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.stats import mean_ci
 from microbot_rl.io import atomic_write, atomic_write_csv
-from microbot_rl.nav.policy import LoadedPolicy, load_policy
+from microbot_rl.nav.policy import LoadedPolicy, load_policy, weights_file
 from microbot_rl.provenance import file_hash, provenance, relative_to_repo
 from microbot_rl.world.paths import PolylinePath
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
@@ -196,8 +196,7 @@ def case_record(spec: Any, physics: RobotParams, sensor, policy_dir: str | None,
     """The resolved inputs of a case, as written to ``cases/<case>.json``."""
     policy = None
     if policy_dir and getattr(spec, "controller", "learned") == "learned":
-        pt = Path(policy_dir) / "policy.pt"
-        policy = {"path": relative_to_repo(policy_dir), "hash": file_hash(pt)}
+        policy = {"path": relative_to_repo(policy_dir), "hash": file_hash(weights_file(policy_dir))}
     fields = dataclasses.asdict(spec)
     if fields.get("policy"):
         fields["policy"] = relative_to_repo(fields["policy"])

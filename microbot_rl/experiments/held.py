@@ -15,6 +15,12 @@ arrives gives ``k`` = the steps left (censored): its ``G`` is an upper bound, so
 optimism ``V - G`` reported for it is a lower bound. Per map: the share of held states, and
 for held and moving states the mean ``V``, ``G`` and ``V - G``; the table gives each as the
 mean over maps with its 95 % t-interval.
+
+The ablation runs' cases (``results/ablation/<name>/``) ship without weights: ``make held``
+keeps their committed rows (``metrics.csv`` and the plot data of their first map), and says so
+for each, naming the directory and the command that trains it; a case with neither weights
+nor a committed row stops the aggregate stage. Train one (``microbot-train
+experiment=ablation/<name> ship=true``) and its case is recomputed.
 """
 
 from __future__ import annotations
@@ -45,7 +51,7 @@ from microbot_rl.experiments.cases import (
     write_plot_data,
 )
 from microbot_rl.experiments.plot_style import plt, save_figure
-from microbot_rl.nav.policy import load_policy
+from microbot_rl.nav.policy import has_weights, load_policy, missing_weights
 from microbot_rl.world.maps import placed_map
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import StraightVessel
@@ -123,6 +129,9 @@ def _check_params(p: DictConfig) -> None:
 
 def compute_case(case: str, spec: HeldCase, cfg: DictConfig) -> bool:
     p = cfg.params
+    if not has_weights(spec.policy):
+        print(f"held case {case}: {missing_weights(spec.policy)}; its committed row is kept")
+        return True
 
     def prepare():
         _check_params(p)
@@ -202,13 +211,44 @@ METRICS = (
 )
 
 
+def committed_cases(cfg: DictConfig, done: set[str]) -> dict[str, tuple[dict, pd.DataFrame]]:
+    """The committed ``metrics.csv`` row and first-map states of each case not run here whose
+    policy has no weights, by case.
+
+    :raises CheckpointError: naming the policy directory and how to train it, for such a case
+        without a committed row
+    """
+    out = Path(cfg.out_dir)
+    absent = [c for c in cfg.cases if c not in done and not has_weights(cfg.cases[c].policy)]
+    if not absent:
+        return {}
+    metrics = pd.read_csv(out / "metrics.csv") if (out / "metrics.csv").is_file() else pd.DataFrame(columns=["case"])
+    states = read_plot_data(out, "first_map_states")
+    kept = {}
+    for case in absent:
+        why = missing_weights(cfg.cases[case].policy)
+        row = metrics[metrics.case == case]
+        if row.empty or states.empty or not (states.case == case).any():
+            raise CheckpointError(f"held case {case}: {why}; {out} has no committed row for it")
+        print(f"held case {case}: committed row kept ({why})")
+        kept[case] = row.iloc[0].to_dict(), states[states.case == case]
+    return kept
+
+
 def aggregate(cfg: DictConfig) -> pd.DataFrame:
     """``metrics.csv``: a row per case, each metric's mean over maps and 95 % interval."""
     out = Path(cfg.out_dir)
     states, failed = finished_cases(out, "states")
+    done = set(states.case) if len(states) else set()
+    kept = committed_cases(cfg, done)
     records = case_records(out)
     rows, scatter = [], []
-    for case in [c for c in cfg.cases if c in set(states.case)]:  # the config's order
+    for case in [c for c in cfg.cases if c in done or c in kept]:  # the config's order
+        if case in kept:
+            row, first = kept[case]
+            rows.append(row)
+            scatter.append(first)
+            continue
         g = states[states.case == case]
         pm = per_map(g)
         spec = records[case]["spec"]

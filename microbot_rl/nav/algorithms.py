@@ -26,7 +26,7 @@ def algorithm_class(name: str) -> type[OffPolicyAlgorithm]:
 
 
 def policy_class(name: str) -> type[BasePolicy]:
-    """The SB3 policy class a ``policy.pt`` of algorithm ``name`` loads with."""
+    """The SB3 policy class of algorithm ``name`` (:func:`microbot_rl.nav.policy.build_policy` builds it)."""
     return algorithm_class(name).policy_aliases["MultiInputPolicy"]
 
 

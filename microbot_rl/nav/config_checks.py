@@ -267,7 +267,7 @@ TRAINING: Table = {
     "progress_bar": boolean(),
     "ship": boolean(),
     "resume": optional_str("a checkpoint directory"),
-    "init_from": optional_str("a policy.pt"),
+    "init_from": optional_str("a policy.safetensors or its policy directory"),
     "max_wall_clock_s": Value(
         "null or a number of seconds > 0",
         lambda v: v is None or (_is_number(v) and v > 0),

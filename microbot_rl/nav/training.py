@@ -5,9 +5,10 @@ relative), ``command.txt``, ``provenance.json`` (exact command, git commit, libr
 parent), SB3 logs (``progress.csv``, TensorBoard under ``tb/``), ``learning_curve.csv`` (batched
 evaluations, noise on, validation maps), ``checkpoint/step_*`` (model, replay buffer, schedule
 state; see :mod:`microbot_rl.nav.checkpoint`) every ``callbacks.checkpoint.save_freq`` steps and
-on Ctrl-C/SIGTERM, and at the end ``policy.pt``, ``summary.json`` and ``model.zip`` (the same
-weights as an SB3 model file: :func:`~microbot_rl.nav.policy.export_model_zip`).
-``resume=<run>/checkpoint`` continues a run; ``init_from=<policy.pt>`` warm-starts a new one
+on Ctrl-C/SIGTERM, and at the end ``policy.safetensors`` (the weights, no pickle:
+:mod:`microbot_rl.nav.policy`) and ``summary.json``; ``make export-policies`` writes SB3's
+``model.zip`` from them on request. ``resume=<run>/checkpoint`` continues a run (its own
+checkpoint's pickles); ``init_from=<policy.safetensors or policy dir>`` warm-starts a new one
 from a trained policy; with ``ship=true`` the final policy is copied to ``ship_dir``.
 """
 
@@ -35,12 +36,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from microbot_rl.errors import CheckpointError
 from microbot_rl.io import atomic_write, atomic_write_csv
-from microbot_rl.nav.algorithms import (
-    algorithm_class,
-    algorithm_kwargs,
-    policy_class,
-    uses_action_noise,
-)
+from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, uses_action_noise
 from microbot_rl.nav.callbacks import (
     CheckpointCallback,
     CurriculumCallback,
@@ -49,9 +45,8 @@ from microbot_rl.nav.callbacks import (
 )
 from microbot_rl.nav.checkpoint import FILES, latest_checkpoint, read_state
 from microbot_rl.nav.config_checks import check_training_config
-from microbot_rl.nav.features import VoxelTargetExtractor
 from microbot_rl.nav.learning_curve import plot_learning_curve
-from microbot_rl.nav.policy import export_model_zip
+from microbot_rl.nav.policy import WEIGHTS, load_weights, policy_kwargs, save_weights, weights_file
 from microbot_rl.nav.replay import NStepHerReplayBuffer
 from microbot_rl.provenance import (
     file_hash,
@@ -63,8 +58,7 @@ from microbot_rl.provenance import (
 
 #: What a shipped policy directory holds.
 SHIPPED_FILES = (
-    "policy.pt",
-    "model.zip",
+    WEIGHTS,
     "config.yaml",
     "command.txt",
     "provenance.json",
@@ -72,19 +66,6 @@ SHIPPED_FILES = (
     "learning_curve.csv",
     "learning_curve.png",
 )
-
-
-def policy_kwargs(cfg: DictConfig) -> dict:
-    return {
-        "features_extractor_class": VoxelTargetExtractor,
-        "features_extractor_kwargs": {
-            "sensor_size": int(cfg.sensor.size),
-            "arch": cfg.policy.arch,
-            "vector_dim": int(cfg.policy.vector_dim),
-        },
-        "net_arch": list(cfg.policy.net_arch),
-        "share_features_extractor": bool(cfg.policy.share_features_extractor),
-    }
 
 
 def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
@@ -141,15 +122,20 @@ def load_checkpoint(path: Path, env, cfg: DictConfig) -> tuple[OffPolicyAlgorith
 
 
 def init_weights(model: OffPolicyAlgorithm, policy_path: Path, algo_name: str) -> None:
-    """Start from a trained policy's weights (actor, critic and targets), e.g. fine-tuning the
-    free-space policy on vessels; the replay buffer and schedules start afresh."""
-    if not policy_path.is_file():
-        raise CheckpointError(f"init_from = {policy_path} does not exist")
+    """Start from a trained policy's weights (actor, critic and targets; ``policy_path``: its
+    ``policy.safetensors`` or directory), e.g. fine-tuning the free-space policy on vessels;
+    the replay buffer and schedules start afresh.
+
+    :raises CheckpointError: naming ``init_from`` and the file if it is missing, a pickle, or
+        not a compatible policy
+    """
+    if policy_path.suffix not in ("", ".safetensors") and not policy_path.is_dir():
+        raise CheckpointError(f"init_from = {policy_path}: only {WEIGHTS} (or its directory) is loaded, never a pickle")
+    weights = weights_file(policy_path)
     try:
-        state = policy_class(algo_name).load(policy_path, device=model.device).state_dict()
-        model.policy.load_state_dict(state)
-    except Exception as e:
-        raise CheckpointError(f"init_from = {policy_path}: not a compatible policy ({e})") from e
+        load_weights(model.policy, weights, algo_name)
+    except CheckpointError as e:
+        raise CheckpointError(f"init_from = {policy_path}: {e}") from e
 
 
 def _parent(cfg: DictConfig, resumed_from: Path | None) -> dict[str, Any] | None:
@@ -158,7 +144,7 @@ def _parent(cfg: DictConfig, resumed_from: Path | None) -> dict[str, Any] | None
         run = resumed_from.parent.parent
         kind, ref = "resume", resumed_from
     elif cfg.init_from:
-        ref = resolve_repo_path(cfg.init_from)
+        ref = weights_file(resolve_repo_path(cfg.init_from))
         run = ref.parent
         kind = "warm_start"
     else:
@@ -289,7 +275,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
     ckpt.save()
     done_already = eval_cb.rows and eval_cb.rows[-1]["timesteps"] == model.num_timesteps
     final = eval_cb.rows[-1] if done_already else eval_cb.evaluate()
-    atomic_write(run_dir / "policy.pt", lambda t: model.policy.save(t))
+    atomic_write(run_dir / WEIGHTS, lambda t: save_weights(model.policy, t, algo_name))
     parent_wall = _ancestor_wall_clock(prov["parent"])
     summary = {
         "name": cfg.name,
@@ -307,7 +293,6 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         "torch": torch.__version__,
     }
     atomic_write(run_dir / "summary.json", lambda t: t.write_text(json.dumps(summary, indent=2)))
-    export_model_zip(run_dir)  # the same weights as an SB3 model file (DDPG.load, the RL Zoo)
     plot_learning_curve(run_dir / "learning_curve.csv", run_dir / "learning_curve.png")
     where = run_dir
     if cfg.ship:
@@ -316,7 +301,7 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         for name in SHIPPED_FILES:
             shutil.copy2(run_dir / name, where / name)
     scores = ", ".join(f"{k} {v:.3f}" for k, v in final.items() if k.endswith("/success") and v is not None)
-    print(f"policy: {relative_to_repo(where / 'policy.pt')} | final evaluation: {scores}")
+    print(f"policy: {relative_to_repo(where / WEIGHTS)} | final evaluation: {scores}")
     return summary
 
 
