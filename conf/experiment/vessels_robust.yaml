@@ -9,7 +9,7 @@ defaults:
   - /env/maps: robust   # env.maps: the mixture by name, each map with its weight
   - _self_
 name: vessels_robust
-init_from: ${paths.root}/results/policies/vessels_finetune/policy.pt
+init_from: ${paths.root}/results/policies/vessels_finetune/policy.safetensors
 total_timesteps: 250_000
 physics:
   noise: true

@@ -16,24 +16,9 @@ from stable_baselines3.common.noise import VectorizedActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from microbot_rl.errors import CheckpointError
-from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, policy_class, uses_action_noise
-from microbot_rl.nav.features import VoxelTargetExtractor
+from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, uses_action_noise
+from microbot_rl.nav.policy import WEIGHTS, check_weights, policy_kwargs, weights_file
 from microbot_rl.nav.replay import NStepHerReplayBuffer
-
-
-def policy_kwargs(cfg: DictConfig) -> dict:
-    """The SB3 ``policy_kwargs`` of ``cfg.policy``: the voxel-and-target features extractor and
-    the heads (also what the RL Zoo's hyperparameters name)."""
-    return {
-        "features_extractor_class": VoxelTargetExtractor,
-        "features_extractor_kwargs": {
-            "sensor_size": int(cfg.sensor.size),
-            "arch": cfg.policy.arch,
-            "vector_dim": int(cfg.policy.vector_dim),
-        },
-        "net_arch": list(cfg.policy.net_arch),
-        "share_features_extractor": bool(cfg.policy.share_features_extractor),
-    }
 
 
 def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
@@ -59,13 +44,25 @@ def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
 
 
 def init_weights(model: OffPolicyAlgorithm, policy_path: Path, algo_name: str) -> None:
-    """Start from a trained policy's weights (actor, critic and targets), e.g. fine-tuning the
-    free-space policy on vessels; the replay buffer and schedules start afresh."""
-    if not policy_path.is_file():
-        raise CheckpointError(f"init_from = {policy_path} does not exist")
+    """Start from a trained policy's weights (actor, critic and targets; ``policy_path``: its
+    ``policy.safetensors`` or directory), e.g. fine-tuning the free-space policy on vessels;
+    the replay buffer and schedules start afresh. A parent that reads fewer inputs (no motion
+    memory) is widened by :func:`widened_state`.
+
+    :raises CheckpointError: naming ``init_from`` and the file if it is missing, a pickle, or
+        not a compatible policy
+    """
+    from safetensors.torch import load_file
+
+    if policy_path.suffix not in ("", ".safetensors") and not policy_path.is_dir():
+        raise CheckpointError(f"init_from = {policy_path}: only {WEIGHTS} (or its directory) is loaded, never a pickle")
+    weights = weights_file(policy_path)
     try:
-        state = policy_class(algo_name).load(policy_path, device=model.device).state_dict()
+        check_weights(weights, algo_name)
+        state = load_file(str(weights), device=str(model.device))
         model.policy.load_state_dict(widened_state(model.policy.state_dict(), state))
+    except CheckpointError as e:
+        raise CheckpointError(f"init_from = {policy_path}: {e}") from e
     except Exception as e:
         raise CheckpointError(f"init_from = {policy_path}: not a compatible policy ({e})") from e
 

@@ -5,9 +5,10 @@ relative), ``command.txt``, ``provenance.json`` (exact command, git commit, libr
 parent), SB3 logs (``progress.csv``, TensorBoard under ``tb/``), ``learning_curve.csv`` (batched
 evaluations, noise on, validation maps), ``checkpoint/step_*`` (model, replay buffer, schedule
 state; see :mod:`microbot_rl.nav.checkpoint`) every ``callbacks.checkpoint.save_freq`` steps and
-on Ctrl-C/SIGTERM, and at the end ``policy.pt``, ``summary.json`` and ``model.zip`` (the same
-weights as an SB3 model file: :func:`~microbot_rl.nav.export.export_model_zip`).
-``resume=<run>/checkpoint`` continues a run; ``init_from=<policy.pt>`` warm-starts a new one
+on Ctrl-C/SIGTERM, and at the end ``policy.safetensors`` (the weights, no pickle:
+:mod:`microbot_rl.nav.policy`) and ``summary.json``; ``make export-policies`` writes SB3's
+``model.zip`` from them on request. ``resume=<run>/checkpoint`` continues a run (its own
+checkpoint's pickles); ``init_from=<policy.safetensors or policy dir>`` warm-starts a new one
 from a trained policy; with ``ship=true`` the final policy is copied to ``ship_dir``.
 """
 
@@ -45,8 +46,8 @@ from microbot_rl.nav.callbacks import (
 )
 from microbot_rl.nav.checkpoint import FILES, latest_checkpoint, read_state
 from microbot_rl.nav.config_checks import check_training_config
-from microbot_rl.nav.export import export_model_zip
 from microbot_rl.nav.learning_curve import plot_learning_curve
+from microbot_rl.nav.policy import WEIGHTS, save_weights, weights_file
 from microbot_rl.provenance import (
     file_hash,
     provenance,
@@ -57,8 +58,7 @@ from microbot_rl.provenance import (
 
 #: What a shipped policy directory holds.
 SHIPPED_FILES = (
-    "policy.pt",
-    "model.zip",
+    WEIGHTS,
     "config.yaml",
     "command.txt",
     "provenance.json",
@@ -105,7 +105,7 @@ def _parent(cfg: DictConfig, resumed_from: Path | None) -> dict[str, Any] | None
         run = resumed_from.parent.parent
         kind, ref = "resume", resumed_from
     elif cfg.init_from:
-        ref = resolve_repo_path(cfg.init_from)
+        ref = weights_file(resolve_repo_path(cfg.init_from))
         run = ref.parent
         kind = "warm_start"
     else:
@@ -270,13 +270,13 @@ def _learn_saving_on_signal(
 def _finish(
     cfg: DictConfig, run_dir: Path, model: OffPolicyAlgorithm, eval_cb: LowLevelEvalCallback, prov: dict, wall: float
 ) -> dict:
-    """The final evaluation (unless the last one was at this step), ``policy.pt``,
-    ``summary.json``, ``model.zip`` and the learning-curve plot, then the copy to ``ship_dir``
+    """The final evaluation (unless the last one was at this step), ``policy.safetensors``,
+    ``summary.json`` and the learning-curve plot, then the copy to ``ship_dir``
     with ``ship=true``; returns the summary. ``wall``: seconds this run and the runs it resumes
     trained."""
     done_already = eval_cb.rows and eval_cb.rows[-1]["timesteps"] == model.num_timesteps
     final = eval_cb.rows[-1] if done_already else eval_cb.evaluate()
-    atomic_write(run_dir / "policy.pt", lambda t: model.policy.save(t))
+    atomic_write(run_dir / WEIGHTS, lambda t: save_weights(model.policy, t, cfg.algo.get("name", "ddpg")))
     summary = {
         "name": cfg.name,
         "algo": cfg.algo.get("name", "ddpg"),
@@ -293,7 +293,6 @@ def _finish(
         "torch": torch.__version__,
     }
     atomic_write(run_dir / "summary.json", lambda t: t.write_text(json.dumps(summary, indent=2)))
-    export_model_zip(run_dir)  # the same weights as an SB3 model file (DDPG.load, the RL Zoo)
     plot_learning_curve(run_dir / "learning_curve.csv", run_dir / "learning_curve.png")
     where = run_dir
     if cfg.ship:
@@ -302,7 +301,7 @@ def _finish(
         for name in SHIPPED_FILES:
             shutil.copy2(run_dir / name, where / name)
     scores = ", ".join(f"{k} {v:.3f}" for k, v in final.items() if k.endswith("/success") and v is not None)
-    print(f"policy: {relative_to_repo(where / 'policy.pt')} | final evaluation: {scores}")
+    print(f"policy: {relative_to_repo(where / WEIGHTS)} | final evaluation: {scores}")
     return summary
 
 
