@@ -24,8 +24,9 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from microbot_rl.errors import CheckpointError
 from microbot_rl.nav.algorithms import policy_class
+from microbot_rl.nav.export import export_model_zip
 from microbot_rl.nav.observation import build_observation
-from microbot_rl.nav.policy import WEIGHTS, export_model_zip, load_policy, save_weights
+from microbot_rl.nav.policy import WEIGHTS, load_policy, save_weights
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.scene import Scene
 from tests.helpers import ROOT, compose_cfg, smoke_cfg
@@ -79,8 +80,8 @@ def test_safetensors_weights_act_as_the_pickled_policy_byte_for_byte(overrides: 
     """A fresh agent's policy saved both ways (SB3's ``policy.pt`` pickle, made by this test,
     and ``policy.safetensors``): the network rebuilt from ``config.yaml`` alone has SB3's
     constructor parameters and tensors, and gives the same action bytes."""
+    from microbot_rl.nav.agent import build_model
     from microbot_rl.nav.registration import freespace_env
-    from microbot_rl.nav.training import build_model
 
     cfg = smoke_cfg(tmp_path, *overrides)
     model = build_model(OmegaConf.merge(cfg, {"device": "cpu"}), DummyVecEnv([lambda: freespace_env()]))
@@ -114,8 +115,8 @@ def _entry_points(tmp_path: Path) -> dict[str, Callable[[Path], object]]:
     from microbot_rl.cli.export_model import main as export_main
     from microbot_rl.experiments.cases import policy_for
     from microbot_rl.experiments.runner import run as reproduce
+    from microbot_rl.nav.agent import build_model, init_weights
     from microbot_rl.nav.registration import freespace_env
-    from microbot_rl.nav.training import build_model, init_weights
 
     own_map = ["world=free", "n_episodes=2", "max_steps=3", "device=cpu"]
     eval_cfg = compose_cfg("eval_lowlevel", tmp_path, ["policy_dir=none", *own_map])
@@ -253,8 +254,8 @@ def test_a_pickle_named_as_the_weights_path_is_refused_before_it_is_opened(tmp_p
     shutil.copy(SHIPPED / "config.yaml", tmp_path / "config.yaml")
     with pytest.raises(CheckpointError, match=rf"^policy file {pt}: only policy\.safetensors is loaded"):
         load_policy(pt)
+    from microbot_rl.nav.agent import build_model, init_weights
     from microbot_rl.nav.registration import freespace_env
-    from microbot_rl.nav.training import build_model, init_weights
 
     agent = build_model(smoke_cfg(tmp_path, "device=cpu"), DummyVecEnv([lambda: freespace_env()]))
     with pytest.raises(CheckpointError, match=rf"^init_from = {pt}: only policy\.safetensors"):
@@ -299,8 +300,8 @@ def test_corrupt_missing_or_mismatched_weights_are_errors_naming_the_file(tmp_pa
 
 
 def test_an_ablation_run_without_weights_says_how_to_train_it(tmp_path):
+    from microbot_rl.nav.agent import build_model, init_weights
     from microbot_rl.nav.registration import freespace_env
-    from microbot_rl.nav.training import build_model, init_weights
 
     run = ROOT / "results" / "ablation" / "vessels_robust_chain"
     assert (run / "config.yaml").is_file() and not (run / WEIGHTS).exists()
