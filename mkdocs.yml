@@ -56,10 +56,12 @@ nav:
   - Reproducing the paper: reproducing.md
   - Training your own policy: training.md
   - Bringing your own vessel: your-vessel.md
+  - Networks, blood flow and hematocrit: networks.md
   - Vascular network format: network_format.md
   - The world and its physics: world.md
   - Baselines and metrics: metrics.md
   - SB3, the RL Zoo and Gymnasium: ecosystem.md
+  - Policy files: policy_files.md
   - Configuration: config.md
   - What was tried: what-was-tried.md
   - Benchmarks: benchmarks.md
