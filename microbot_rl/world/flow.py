@@ -220,10 +220,10 @@ def _locate_many(fp, pts, out):
 class NetworkSolution(NamedTuple):
     """Hagen-Poiseuille flow through a network (units: module doc).
 
-    :param pressure: ``(N,)`` node pressures ``P / mu`` (1/tau)
-    :param flow: ``(E,)`` volume flow per edge (a^3/tau), positive from ``edges[e, 0]`` to
+    :ivar pressure: ``(N,)`` node pressures ``P / mu`` (1/tau)
+    :ivar flow: ``(E,)`` volume flow per edge (a^3/tau), positive from ``edges[e, 0]`` to
         ``edges[e, 1]``
-    :param mean_speed: ``(E,)`` mean speed ``U = Q / (pi R^2)`` per edge (a/tau), same sign
+    :ivar mean_speed: ``(E,)`` mean speed ``U = Q / (pi R^2)`` per edge (a/tau), same sign
     """
 
     pressure: np.ndarray
