@@ -29,6 +29,8 @@ DYNAMIC: dict[str, str] = {
     "nav/config_checks.py": "fields are the keys of its tables (tests/test_config_checks.py)",
     "nav/devices.py": "check_device(field, value): each caller names its own device key",
     "world/flow.py": "_per_node(key, value, n): each caller names its own world.flow key",
+    "world/spec.py": "check_map_seeds(key, seeds, band, band_key): each caller names its own map-seed key",
+    "nav/registration.py": "mixture(): env.maps.<name>[.weight] keys named by each map's own name",
 }
 
 _INDEX = re.compile(r"\[(\d+|\{\})\]")

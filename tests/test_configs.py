@@ -258,7 +258,9 @@ def test_eval_validation_selects_on_validation_maps_only(tmp_path: Path):
     assert not out_of_band(seeds, VALIDATION) and len(seeds) >= 4
     cases = instantiate(cfg.cases)
     assert {c["policy"] for c in cases} <= set(cfg.policies)
-    assert {c["world_name"] for c in cases} == {"R50_f10", "R25_f10", "R12_f10", "curved15_f10"}
+    assert {c["world_name"] for c in cases} == {"R50_f10", "R25_f10", "R12_f10", "curved15_f10", "R50_f10_noiseless"}
+    # the noise-free rows are named apart and run without Brownian noise, every other with it
+    assert all(c.get("noise", True) == (c["world_name"] != "R50_f10_noiseless") for c in cases)
 
 
 def figure_seeds(node: Any, where: str = "") -> Iterator[tuple[str, int]]:

@@ -162,7 +162,7 @@ def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy)
     )
     cases = tmp_path / "fig4" / "cases"
     assert (cases / "f0_direct.done").is_file()
-    assert "does not exist" in (cases / "f0_learned.failed").read_text()
+    assert "not exist" in (cases / "f0_learned.failed").read_text()
     # The reason itself is printed, not only where it was written.
     assert "case f0_learned failed: CheckpointError: policy weights /nonexistent/policy.safetensors" in proc.stdout
 

@@ -162,7 +162,7 @@ def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_no_modules_import_each_other_in_a_circle():
     graph = import_graph(package_modules())
-    assert graph["microbot_rl.nav.training"] >= {"microbot_rl.nav.config_checks", "microbot_rl.nav.export"}
+    assert graph["microbot_rl.nav.training"] >= {"microbot_rl.nav.config_checks", "microbot_rl.nav.agent"}
     cycles = import_cycles(graph)
     assert not cycles, "modules that import each other in a circle (a shared name belongs in a leaf):\n" + "\n".join(
         " <-> ".join(c) for c in cycles

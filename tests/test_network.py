@@ -26,7 +26,7 @@ from microbot_rl.world.network import (
     save_json,
     save_vtk,
 )
-from microbot_rl.world.rbc import cells_contain
+from microbot_rl.world.rbc import rbcs_contain
 from microbot_rl.world.vessel import Vessel
 from tests.helpers import ROOT, compose_cfg
 
@@ -277,7 +277,7 @@ def test_placement_fills_a_network_without_overlap(tree_scene, tree, rng):
     probes = tree_scene.centres[:, None, :] + rng.normal(0.0, 3.0, (tree_scene.n_rbc, 200, 3))
     in_cell = np.stack(
         [
-            cells_contain(
+            rbcs_contain(
                 tree_scene.centres[i : i + 1], tree_scene.axes[i : i + 1], tree_scene.scales[i : i + 1], probes[i], pad=0.0
             )
             for i in range(tree_scene.n_rbc)
@@ -288,7 +288,7 @@ def test_placement_fills_a_network_without_overlap(tree_scene, tree, rng):
 
 def test_scene_queries_and_the_sensor_equal_brute_force_on_a_network(tree_scene, tree, rng):
     pts = probe_points(tree, rng, 1000)
-    want = cells_contain(tree_scene.centres, tree_scene.axes, tree_scene.scales, pts, pad=1.0) | tree.outside(pts, 1.0, 0.0)
+    want = rbcs_contain(tree_scene.centres, tree_scene.axes, tree_scene.scales, pts, pad=1.0) | tree.outside(pts, 1.0, 0.0)
     np.testing.assert_array_equal(tree_scene.blocked(pts), want)
     sensor = VoxelSensor(11, 2.5)
     pos = tree.sample_inside(rng, 256, 0.0)
@@ -296,7 +296,7 @@ def test_scene_queries_and_the_sensor_equal_brute_force_on_a_network(tree_scene,
     ori = rng.normal(size=(len(pos), 3))
     got = sensor.sense(tree_scene.arrays, pos, ori)
     centres = sensor.voxel_centres(pos, ori)
-    blocked = cells_contain(tree_scene.centres, tree_scene.axes, tree_scene.scales, centres, pad=1.0)
+    blocked = rbcs_contain(tree_scene.centres, tree_scene.axes, tree_scene.scales, centres, pad=1.0)
     np.testing.assert_array_equal(got, (blocked | tree.outside(centres, 1.0, 0.0)).astype(np.uint8))
     assert 0.05 < got.mean() < 0.95
 
@@ -310,7 +310,7 @@ def test_no_robot_ever_leaves_the_lumen_or_enters_a_cell(tree_scene, tree, flow,
     collisions = 0
     for _ in range(60):
         collisions += sim.step(rng.uniform(-1.0, 1.0, (len(starts), 2))).sum()
-        in_cell = cells_contain(tree_scene.centres, tree_scene.axes, tree_scene.scales, sim.pos, pad=1.0)
+        in_cell = rbcs_contain(tree_scene.centres, tree_scene.axes, tree_scene.scales, sim.pos, pad=1.0)
         assert not (in_cell | tree.outside(sim.pos, 1.0, 0.0)).any()
     assert collisions > 0  # robots did reach walls and cells
 
