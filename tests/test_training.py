@@ -105,7 +105,7 @@ def test_resume_from_missing_or_corrupt_checkpoint_is_a_clear_error(tmp_path):
         (bad / name).write_bytes(b"garbage")
     with pytest.raises(CheckpointError, match="unreadable"):
         train(smoke_cfg(tmp_path, f"resume={bad}"), tmp_path / "r2")
-    with pytest.raises(CheckpointError, match="(does|do) not exist"):
+    with pytest.raises(CheckpointError, match=r"(does|do) not exist"):
         load_policy(tmp_path / "nowhere")
     with pytest.raises(CheckpointError, match=r"^init_from = .*none\.pt: only policy\.safetensors"):
         train(smoke_cfg(tmp_path, f"init_from={tmp_path / 'none.pt'}"), tmp_path / "r3")
