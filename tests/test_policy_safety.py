@@ -355,6 +355,7 @@ def test_eval_lowlevel_keeps_the_committed_rows_of_a_policy_without_weights(tmp_
     assert pd.read_csv(empty).empty  # refused before anything ran or was written
 
 
+@pytest.mark.slow
 def test_make_held_keeps_the_committed_row_of_a_case_without_weights(tmp_path, capsys):
     from microbot_rl.experiments.runner import run as reproduce
 

@@ -109,8 +109,11 @@ def assert_fraction_met(vessel: Vessel, scales: np.ndarray, fraction: float) -> 
 
 @pytest.mark.parametrize(
     "radius, length, fraction, seed",
-    [(12, 100, 0.10, 0), (12, 100, 0.10, 3), (25, 30, 0.25, 0)],
-    ids=["R12_f10_s0", "R12_f10_s3", "R25_f25"],
+    [
+        pytest.param(12, 100, 0.10, 0, marks=pytest.mark.slow, id="R12_f10_s0"),
+        pytest.param(12, 100, 0.10, 3, id="R12_f10_s3"),
+        pytest.param(25, 30, 0.25, 0, marks=pytest.mark.slow, id="R25_f25"),
+    ],
 )
 def test_packed_reaches_hematocrit_without_overlap(radius, length, fraction, seed, rng):
     vessel = StraightVessel(radius, length)
@@ -128,6 +131,7 @@ def test_packed_fills_a_curved_vessel(rng):
     assert_no_overlap(vessel, scene.centres, scene.axes, scene.scales, rng)
 
 
+@pytest.mark.slow
 def test_packed_works_on_any_vessel_through_its_generic_api(rng):
     """A bifurcation the compiled kernels know nothing about (kind -1): the packing reads it only
     through outside, sample_inside, volume and bounds."""
