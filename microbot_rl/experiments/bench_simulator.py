@@ -1,8 +1,10 @@
 """Simulator throughput: ``microbot-bench --out results/bench/simulator.csv`` (``make bench``).
 
-Rows ``component,batch,sensor_voxels,per_second``: robot control-steps per second for physics
-alone and physics + sensing (noise off, as in training; robots at random poses in the R50 H100
-map at 10 % RBCs, the authors' densest R50 training map), and RBC maps placed per second
+Rows ``component,world,batch,sensor_voxels,per_second``: robot control-steps per second for
+physics alone and physics + sensing (noise off, as in training; robots at random poses) in two
+worlds: ``R50_H100_f10``, the R50 H100 map at 10 % RBCs (the authors' densest R50 training map,
+uniform flow), and ``tree3_f10_poiseuille``, a 3-generation bifurcating tree at 10 % RBCs with
+its Hagen-Poiseuille flow (inlet mean speed ``v_sp / 2``); and RBC maps placed per second
 (R50 H500 at 10.4 %, the paper's test map, ~720 RBCs). Best of three timed repeats after a
 warm-up that compiles the kernels.
 """
@@ -20,8 +22,11 @@ import pandas as pd
 
 from microbot_rl.io import atomic_write_csv
 from microbot_rl.provenance import machine
+from microbot_rl.world.flow import FlowParams, VelocityField
+from microbot_rl.world.network import bifurcating_tree
 from microbot_rl.world.rbc_placement import place_rbcs
 from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.scene import Scene
 from microbot_rl.world.simulator import Simulator
 from microbot_rl.world.vessel import StraightVessel
 from microbot_rl.world.voxel_sensor import VoxelSensor
@@ -50,24 +55,31 @@ def _stepper(sim: Simulator, actions: np.ndarray, sensor: VoxelSensor | None = N
     return step
 
 
+def _worlds() -> list[tuple[str, Scene, VelocityField | None]]:
+    tube = place_rbcs(StraightVessel(50.0, 100.0), 0.10, seed=0)
+    tree = place_rbcs(bifurcating_tree(generations=3), 0.10, seed=0)
+    flow = FlowParams(kind="poiseuille", mean_speed=0.5).field(tree.vessel, (0.0, 0.0, 0.0), RobotParams().v_sp)
+    return [("R50_H100_f10", tube, None), ("tree3_f10_poiseuille", tree, flow)]
+
+
 def run(seconds: float = 1.0) -> pd.DataFrame:
-    scene = place_rbcs(StraightVessel(50.0, 100.0), 0.10, seed=0)
-    rng = np.random.default_rng(0)
     rows = []
-    for batch in (1, 64):
-        starts = scene.vessel.sample_inside(rng, 20 * batch, 2.0)
-        starts = starts[~scene.blocked(starts)][:batch]
-        sim = Simulator(scene, RobotParams(noise=False), n_robots=batch, seed=0)
-        sim.reset(starts, rng.normal(size=(batch, 3)))
-        actions = rng.uniform(-1, 1, (batch, 2))
-        rows.append(("physics", batch, 0, _best_rate(_stepper(sim, actions), batch, seconds)))
-        for size, width in ((11, 2.5), (30, 1.0)):
-            fn = _stepper(sim, actions, VoxelSensor(size, width))
-            rows.append(("physics+sensor", batch, size**3, _best_rate(fn, batch, seconds)))
+    for world, scene, flow in _worlds():
+        rng = np.random.default_rng(0)
+        for batch in (1, 64):
+            starts = scene.vessel.sample_inside(rng, 20 * batch, 2.0)
+            starts = starts[~scene.blocked(starts)][:batch]
+            sim = Simulator(scene, RobotParams(noise=False), n_robots=batch, seed=0, flow=flow)
+            sim.reset(starts, rng.normal(size=(batch, 3)))
+            actions = rng.uniform(-1, 1, (batch, 2))
+            rows.append(("physics", world, batch, 0, _best_rate(_stepper(sim, actions), batch, seconds)))
+            for size, width in ((11, 2.5), (30, 1.0)):
+                fn = _stepper(sim, actions, VoxelSensor(size, width))
+                rows.append(("physics+sensor", world, batch, size**3, _best_rate(fn, batch, seconds)))
     big = StraightVessel(50.0, 500.0)
     place_rate = _best_rate(lambda: place_rbcs(big, 0.104, seed=1), 1, seconds)
-    rows.append(("rbc_placement_R50_H500_f10.4", 1, 0, place_rate))
-    return pd.DataFrame(rows, columns=["component", "batch", "sensor_voxels", "per_second"])
+    rows.append(("rbc_placement_R50_H500_f10.4", "R50_H500_f10.4", 1, 0, place_rate))
+    return pd.DataFrame(rows, columns=["component", "world", "batch", "sensor_voxels", "per_second"])
 
 
 def main() -> None:

@@ -338,8 +338,11 @@ def _timings(root: Path) -> list[str]:
     lines += _md_table(["target", "wall clock (min)", "CPU time (min)"], rows)
     simulator = pd.read_csv(root / "bench/simulator.csv")
     lines += ["", f"`make bench` (`results/bench/simulator.csv`; {_machine(simulator)}):", ""]
-    rows = [[r.component, str(r.batch), str(r.sensor_voxels), f"{r.per_second:,.0f}"] for r in simulator.itertuples()]
-    lines += _md_table(["component", "batch", "sensor voxels", "per second"], rows)
+    rows = [
+        [r.component, getattr(r, "world", "R50_H100_f10"), str(r.batch), str(r.sensor_voxels), f"{r.per_second:,.0f}"]
+        for r in simulator.itertuples()
+    ]
+    lines += _md_table(["component", "world", "batch", "sensor voxels", "per second"], rows)
     training = pd.read_csv(root / "bench/training.csv")
     lines += ["", f"`make bench-training` (`results/bench/training.csv`; {_machine(training)}):", ""]
     rows = [
