@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from microbot_rl import ConfigError, FreeSpace, Scene, StraightVessel, VoxelSensor, place_rbcs
+from microbot_rl.world.network import bifurcating_tree
 from microbot_rl.world.rbc import rbcs_contain
 
 
@@ -45,6 +46,18 @@ def test_sensor_equals_brute_force_on_random_scenes(size, width, rng):
     assert got.shape == (len(pos), size, size, size)
     np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
     assert 0 < got.mean() < 1
+
+
+def test_sensor_equals_brute_force_in_a_network_and_off_the_grid(rng):
+    scene = place_rbcs(bifurcating_tree(generations=2), 0.05, seed=int(rng.integers(1000)))
+    low, high = scene.vessel.bounds()
+    # Inside the lumen near the junction, and anywhere in (and past) the box: the grid's edge.
+    pos = np.concatenate([scene.vessel.sample_inside(rng, 24, 0.0), rng.uniform(low - 30.0, high + 30.0, (24, 3))])
+    ori = rng.normal(size=(len(pos), 3))
+    sensor = VoxelSensor(11, 2.5)
+    got = sensor.sense(scene.arrays, pos, ori)
+    np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
+    assert 0 < got[:24].mean() < 1
 
 
 def test_sensor_range_and_bad_config():
