@@ -51,6 +51,11 @@ class CheckoutFileMissing(CheckpointError):
         )
 
 
+class NetworkError(ValueError):
+    """A vessel network (from a config or a file, which the message names) is not a valid graph
+    of centrelines, or its file is missing or unreadable."""
+
+
 def _reject(field: str, value: object, allowed: str, argument: bool) -> NoReturn:
     if argument:
         raise ValueError(f"{field} = {value!r} is out of range; allowed: {allowed}")
