@@ -18,8 +18,8 @@ from microbot_rl.errors import PlacementError as PlacementError
 #: Gymnasium ids registered on import, usable with ``gymnasium.make``. The episode length is
 #: gymnasium's ``TimeLimit`` (100 steps; ``gymnasium.make(id, max_episode_steps=N)``), so the env
 #: itself is made without one.
-ENV_IDS = ("microbot_rl/FreeSpaceNav-v0", "microbot_rl/VesselNav-v0")
-for _id, _entry in zip(ENV_IDS, ("freespace_env", "vessel_env"), strict=True):
+ENV_IDS = ("microbot_rl/FreeSpaceNav-v0", "microbot_rl/VesselNav-v0", "microbot_rl/VesselNetworkNav-v0")
+for _id, _entry in zip(ENV_IDS, ("freespace_env", "vessel_env", "vessel_network_env"), strict=True):
     if _id not in gymnasium.registry:
         gymnasium.register(
             _id,

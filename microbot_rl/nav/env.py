@@ -12,6 +12,7 @@ from microbot_rl.errors import ConfigError, check_int
 from microbot_rl.nav.observation import MotionHistory, build_observation, observation_space
 from microbot_rl.nav.render import FrameCanvas, render_state
 from microbot_rl.nav.task import ReachTarget
+from microbot_rl.world.flow import UNIFORM_FLOW, FlowParams
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
@@ -74,6 +75,8 @@ class MicrobotNavEnv(gym.Env):
         each episode moves a fresh copy of its placed map
     :param render_mode: None or ``"rgb_array"`` (see Render)
     :param history: control steps of motion memory in the observation (0: none, the paper's)
+    :param flow: the flow the robot is in (``world.flow``; default: the uniform ``physics.flow``);
+        a Poiseuille flow is solved once per map
     """
 
     # 16 fps, a power of two: RecordVideo's moviepy places frames at k / fps, exact only then;
@@ -93,6 +96,7 @@ class MicrobotNavEnv(gym.Env):
         rbc_motion: RBCMotionParams = STILL,
         render_mode: str | None = None,
         history: int = 0,
+        flow: FlowParams = UNIFORM_FLOW,
     ) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -118,7 +122,11 @@ class MicrobotNavEnv(gym.Env):
         self.observation_space = observation_space(self.sensor, history=history)
         self._history = MotionHistory(history, self.physics.step_length) if history else None
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self._sims = [Simulator(s, self.physics, n_robots=1) for s in self.scenes]
+        self.flow = flow
+        self._sims = [
+            Simulator(s, self.physics, n_robots=1, flow=flow.field(s.vessel, self.physics.flow, self.physics.v_sp))
+            for s in self.scenes
+        ]
         self._sim = self._sims[0]
         self._target = np.zeros((1, 3))
         self._steps = 0

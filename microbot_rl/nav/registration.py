@@ -15,7 +15,9 @@ from typing import Any
 from microbot_rl.errors import ConfigError
 from microbot_rl.nav.env import MicrobotNavEnv
 from microbot_rl.nav.task import ReachTarget
+from microbot_rl.world.flow import UNIFORM_FLOW, FlowParams
 from microbot_rl.world.maps import placed_map
+from microbot_rl.world.network import VesselNetwork, network_vessel
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.spec import WorldSpec
@@ -172,4 +174,81 @@ def vessel_env(
         rbc_motion=rbc_motion,
         render_mode=render_mode,
         history=history,
+    )
+
+
+#: The network of ``VesselNetworkNav-v0`` by default: a 2-generation tree from 25 a (7 edges),
+#: small enough to place RBCs in and sense quickly.
+SMALL_TREE: dict[str, Any] = {"generations": 2, "root_radius": 25.0, "min_radius": 12.0, "root_length": 60.0, "seed": 0}
+
+
+def vessel_network_env(
+    network: VesselNetwork | Mapping[str, Any] | None = None,
+    rbc_fraction: float = 0.0,
+    seed: int = 0,
+    flow: FlowParams = UNIFORM_FLOW,
+    physics: RobotParams | None = None,
+    noise: bool | None = None,
+    sensor: VoxelSensor | None = None,
+    task: ReachTarget | None = None,
+    max_episode_steps: int | None = 100,
+    scene_dir: str | None = None,
+    rbc_motion: RBCMotionParams = STILL,
+    render_mode: str | None = None,
+    history: int = 0,
+) -> MicrobotNavEnv:
+    """A vessel network with blood flow and RBCs: the observation, action and reward of
+    ``VesselNav-v0`` (:class:`MicrobotNavEnv`), in one network map.
+
+    Behind ``gymnasium.make("microbot_rl/VesselNetworkNav-v0", **kwargs)``, which takes these
+    keyword arguments, and ``max_episode_steps=N`` for the episode length (default 100).
+
+    **Observation** ``Dict``: ``observation`` the orientation ``p`` (unit vector), ``voxels``
+    the bit-packed 11^3 sensor cube of 2.5 a, ``achieved_goal`` / ``desired_goal`` the robot's
+    and the target's positions (a, lab frame), and ``history`` with ``history > 0``.
+
+    **Action** ``Box(-1, 1, (2,))``: rotation rates about the steering frame in units of
+    ``w_max``.
+
+    **Reward** ``-1`` per control step (``t_c = 0.02 tau``) while the inf-norm distance to the
+    target is at least the arrival threshold (3 a), else ``0``.
+
+    **Episode End** never terminated; truncated after ``max_episode_steps`` control steps.
+    Starts are uniform in the free lumen, targets free and up to 40 a (inf-norm) away, the
+    robot advected (and, in a Poiseuille flow, turned) by the local flow.
+
+    :param network: a :class:`VesselNetwork`, or the ``world.network`` keys of
+        ``conf/world/network.yaml`` (``file`` for a centreline file, else the generator's keys
+        with its ``seed``); None: :data:`SMALL_TREE`
+    :param rbc_fraction: RBC volume fraction of the lumen
+    :param seed: the RBC placement's seed
+    :param flow: the flow (``world.flow``): ``FlowParams("poiseuille", mean_speed)`` for the
+        network's Hagen-Poiseuille flow, ``mean_speed`` in units of ``v_sp`` at the inlet
+    :param physics: robot parameters (default: Brownian noise on)
+    :param noise: Brownian noise on or off whatever ``physics`` says (None: as it says)
+    :param sensor: the voxel sensor (default 11^3 voxels of 2.5 a)
+    :param task: target sampling and arrival rule (default: within 3 a; targets 2-40 a away)
+    :param max_episode_steps: control steps before truncation; None: never
+    :param scene_dir: cache of placed maps (None: place afresh)
+    :param rbc_motion: whether and how the RBCs move (default still)
+    :param render_mode: None or ``"rgb_array"``
+    :param history: control steps of motion memory in the observation (0: none)
+    """
+    if network is None:
+        network = SMALL_TREE
+    if isinstance(network, Mapping):
+        network = network_vessel(**dict(network))
+    if not isinstance(network, VesselNetwork):
+        raise TypeError(f"world.network must be a VesselNetwork or its config keys, not {type(network).__name__}")
+    spec = WorldSpec(network, rbc_fraction, seed, 1.0)
+    return MicrobotNavEnv(
+        [placed_map(spec, None if scene_dir is None else str(scene_dir))],
+        physics=_physics(physics, noise),
+        sensor=sensor,
+        task=task or ReachTarget(3.0, 2.0, 40.0),
+        max_episode_steps=max_episode_steps,
+        rbc_motion=rbc_motion,
+        render_mode=render_mode,
+        history=history,
+        flow=flow,
     )
