@@ -38,7 +38,7 @@ def test_env_passes_gymnasium_and_sb3_checkers(env):
 
 
 def test_registered_ids_make_envs():
-    assert len(microbot_rl.ENV_IDS) == 2
+    assert len(microbot_rl.ENV_IDS) == 3
     for env_id in microbot_rl.ENV_IDS:
         e = gym.make(env_id)
         obs, _ = e.reset(seed=0)

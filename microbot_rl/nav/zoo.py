@@ -32,8 +32,14 @@ from microbot_rl.locations import CONFIG_DIR
 from microbot_rl.nav.algorithms import algorithm_kwargs, uses_action_noise
 from microbot_rl.nav.callbacks import CurriculumCallback
 
-#: Env id -> the ``conf/env`` option with the same factory and defaults.
-ZOO_ENVS = {"microbot_rl/FreeSpaceNav-v0": "freespace", "microbot_rl/VesselNav-v0": "vessels"}
+#: Env id -> the ``conf/env`` option whose training hyperparameters it takes (the same factory
+#: and defaults, except the network env, which shares the vessels' observation and action).
+ZOO_ENVS = {
+    "microbot_rl/FreeSpaceNav-v0": "freespace",
+    "microbot_rl/VesselNav-v0": "vessels",
+    # the vessel training's hyperparameters (same observation, action and reward) in networks
+    "microbot_rl/VesselNetworkNav-v0": "vessels",
+}
 
 
 def training_config(algo: str, env: str) -> DictConfig:
