@@ -1,6 +1,7 @@
 """Control: the controller protocol, the learned and baseline low-level controllers, the flow
-remapping, the high-level path follower (Algorithm 1) and the lockstep rollout (the paths it
-follows are geometry: :mod:`microbot_rl.world.paths`).
+remapping, the high-level path follower (Algorithm 1), routes through vessel networks, the
+time-optimal reference (:mod:`microbot_rl.control.time_optimal`) and the lockstep rollout
+(the paths it follows are geometry: :mod:`microbot_rl.world.paths`).
 
 Names are importable from here lazily (``from microbot_rl.control import PathFollower``), so
 importing one submodule never pulls in torch through another.
@@ -31,6 +32,8 @@ _WHERE = {
     "plan_route": "planning",
     "cost_to_go": "planning",
     "PathFollower": "follower",
+    "TargetSite": "network_routes",
+    "plan_network_route": "network_routes",
 }
 
 __all__ = sorted([*_WHERE, "rollout"])
