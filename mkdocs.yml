@@ -57,6 +57,7 @@ nav:
   - Training your own policy: training.md
   - Bringing your own vessel: your-vessel.md
   - Vascular network format: network_format.md
+  - Going somewhere in a network: networks.md
   - The world and its physics: world.md
   - Baselines and metrics: metrics.md
   - SB3, the RL Zoo and Gymnasium: ecosystem.md
