@@ -11,7 +11,7 @@ import pytest
 from skimage.graph import MCP_Geometric
 
 import microbot_rl
-from microbot_rl.control.baselines import DirectSteering
+from microbot_rl.control.baselines import DirectSteering, PointRouteOracle
 from microbot_rl.control.flow import FlowRemapped, flow_heading
 from microbot_rl.control.follower import PathFollower
 from microbot_rl.control.network_routes import TargetSite, plan_network_route, site_point
@@ -95,6 +95,30 @@ def test_algorithm1_with_direct_steering_reaches_a_downstream_site_in_a_network(
         4000,
         done=lambda pos: np.linalg.norm(pos - goal, axis=1) < 3.0,
         flow=flow,
+    )
+    assert np.linalg.norm(traj[-1, 0] - goal) < 3.0
+    assert not scene.blocked(traj[:, 0]).any()
+
+
+def test_the_point_route_oracle_reaches_a_site_in_a_network():
+    tree = bifurcating_tree(generations=2, root_radius=25.0, min_radius=12.0, root_length=60.0, seed=0)
+    leaf = int(tree.outlets[0])
+    e = int(np.flatnonzero((tree.edges == leaf).any(axis=1))[0])
+    route = plan_network_route(tree, TargetSite(e, 0.7))
+    goal = route.path.point(route.path.q_end)
+    start = route.path.point(np.array([5.0]))
+    scene = Scene(tree)
+    oracle = PointRouteOracle(QUIET)
+    traj = rollout(
+        oracle,
+        scene,
+        start,
+        np.array([[0.0, 0.0, 1.0]]),
+        QUIET,
+        VoxelSensor(),
+        oracle.route_targets(scene, start, goal[None]),
+        4000,
+        done=lambda pos: np.linalg.norm(pos - goal, axis=1) < 3.0,
     )
     assert np.linalg.norm(traj[-1, 0] - goal) < 3.0
     assert not scene.blocked(traj[:, 0]).any()
