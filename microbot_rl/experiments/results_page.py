@@ -403,8 +403,48 @@ def results_page(root: Path, headlines: tuple[Headline, ...] = HEADLINES) -> str
         lines += [f"## {section}", ""]
         lines += _md_table(["quantity", "paper", "ours", "over", "table"], rows)
         lines.append("")
+    lines += _selection(root)
     lines += _timings(root)
     return "\n".join(lines) + "\n"
+
+
+#: Model selection's table (``make validate``): every candidate and ablation run on validation maps.
+VALIDATION = "lowlevel/validation.csv"
+
+
+def _selection(root: Path) -> list[str]:
+    """Every row of the model-selection table: each candidate policy, ablation runs included, on
+    the validation maps (``R50_f10_noiseless``: the authors' noise-free world)."""
+    path = root / VALIDATION
+    if not path.is_file():
+        return []
+    table = pd.read_csv(path)
+    rows = []
+    for _, r in table.iterrows():
+        cells = [f"`{r.policy}`", str(r.world)]
+        for metric in ("success_fraction", "steps_over_optimal", "median_steps_over_optimal", "slow_fraction"):
+            value = _number(r[metric], 3)
+            if f"{metric}_ci_low" in r and not pd.isna(r[f"{metric}_ci_low"]):
+                value += f" [{_number(r[f'{metric}_ci_low'], 3)}, {_number(r[f'{metric}_ci_high'], 3)}]"
+            cells.append(value)
+        cells.append(_replicates(r))
+        rows.append(cells)
+    header = ["policy", "world", "success", "steps / optimal", "median steps / optimal", "slow share", "over"]
+    intro = (
+        "Model selection reads these rows only (`make validate`, validation maps 2001-2004, Brownian noise on "
+        "unless the world says *noiseless*); the figures report on figure maps. Ablation runs keep the rows their "
+        "weights made ([what was tried](what-was-tried.md))."
+    )
+    return [
+        "## Model selection (validation maps)",
+        "",
+        intro,
+        "",
+        *_md_table(header, rows),
+        "",
+        f"Source: `{VALIDATION}`.",
+        "",
+    ]
 
 
 def readme_summary(root: Path, headlines: tuple[Headline, ...] = HEADLINES) -> str:
