@@ -39,11 +39,11 @@ _OFFSETS = np.array(
 class TravelTime(NamedTuple):
     """The time-optimal reference between two points.
 
-    :param time: the fastest time from start to goal (tau); inf where the goal is unreachable
-    :param path: the fastest path's voxel centres ``(k, 3)`` (a), start first; empty if unreachable
-    :param field: the arrival time at every voxel of the grid (tau; inf where blocked or unreachable)
-    :param low: the grid's first voxel centre (a)
-    :param resolution: the voxel size (a)
+    :ivar time: the fastest time from start to goal (tau); inf where the goal is unreachable
+    :ivar path: the fastest path's voxel centres ``(k, 3)`` (a), start first; empty if unreachable
+    :ivar field: the arrival time at every voxel of the grid (tau; inf where blocked or unreachable)
+    :ivar low: the grid's first voxel centre (a)
+    :ivar resolution: the voxel size (a)
     """
 
     time: float
