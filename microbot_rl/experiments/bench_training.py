@@ -180,10 +180,11 @@ def main() -> None:
     if args.one:
         print(json.dumps(measure(args.one[0], args.one[1], args.steps, args.core)))
         return
-    if not any(args.policies.glob("*/summary.json")):
+    empty = [str(p) for p in args.policies if not any(Path(p).glob("*/summary.json"))]
+    if empty:
         ap.error(
-            f"--policies {args.policies}: no shipped policies (*/summary.json) there; they ship in a checkout of "
-            "the repository: run from its root or pass --policies <checkout>/results/policies"
+            f"--policies {' '.join(empty)}: no shipped policies (*/summary.json) there; they ship in a checkout of "
+            "the repository: run from its root or pass --policies <checkout>/results/policies <checkout>/results/ablation"
         )
     quality = quality_table(args.policies)
     atomic_write_csv(quality, args.out.with_name("time_to_quality.csv"))
