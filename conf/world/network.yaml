@@ -27,3 +27,4 @@ rbc_fraction: 0.0
 seed: 0
 grid_fine: 1.0
 placement_voxel: 0.4
+placement: sequential    # or packed: the RBC fractions sequential placement cannot reach (world/spec.py PLACEMENTS)

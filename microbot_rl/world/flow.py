@@ -41,6 +41,7 @@ A sphere in the flow is advected by ``u`` and turns with half the vorticity,
 
 from __future__ import annotations
 
+import copy
 import math
 from abc import ABC
 from dataclasses import dataclass
@@ -146,6 +147,19 @@ class VelocityField(ABC):
         """True for the uniform flow, which the kernel integrates exactly as before (no turning)."""
         return self.kind == UNIFORM
 
+    #: Indices of :attr:`params` that scale with the flow (the rest is geometry).
+    _speed_params: ClassVar[slice | np.ndarray] = slice(None)
+
+    def scaled(self, factor: float) -> VelocityField:
+        """The same field with every velocity and vorticity times ``factor >= 0``: Stokes flow is
+        linear in its drive, so this is the vessel at ``factor`` times its inlet flow (or
+        pressure differences)."""
+        factor = check_range("VelocityField.scaled: factor", factor, 0.0, argument=True)
+        field = copy.copy(self)
+        field.params = self.params.copy()
+        field.params[self._speed_params] *= factor
+        return field
+
 
 class UniformFlow(VelocityField):
     """The same velocity everywhere (the paper's external flow, ``physics.flow``), no vorticity.
@@ -167,11 +181,17 @@ class PoiseuilleTube(VelocityField):
     """
 
     kind = TUBE
+    _speed_params = slice(0, 1)
 
     def __init__(self, mean_speed: float, radius: float) -> None:
-        self.mean_speed = check_range("PoiseuilleTube: mean_speed", mean_speed, argument=True)
+        mean_speed = check_range("PoiseuilleTube: mean_speed", mean_speed, argument=True)
         self.radius = check_range("PoiseuilleTube: radius", radius, 0.0, low_inclusive=False, argument=True)
-        self.params = np.array([self.mean_speed, self.radius])
+        self.params = np.array([mean_speed, self.radius])
+
+    @property
+    def mean_speed(self) -> float:
+        """``U`` (a/tau)."""
+        return float(self.params[0])
 
 
 class NetworkFlow(VelocityField):
@@ -201,6 +221,12 @@ class NetworkFlow(VelocityField):
             raise ValueError("NetworkFlow: every piece needs a positive length and positive radii")
         packed = np.column_stack([pieces[:, 0], d, 1.0 / length**2, piece_radius, self.edge_flow[piece_edge], 1.0 / length])
         self.params = np.concatenate([[float(len(pieces))], packed.ravel()])
+        self._speed_params = 1 + 9 + PIECE_WIDTH * np.arange(len(pieces))  # each piece's Q
+
+    def scaled(self, factor: float) -> NetworkFlow:
+        field = super().scaled(factor)
+        field.edge_flow = self.edge_flow * factor
+        return field
 
     def locate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The piece each point takes its profile from (module doc): ``(piece or -1 (N,), t (N,),

@@ -851,7 +851,9 @@ def network_world(
     seed: int = 0,
     grid_fine: float = 0.5,
     placement_voxel: float = 0.4,
+    placement: str = "sequential",
 ) -> WorldSpec:
     """The world spec of ``conf/world/network.yaml``: a :class:`WorldSpec` whose vessel is
-    :func:`network_vessel` of the ``world.network`` keys."""
-    return WorldSpec(network_vessel(**dict(network)), rbc_fraction, seed, grid_fine, placement_voxel)
+    :func:`network_vessel` of the ``world.network`` keys (``placement``: ``packed`` for the
+    fractions sequential placement cannot reach, :data:`~microbot_rl.world.spec.PLACEMENTS`)."""
+    return WorldSpec(network_vessel(**dict(network)), rbc_fraction, seed, grid_fine, placement_voxel, placement)

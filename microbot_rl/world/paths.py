@@ -9,6 +9,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from microbot_rl.errors import check_range
+from microbot_rl.world.network import VesselNetwork
 from microbot_rl.world.vessel import CurvedVessel, FreeSpace, StraightVessel, Vessel
 
 
@@ -128,13 +129,18 @@ def random_path_through(
     through ``point``), otherwise a helix about the axis through ``point``, turning at a rate
     uniform in ``[-max_turn_rate, max_turn_rate]`` rad per a of axial travel (the patrol of
     Fig. 4 turns at ``k3 / k1 = 1.4``), its radius scaled with the lumen's. In free space it is
-    a straight line in a uniformly random direction. The path stops at the vessel's ends.
+    a straight line in a uniformly random direction. The path stops at the vessel's ends. In a
+    vessel network it steps from ``point`` to the centreline of the piece it lies in, then runs
+    along the centrelines, up or down at random, into a uniformly random other edge at each
+    junction, until an inlet or outlet or ``length`` (no helices there).
 
     :param length: axial extent (a) of the path before it is cut at the vessel's ends (in
         free space its length)
     :param spacing: arc-length resolution of the returned polyline (a)
     """
     point = np.asarray(point, dtype=np.float64)
+    if isinstance(vessel, VesselNetwork):
+        return _network_path(vessel, point, rng, length, spacing)
     if not isinstance(vessel, (FreeSpace, StraightVessel, CurvedVessel)):
         raise TypeError(f"random_path_through: no axis known for {type(vessel).__name__}")
     if isinstance(vessel, FreeSpace):
@@ -154,6 +160,35 @@ def random_path_through(
     r = r0 * _lumen_radius(vessel, z) / _lumen_radius(vessel, z0)
     lateral = np.stack([r * np.cos(phase), r * np.sin(phase), np.zeros_like(z)], axis=-1)
     return PolylinePath(_axis_point(vessel, z) + lateral)
+
+
+def _network_path(network: VesselNetwork, point: np.ndarray, rng: np.random.Generator, length: float, spacing: float):
+    """:func:`random_path_through` in a network: a random walk along its centrelines from
+    ``point``, at most ``length`` (a) of arc, sampled every ``spacing`` (a)."""
+    piece, t, _, _ = network.locate(point[None])
+    if piece[0] < 0:
+        raise ValueError(f"random_path_through: {point.tolist()} lies outside the network's lumen")
+    edge = int(network.piece_edge[piece[0]])
+    m = int(piece[0]) - int(np.flatnonzero(network.piece_edge == edge)[0])  # the piece's first vertex in its edge
+    verts = network.centreline(edge)
+    forward = bool(rng.random() < 0.5)
+    points = [point, verts[m] + t[0] * (verts[m + 1] - verts[m]), *(verts[m + 1 :] if forward else verts[m::-1])]
+    node = int(network.edges[edge, 1 if forward else 0])
+    travelled = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+    terminals = set(network.inlets.tolist()) | set(network.outlets.tolist())
+    while travelled < length and node not in terminals:
+        others = [e for e in np.flatnonzero((network.edges == node).any(axis=1)) if e != edge]
+        if not others:
+            break
+        edge = int(rng.choice(others))
+        verts = network.centreline(edge)
+        if network.edges[edge, 0] != node:
+            verts = verts[::-1]
+        node = int(network.edges[edge, 1] if network.edges[edge, 0] == node else network.edges[edge, 0])
+        points.extend(verts[1:])
+        travelled += float(np.sum(np.linalg.norm(np.diff(verts, axis=0), axis=1)))
+    path = PolylinePath(points)
+    return PolylinePath(path.point(np.append(np.arange(0.0, min(path.q_end, length), spacing), min(path.q_end, length))))
 
 
 def point_ahead(samples: np.ndarray, start: np.ndarray, d_s: float) -> np.ndarray:
