@@ -75,8 +75,10 @@ class MicrobotNavEnv(gym.Env):
         each episode moves a fresh copy of its placed map
     :param render_mode: None or ``"rgb_array"`` (see Render)
     :param history: control steps of motion memory in the observation (0: none, the paper's)
-    :param flow: the flow the robot is in (``world.flow``; default: the uniform ``physics.flow``);
-        a Poiseuille flow is solved once per map
+    :param flow: the flow the robot is in (``world.flow``; default: the uniform ``physics.flow``),
+        one for every map or one per map; a Poiseuille flow is solved once per map
+    :param flow_scale: ``(low, high)``: each episode scales its map's flow by a factor uniform
+        in it (``env.flow_scale``; the network at that times its inlet flow), ``(1, 1)``: as given
     """
 
     # 16 fps, a power of two: RecordVideo's moviepy places frames at k / fps, exact only then;
@@ -96,7 +98,8 @@ class MicrobotNavEnv(gym.Env):
         rbc_motion: RBCMotionParams = STILL,
         render_mode: str | None = None,
         history: int = 0,
-        flow: FlowParams = UNIFORM_FLOW,
+        flow: FlowParams | Sequence[FlowParams] = UNIFORM_FLOW,
+        flow_scale: Sequence[float] = (1.0, 1.0),
     ) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -122,11 +125,16 @@ class MicrobotNavEnv(gym.Env):
         self.observation_space = observation_space(self.sensor, history=history)
         self._history = MotionHistory(history, self.physics.step_length) if history else None
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self.flow = flow
-        self._sims = [
-            Simulator(s, self.physics, n_robots=1, flow=flow.field(s.vessel, self.physics.flow, self.physics.v_sp))
-            for s in self.scenes
+        self.flows = [flow] * len(self.scenes) if isinstance(flow, FlowParams) else list(flow)
+        if len(self.flows) != len(self.scenes) or not all(isinstance(f, FlowParams) for f in self.flows):
+            raise TypeError(f"MicrobotNavEnv: flow must be one FlowParams or one per map ({len(self.scenes)})")
+        if len(flow_scale) != 2 or not 0.0 <= float(flow_scale[0]) <= float(flow_scale[1]):
+            raise ConfigError("env.flow_scale", list(flow_scale), "[low, high], 0 <= low <= high")
+        self.flow_scale = (float(flow_scale[0]), float(flow_scale[1]))
+        self._fields = [
+            f.field(s.vessel, self.physics.flow, self.physics.v_sp) for f, s in zip(self.flows, self.scenes, strict=True)
         ]
+        self._sims = [Simulator(s, self.physics, n_robots=1, flow=f) for s, f in zip(self.scenes, self._fields, strict=True)]
         self._sim = self._sims[0]
         self._target = np.zeros((1, 3))
         self._steps = 0
@@ -169,6 +177,8 @@ class MicrobotNavEnv(gym.Env):
         self._scene_index = int(rng.choice(len(self.scenes), p=self._draw))
         self._sim = self._sims[self._scene_index]
         self._sim.rng = rng
+        if self.flow_scale != (1.0, 1.0):
+            self._sim.flow = self._fields[self._scene_index].scaled(rng.uniform(*self.flow_scale))
         placed = self.scenes[self._scene_index]
         self._sim.scene, self._sim.motion = self.rbc_motion.start(placed, self.physics.t_c, self._sim.flow)
         scene = self._sim.scene

@@ -85,6 +85,35 @@ def freespace_env(
     )
 
 
+#: Keys of one map of a named mixture (``env.maps.<name>``).
+MAP_KEYS = ("flow", "weight", "world")
+
+
+def map_flows(maps: Sequence[WorldSpec] | Mapping[str, Mapping[str, Any]] | None, flow: FlowParams) -> list[FlowParams]:
+    """The flow of each map of a mixture (:func:`mixture`): a named map's own ``flow`` (a
+    :class:`FlowParams` or its keys, ``conf/world/flow/``), else ``flow`` (``env.flow``, the
+    same for every map of a list).
+
+    :raises ConfigError: naming ``env.maps.<name>.flow`` (or its key) where it is neither
+    """
+    specs, _ = mixture(maps)
+    if not isinstance(maps, Mapping):
+        return [flow] * len(specs)
+    flows = []
+    for name, entry in maps.items():
+        own = entry.get("flow")
+        if isinstance(own, Mapping):  # OmegaConf turns an instantiated dataclass back into its keys
+            keys = {k: v for k, v in own.items() if k != "_target_"}
+            unknown = sorted(set(keys) - {f.name for f in dataclasses.fields(FlowParams)})
+            if unknown:
+                raise ConfigError(f"env.maps.{name}.flow.{unknown[0]}", keys[unknown[0]], "a key of conf/world/flow/")
+            own = FlowParams(**keys)
+        if own is not None and not isinstance(own, FlowParams):
+            raise ConfigError(f"env.maps.{name}.flow", own, "the map's flow, world.flow's keys (conf/world/flow/)")
+        flows.append(flow if own is None else own)
+    return flows
+
+
 def mixture(
     maps: Sequence[WorldSpec] | Mapping[str, Mapping[str, Any]] | None,
     weights: Sequence[float] | None = None,
@@ -92,8 +121,9 @@ def mixture(
     """The world specs of a training mixture and their relative frequencies (None: uniform).
 
     ``maps`` is None (:data:`AUTHORS_MIXTURE`), a sequence of world specs with ``weights``
-    beside it, or a mapping ``name -> {world: spec, weight: w}`` (``conf/env/maps/*.yaml``; a
-    missing weight is 1), in its order, where a config changes one map's weight by its name.
+    beside it, or a mapping ``name -> {world: spec, weight: w, flow: f}`` (``conf/env/maps/*.yaml``;
+    a missing weight is 1; ``flow``, the map's own :class:`FlowParams`, is read by
+    :func:`map_flows`), in its order, where a config changes one map's weight by its name.
 
     :raises ConfigError: naming ``env.maps`` (or the entry's key) or ``env.weights``
     """
@@ -108,8 +138,8 @@ def mixture(
         if not isinstance(entry, Mapping) or "world" not in entry:
             raise ConfigError(f"env.maps.{name}", entry, "{world: a world spec, weight: a number >= 0}")
         for key in entry:
-            if key not in ("world", "weight"):
-                raise ConfigError(f"env.maps.{name}.{key}", entry[key], "a key of ['weight', 'world']")
+            if key not in MAP_KEYS:
+                raise ConfigError(f"env.maps.{name}.{key}", entry[key], f"a key of {list(MAP_KEYS)}")
         weight = entry.get("weight", 1.0)
         if not isinstance(weight, int | float) or isinstance(weight, bool) or weight < 0:
             raise ConfigError(f"env.maps.{name}.weight", weight, "a number >= 0")
@@ -130,10 +160,12 @@ def vessel_env(
     rbc_motion: RBCMotionParams = STILL,
     render_mode: str | None = None,
     history: int = 0,
+    flow: FlowParams = UNIFORM_FLOW,
+    flow_scale: Sequence[float] = (1.0, 1.0),
 ) -> MicrobotNavEnv:
     """Vessels with RBCs, one map per episode drawn from ``maps`` (world specs; default
     :data:`AUTHORS_MIXTURE`) with relative frequencies ``weights``, or from a named mixture
-    ``{name: {world: spec, weight: w}}`` (:func:`mixture`).
+    ``{name: {world: spec, weight: w, flow: f}}`` (:func:`mixture`), each map in its flow.
 
     Behind ``gymnasium.make("microbot_rl/VesselNav-v0", **kwargs)``, which takes these
     keyword arguments, and ``max_episode_steps=N`` for the episode length (default 100: the
@@ -155,6 +187,10 @@ def vessel_env(
     :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``; default still)
     :param render_mode: None or ``"rgb_array"`` (:class:`MicrobotNavEnv`, Render)
     :param history: control steps of motion memory in the observation (0: none)
+    :param flow: the flow of every map without its own (``env.flow``; default: the uniform
+        ``physics.flow``)
+    :param flow_scale: ``(low, high)``: each episode's flow is its map's times a factor uniform
+        in it (``env.flow_scale``; ``(1, 1)``: as given)
     """
     specs, weights = mixture(maps, weights)
     if not specs:
@@ -174,6 +210,8 @@ def vessel_env(
         rbc_motion=rbc_motion,
         render_mode=render_mode,
         history=history,
+        flow=map_flows(maps, flow),
+        flow_scale=flow_scale,
     )
 
 
@@ -214,8 +252,9 @@ def vessel_network_env(
     target is at least the arrival threshold (3 a), else ``0``.
 
     **Episode End** never terminated; truncated after ``max_episode_steps`` control steps.
-    Starts are uniform in the free lumen, targets free and up to 40 a (inf-norm) away, the
-    robot advected (and, in a Poiseuille flow, turned) by the local flow.
+    Starts are uniform in the free lumen, targets free and along the lumen (the task's
+    ``lookahead`` ahead on a random path through the junctions), the robot advected (and, in a
+    Poiseuille flow, turned) by the local flow.
 
     :param network: a :class:`VesselNetwork`, or the ``world.network`` keys of
         ``conf/world/network.yaml`` (``file`` for a centreline file, else the generator's keys

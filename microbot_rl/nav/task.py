@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from microbot_rl.errors import ConfigError, check_range
+from microbot_rl.world.network import VesselNetwork
 from microbot_rl.world.paths import point_ahead, random_path_through
 from microbot_rl.world.scene import Scene
 
@@ -38,6 +39,9 @@ class ReachTarget:
         obstacle: the straight segment from the start to it passes through an RBC (in a
         straight vessel; in a curved one also the bend of the wall), so the robot must go
         round. These are the episodes in which a policy is held behind RBCs.
+
+    In a vessel network every target is a path target (along the lumen, through its junctions):
+    a uniform one could lie in a neighbouring branch, across the wall.
     """
 
     def __init__(
@@ -93,8 +97,13 @@ class ReachTarget:
         """A free point whose inf-norm distance from ``start`` is uniform in
         ``[min_distance, distance_cap]`` (direction uniform over the cube's surface), or, in a
         share ``path_fraction`` of the calls, a path target, and in a share
-        ``blocked_fraction`` a target behind an RBC (see the class docstring; drawn uniformly
-        as above if 20 tries give none)."""
+        ``blocked_fraction`` a target behind an RBC, and in a network always a path target (see
+        the class docstring; drawn uniformly as above if 20 (network: 50) tries give none)."""
+        if isinstance(scene.vessel, VesselNetwork):
+            target = self._path_target(rng, scene, start, tries=50)
+            if target is not None:
+                return target
+            return self._uniform_target(rng, scene, start, tries)
         special = self.path_fraction + self.blocked_fraction
         if special > 0.0:
             u = rng.random()
