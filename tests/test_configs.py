@@ -43,6 +43,7 @@ HEAVY = {
     "microbot_rl.evaluation.lowlevel.LowLevelEvaluator",
 }
 WORLD_SPEC = "microbot_rl.world.spec.WorldSpec"
+NETWORK_WORLD = "microbot_rl.world.network.network_world"  # a world spec of a generated network
 #: The seed bands as ranges (world/spec.py ``SEED_BANDS``, bounds inclusive).
 BANDS = {name: range(lo, hi + 1) for name, (lo, hi) in SEED_BANDS.items()}
 TRAINING, VALIDATION, TEST = BANDS["training"], BANDS["validation"], BANDS["figure"]
@@ -202,7 +203,7 @@ def test_eval_lowlevel_composes(tmp_path: Path):
 def world_specs(node: Any, where: str = "") -> Iterator[tuple[str, dict]]:
     """``(dotted key, node)`` of every world spec in a resolved config (plain containers)."""
     if isinstance(node, dict):
-        if node.get("_target_") == WORLD_SPEC:
+        if node.get("_target_") in (WORLD_SPEC, NETWORK_WORLD):
             yield where, node
             return
         for key, value in node.items():
@@ -235,6 +236,9 @@ def test_experiment_maps_keep_to_their_seed_bands(experiment: str, tmp_path: Pat
     training = [(w, placement_seed(s)) for w, s in specs if w.startswith("env.")]
     validation = [(w, placement_seed(s)) for w, s in specs if w.startswith("callbacks.eval.evaluator.worlds.")]
     assert len(training) + len(validation) == len(specs), "a world spec in neither role"
+    # a generated network's tree seed shapes the map whatever its RBCs
+    trees = [(w, s["network"]) for w, s in specs if s["_target_"] == NETWORK_WORLD and s["network"].get("file") is None]
+    training += [(f"{w}.network", int(n.get("seed", 0))) for w, n in trees if w.startswith("env.")]
     assert validation, "no validation maps"
     bad = out_of_band(training, TRAINING) + out_of_band(validation, VALIDATION)
     assert not bad, f"experiment={experiment}: " + "; ".join(bad)

@@ -130,9 +130,9 @@ def random_path_through(
     uniform in ``[-max_turn_rate, max_turn_rate]`` rad per a of axial travel (the patrol of
     Fig. 4 turns at ``k3 / k1 = 1.4``), its radius scaled with the lumen's. In free space it is
     a straight line in a uniformly random direction. The path stops at the vessel's ends. In a
-    vessel network it steps from ``point`` to the centreline of the piece it lies in, then runs
-    along the centrelines, up or down at random, into a uniformly random other edge at each
-    junction, until an inlet or outlet or ``length`` (no helices there).
+    vessel network it starts at the foot of ``point`` on the centreline of the piece it lies in
+    and runs along the centrelines, up or down at random, into a uniformly random other edge at
+    each junction, until an inlet or outlet or ``length`` (no helices there).
 
     :param length: axial extent (a) of the path before it is cut at the vessel's ends (in
         free space its length)
@@ -163,8 +163,8 @@ def random_path_through(
 
 
 def _network_path(network: VesselNetwork, point: np.ndarray, rng: np.random.Generator, length: float, spacing: float):
-    """:func:`random_path_through` in a network: a random walk along its centrelines from
-    ``point``, at most ``length`` (a) of arc, sampled every ``spacing`` (a)."""
+    """:func:`random_path_through` in a network: a random walk along its centrelines from the
+    foot of ``point``, at most ``length`` (a) of arc, sampled every ``spacing`` (a)."""
     piece, t, _, _ = network.locate(point[None])
     if piece[0] < 0:
         raise ValueError(f"random_path_through: {point.tolist()} lies outside the network's lumen")
@@ -172,7 +172,7 @@ def _network_path(network: VesselNetwork, point: np.ndarray, rng: np.random.Gene
     m = int(piece[0]) - int(np.flatnonzero(network.piece_edge == edge)[0])  # the piece's first vertex in its edge
     verts = network.centreline(edge)
     forward = bool(rng.random() < 0.5)
-    points = [point, verts[m] + t[0] * (verts[m + 1] - verts[m]), *(verts[m + 1 :] if forward else verts[m::-1])]
+    points = [verts[m] + t[0] * (verts[m + 1] - verts[m]), *(verts[m + 1 :] if forward else verts[m::-1])]
     node = int(network.edges[edge, 1 if forward else 0])
     travelled = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
     terminals = set(network.inlets.tolist()) | set(network.outlets.tolist())
