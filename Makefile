@@ -12,7 +12,7 @@ export OMP_NUM_THREADS ?= 1
 TRAIN_ENV := GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4294967296:glibc.malloc.trim_threshold=4294967296 NUMBA_NUM_THREADS=1
 
 .PHONY: help install test test-slow lint bench bench-placement bench-training bench-figures clean train-freespace train-vessel eval-lowlevel validate \
-	figures fig2 fig3 fig4 lookahead recovery train-robust
+	figures fig2 fig3 fig4 lookahead recovery train-robust train-memory
 # A figure: its cases as parallel Hydra jobs (joblib, 2 workers), then aggregate, then plot.
 cases = $(shell $(PY) -c "from omegaconf import OmegaConf as O; print(','.join(O.load('conf/figure/$(1).yaml').cases))" 2>/dev/null)
 define figure
@@ -75,6 +75,10 @@ train-vessel: $(STAMP) ## train the vessel policies (from scratch; fine-tuned fr
 train-robust: $(STAMP) ## the robust vessel policies, DDPG (warm start) and TD3 side by side, one core each
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_robust $(ARGS) & \
 	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_robust_td3 $(ARGS); wait
+
+train-memory: $(STAMP) ## the figure policy: vessels_robust with motion memory (~55 min), then continued without noise (40 min), one core
+	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=ablation/vessels_robust_memory ship=true $(ARGS) && \
+	$(TRAIN_ENV) $(PY) -m microbot_rl.cli.train experiment=vessels_robust_memory_still ship=true $(ARGS)
 
 eval-lowlevel: $(STAMP) ## evaluate the shipped policies -> results/lowlevel/metrics.csv (ablation rows: kept unless trained)
 	NUMBA_NUM_THREADS=1 $(PY) -m microbot_rl.cli.eval_lowlevel

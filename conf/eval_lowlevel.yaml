@@ -20,6 +20,7 @@ policies:
   vessels: ${paths.root}/results/ablation/vessels
   vessels_finetune: ${paths.root}/results/policies/vessels_finetune
   vessels_robust: ${paths.root}/results/policies/vessels_robust
+  vessels_robust_memory_still: ${paths.root}/results/policies/vessels_robust_memory_still
   vessels_robust_td3: ${paths.root}/results/policies/vessels_robust_td3
   vessels_robust_chain: ${paths.root}/results/ablation/vessels_robust_chain
   vessels_robust_sac: ${paths.root}/results/policies/vessels_robust_sac
@@ -66,6 +67,14 @@ cases:
   - {policy: vessels_robust, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_memory_still, world_name: free, distance: [10, 40], world: "${_free}"}
+  - {policy: vessels_robust_memory_still, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_memory_still, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_memory_still, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_memory_still, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  # noise off: the authors' world, where only the policy frees a robot held behind a cell (issue 20)
+  - {policy: vessels_robust, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+  - {policy: vessels_robust_memory_still, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
   - {policy: route_oracle, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: route_oracle, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_critic_search, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}

@@ -11,7 +11,9 @@ wrapped: null          # no wrapped controllers here
 policies:              # the memory runs of issue 20 (ablation runs: their weights stay local)
   vessels_robust_memory: ${paths.root}/results/ablation/vessels_robust_memory
   vessels_robust_memory_seed1: ${paths.root}/results/ablation/vessels_robust_memory_seed1
-  vessels_robust_memory_still: ${paths.root}/results/ablation/vessels_robust_memory_still
+  vessels_robust_memory_still: ${paths.root}/results/policies/vessels_robust_memory_still
+  vessels_robust_memory_still_seed1: ${paths.root}/results/ablation/vessels_robust_memory_still_seed1
+  vessels_robust_still: ${paths.root}/results/ablation/vessels_robust_still
 cases:
   - {policy: vessels_robust, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_chain, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
@@ -67,3 +69,14 @@ cases:
   - {policy: vessels_robust_memory, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
   - {policy: vessels_robust_memory_seed1, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
   - {policy: vessels_robust_memory_still, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+# issue 20: the noise-free continuations, with memory (second seed) and without (the control)
+  - {policy: vessels_robust_memory_still_seed1, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_still, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_memory_still_seed1, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_still, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_memory_still_seed1, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_still, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_memory_still_seed1, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_still, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_memory_still_seed1, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+  - {policy: vessels_robust_still, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}

@@ -7,11 +7,13 @@ import os
 import subprocess
 import sys
 import tomllib
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pandas as pd
 import pytest
+from omegaconf import OmegaConf
 from scipy.stats import binom
 
 import microbot_rl
@@ -114,15 +116,16 @@ def _table_world(spec: WorldSpec) -> str:
 
 
 def test_the_shipped_figure_policy_succeeds_in_the_registered_default_env_as_in_its_table():
-    """``vessels_robust`` (the policy of Figs. 3 and 4) in ``gymnasium.make("microbot_rl/VesselNav-v0")``
-    as registered (the authors' mixture, 100 steps, arrival within 3 a), 80 episodes (reset seeds
+    """The policy of Figs. 3-5 (``conf/reproduce.yaml``'s ``policy_dir``) in
+    ``gymnasium.make("microbot_rl/VesselNav-v0", history=policy.history)`` as registered (the
+    authors' mixture, 100 steps, arrival within 3 a, noise on), 80 episodes (reset seeds
     1000-1079): its arrivals are no fewer than ``results/lowlevel/metrics.csv`` predicts for the
-    mixture's maps allows (binomial, one-sided at 0.1 %). The noise-free world the ids built
-    before falls below: 72 of these 80 episodes arrive there, 79 here (this machine)."""
-    table = pd.read_csv(ROOT / SHIPPED_TABLE).query("policy == 'vessels_robust'").set_index("world")
-    policy = load_policy(ROOT / "results" / "policies" / "vessels_robust", device="cpu")
+    mixture's maps (binomial, one-sided at 0.1 %)."""
+    figure_policy = Path(OmegaConf.load(ROOT / "conf" / "reproduce.yaml").policy_dir.replace("${paths.root}", str(ROOT)))
+    table = pd.read_csv(ROOT / SHIPPED_TABLE).query(f"policy == '{figure_policy.name}'").set_index("world")
+    policy = load_policy(figure_policy, device="cpu")
     seeds = range(1000, 1080)
-    envs = [gym.make("microbot_rl/VesselNav-v0") for _ in seeds]
+    envs = [gym.make("microbot_rl/VesselNav-v0", history=policy.history) for _ in seeds]
     env = envs[0].unwrapped
     assert env.physics == RobotParams()  # the evaluated physics: noise on
     expected = sum(w * table.success_fraction[_table_world(s.spec)] for w, s in zip(env.weights, env.scenes, strict=True))

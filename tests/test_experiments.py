@@ -40,12 +40,14 @@ def run_cli(*args: str, ok: bool = True) -> subprocess.CompletedProcess:
 
 def test_every_training_experiment_runs_in_a_smoke_multirun(tmp_path):
     conf = ROOT / "conf" / "experiment"
-    ablations = [f"ablation/{p.stem}" for p in sorted((conf / "ablation").glob("*.yaml"))]
-    # an ablation link warm-started from another ablation run needs that run trained first
-    # (its weights are not shipped): tests/test_policy_safety.py checks that it says so
-    after_ablation = {a for a in ablations if "init_from: ${paths.root}/results/ablation/" in (conf / f"{a}.yaml").read_text()}
-    assert {"ablation/vessels_robust_heldreplay2", "ablation/vessels_robust_memory_still"} <= after_ablation
-    experiments = sorted(p.stem for p in conf.glob("*.yaml")) + [a for a in ablations if a not in after_ablation]
+    every = sorted(p.stem for p in conf.glob("*.yaml")) + [
+        f"ablation/{p.stem}" for p in sorted((conf / "ablation").glob("*.yaml"))
+    ]
+    # a link warm-started from an ablation run needs that run trained first (its weights are
+    # not shipped): tests/test_policy_safety.py checks that it says so
+    after_ablation = {e for e in every if "init_from: ${paths.root}/results/ablation/" in (conf / f"{e}.yaml").read_text()}
+    assert {"ablation/vessels_robust_heldreplay2", "vessels_robust_memory_still"} <= after_ablation
+    experiments = [e for e in every if e not in after_ablation]
     run_cli(
         "microbot_rl.cli.train",
         "-m",

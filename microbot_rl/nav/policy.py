@@ -47,6 +47,7 @@ class LoadedPolicy:
     model: object  # an SB3 MultiInputPolicy (TD3's for DDPG/TD3, SAC's for SAC)
     sensor: VoxelSensor
     physics: RobotParams  # training physics (noise as trained; evaluations turn it on)
+    history: int = 0  # control steps of motion memory its observation carries (the env's ``history``)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         return self.model.predict(observation, state, episode_start, deterministic)
@@ -305,7 +306,7 @@ def load_policy(path: str | Path, device: str = "auto") -> LoadedPolicy:
     model = build_policy(cfg, config).to(get_device(device))
     load_weights(model, weights, algo_name(cfg, config))
     model.set_training_mode(False)
-    return LoadedPolicy(model, sensor, physics)
+    return LoadedPolicy(model, sensor, physics, policy_history(cfg, config))
 
 
 __all__ = [
