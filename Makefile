@@ -158,6 +158,14 @@ fig5: $(STAMP) ## Fig. 5 (t-SNE of the critic, V against the shortest-path V_est
 held: $(STAMP) ## the critic where robots are held behind cells (V against the return that followed) -> results/held/ (ablation rows: kept unless trained)
 	$(call figure,held)
 
+.PHONY: fig-network
+# Beyond the paper: its cases (12: 4 controllers x 3 hematocrits; a learned policy not shipped
+# yet is skipped with a warning) as parallel jobs, then Movie S5 from its saved trajectories.
+# Not in `make paper` (whose targets are the paper's figures; 20 min more on 2 cores).
+fig-network: $(STAMP) ## the network figure: delivery in held-out vessel networks with flow and hematocrit, and Movie S5 -> results/fig_network/
+	$(call figure,fig_network)
+	$(call figure,movie_network)
+
 .PHONY: network-example
 network-example: $(STAMP) ## the example vessel network file and its figure -> microbot_rl/data/networks/, results/networks/
 	$(PY) -m microbot_rl.experiments.network_example

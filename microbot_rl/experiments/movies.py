@@ -8,7 +8,10 @@ frame code of :mod:`microbot_rl.nav.render` (the same drawing as the env's ``ren
 - S1 (Fig. 2): the 26 lattice targets in free space, still fluid and a uniform flow along x;
 - S2 (Fig. 3C-I): R12 10 %, R25 10 %, R50 5 %, R50 10 % side by side, the paper's order;
 - S3 (Fig. 3J-L): the curved vessels;
-- S4 (Fig. 4): the patrol at 0, 5 and 10 % RBCs.
+- S4 (Fig. 4): the patrol at 0, 5 and 10 % RBCs;
+- S5 (the network figure, ``conf/figure/movie_network.yaml``, made by ``make fig-network``):
+  deliveries to a leaf site of a vessel network in its Hagen-Poiseuille flow, the whole lumen
+  drawn (:func:`~microbot_rl.nav.render.piece_surfaces`).
 
 The RBCs are not stored with the trajectories: each panel's map is rebuilt from its world spec
 (:func:`~microbot_rl.world.maps.make_scene`, cached under ``paths.scene_dir``), taken from the
@@ -55,6 +58,7 @@ from microbot_rl.experiments.cases import (
 )
 from microbot_rl.experiments.fig2 import Fig2Case
 from microbot_rl.experiments.fig4 import Fig4Case, patrol_path
+from microbot_rl.experiments.fig_network import NetworkCase, deliveries, world_of
 from microbot_rl.experiments.path_cases import AxisPathCase, case_map_seeds
 from microbot_rl.experiments.plot_style import plt, save_figure
 from microbot_rl.io import atomic_write
@@ -74,14 +78,14 @@ from microbot_rl.world.scene import ROBOT_RADIUS, Scene
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import FreeSpace, StraightVessel
 
-SOURCES = ("fig2", "fig3", "fig4")
+SOURCES = ("fig2", "fig3", "fig4", "fig_network")
 
 
 @dataclass
 class MovieCase:
     """One movie (keys of ``cases.<name>`` in ``conf/figure/movies.yaml``)."""
 
-    source: str  # fig2 | fig3 | fig4: the figure whose plot data are replayed
+    source: str  # fig2 | fig3 | fig4 | fig_network: the figure whose plot data are replayed
     panels: list[str]  # cases of that figure, one panel each, left to right
     titles: list[str]  # a title per panel
     title: str = ""  # the movie's title, before the clock
@@ -144,7 +148,8 @@ def _figure_cases(cfg: DictConfig, source: str) -> tuple[DictConfig, DictConfig]
 def _figure_case(source: str, case: str, params: DictConfig, cases: DictConfig):
     """A figure case parsed into its schema (Fig. 3: an axis path case, with its vessel length)."""
     node = OmegaConf.to_container(cases[case], resolve=False)
-    spec = parse_case(case, node, {"fig2": Fig2Case, "fig3": AxisPathCase, "fig4": Fig4Case}[source])
+    schema = {"fig2": Fig2Case, "fig3": AxisPathCase, "fig4": Fig4Case, "fig_network": NetworkCase}[source]
+    spec = parse_case(case, node, schema)
     if source == "fig3":
         spec = dataclasses.replace(spec, length=float(spec.length or params.length))
     return spec
@@ -155,7 +160,6 @@ def _world(source: str, spec, params: DictConfig, rows: pd.DataFrame) -> WorldSp
     rows record (plot data written before they had one: the case's lowest map seed)."""
     if source == "fig2":
         return None
-    vessel = spec.vessel() if source == "fig3" else StraightVessel(params.radius, params.length)
     if "map_seed" in rows and rows.map_seed.notna().any():
         seeds = rows.map_seed.dropna().unique()
         if len(seeds) != 1:
@@ -163,6 +167,9 @@ def _world(source: str, spec, params: DictConfig, rows: pd.DataFrame) -> WorldSp
         seed = int(seeds[0])
     else:
         seed = min(case_map_seeds(spec, params))
+    if source == "fig_network":
+        return world_of(params, spec, seed)
+    vessel = spec.vessel() if source == "fig3" else StraightVessel(params.radius, params.length)
     return WorldSpec(vessel, spec.rbc_fraction, seed)
 
 
@@ -224,6 +231,9 @@ def build_panels(case: str, spec: MovieCase, cfg: DictConfig) -> list[Panel]:
             panel.targets, panel.flow = LATTICE, source_case.flow
         elif spec.source == "fig3":
             panel.path = source_case.waypoints(scene.vessel)
+        elif spec.source == "fig_network":
+            direction = rows.direction.iloc[0]
+            panel.path = next(d for d in deliveries(scene, fig_params, world.seed) if d.direction == direction).waypoints
         else:
             panel.path = patrol_path(fig_params).sample(1.0)
         panels.append(panel)

@@ -46,6 +46,7 @@ from microbot_rl.experiments.cases import (
     trajectories_frame,
 )
 from microbot_rl.nav.policy import LoadedPolicy
+from microbot_rl.world.flow import UNIFORM_FLOW, FlowParams
 from microbot_rl.world.maps import placed_map
 from microbot_rl.world.paths import CenterlinePath, StraightPath
 from microbot_rl.world.rbc import random_axes
@@ -222,18 +223,20 @@ def follow_path(
     tol: float,
     seed: int,
     remap: bool = False,
+    flow: FlowParams = UNIFORM_FLOW,
 ) -> np.ndarray:
     """Positions ``(T + 1, N, 3)`` of the case's robots following ``waypoints`` from ``start``
     (a) with initial ``headings`` ``(N, 3)``, for at most ``steps`` control steps or until all
     are within ``tol`` (a) of the end (:func:`~microbot_rl.experiments.cases.drivers`: the
-    learned or direct low level with Algorithm 1, or the oracle's route); ``remap`` puts the
-    low level behind :class:`~microbot_rl.control.flow.FlowRemapped`."""
+    learned or direct low level with Algorithm 1, or the oracle's route), in ``flow``
+    (``world.flow``; default the uniform ``physics.flow``); ``remap`` puts the low level
+    behind :class:`~microbot_rl.control.flow.FlowRemapped`, at the local flow where it varies."""
     n, physics = inputs.n_robots, inputs.physics
     low, high = drivers(
         inputs.spec.controller, scene, physics, inputs.policy, waypoints, n, inputs.d_s, inputs.oracle, inputs.recovery
     )
     if remap:
-        low = FlowRemapped(low, physics)
+        low = FlowRemapped(low, physics, flow.field(scene.vessel, physics.flow, physics.v_sp))
     return rollout(
         low,
         scene,
@@ -246,6 +249,7 @@ def follow_path(
         seed=seed,
         done=lambda pos: high.at_end(pos, tol),
         rbc_motion=inputs.rbc_motion,
+        flow=flow,
     )
 
 

@@ -37,6 +37,8 @@ class Headline:
     :param digits: decimals shown
     :param count: show ``<rows where metric is true>/<rows>`` instead of a mean
     :param readme: also a row of the README's summary
+    :param optional: a table a figure outside ``make paper`` writes: until it exists the row says
+        so (the command that writes it) instead of failing
     """
 
     section: str
@@ -48,10 +50,15 @@ class Headline:
     digits: int = 2
     count: bool = False
     readme: bool = False
+    optional: bool = False
 
 
 F2, F3, F3V, F4, F4V = (f"{f}/metrics.csv" for f in ("fig2", "fig3", "fig3_variants", "fig4", "fig4_variants"))
 LOW = "lowlevel/metrics.csv"
+NET = "fig_network/metrics.csv"
+#: The network figure's section and the learned policy of its phase diagram.
+NETWORK_SECTION = "Network figure: delivery in vessel networks with flow"
+NETWORK_POLICY = "zero_shot"
 
 #: The headline rows, in page order; Fig. 3's and 4's plain rows are the paper's Algorithm 1,
 #: ``+ recovery`` rows add the recovery rule (``results/fig{3,4}_variants``).
@@ -255,7 +262,43 @@ HEADLINES: tuple[Headline, ...] = (
         "success_fraction",
         digits=3,
     ),
+    Headline(
+        NETWORK_SECTION,
+        "learned success, downstream, 0.5 v_sp, 10 % RBCs",
+        NET,
+        f"policy={NETWORK_POLICY};direction=downstream;mean_flow=0.5;rbc_fraction=0.1",
+        "success_fraction",
+        readme=True,
+        optional=True,
+    ),
+    Headline(
+        NETWORK_SECTION,
+        "learned success, upstream, 0.5 v_sp, 10 % RBCs",
+        NET,
+        f"policy={NETWORK_POLICY};direction=upstream;mean_flow=0.5;rbc_fraction=0.1",
+        "success_fraction",
+        optional=True,
+    ),
+    Headline(
+        NETWORK_SECTION,
+        "learned time / time-optimal, downstream, 0.5 v_sp, 10 %",
+        NET,
+        f"policy={NETWORK_POLICY};direction=downstream;mean_flow=0.5;rbc_fraction=0.1",
+        "time_over_optimum",
+        optional=True,
+    ),
+    Headline(
+        NETWORK_SECTION,
+        "oracle time / time-optimal, downstream, 0.5 v_sp, 10 %",
+        NET,
+        "controller=oracle;direction=downstream;mean_flow=0.5;rbc_fraction=0.1",
+        "time_over_optimum",
+        optional=True,
+    ),
 )
+
+#: What an optional headline shows before its table exists.
+NOT_RUN = "not run yet"
 
 
 def _select(table: pd.DataFrame, where: str, name: str) -> pd.DataFrame:
@@ -275,6 +318,8 @@ def _number(value: float, digits: int) -> str:
 def measured(h: Headline, root: Path) -> tuple[str, str]:
     """``(ours, replicates)`` of headline ``h`` from its table under ``root``: the mean with its
     95 % interval, and what the interval is over (maps x robots, repeats, states)."""
+    if h.optional and not (root / h.table).is_file():
+        return NOT_RUN, f"`make {h.table.split('/')[0].replace('_', '-')}`"
     table = pd.read_csv(root / h.table)
     rows = _select(table, h.where, h.table)
     if h.count:
@@ -293,6 +338,9 @@ def measured(h: Headline, root: Path) -> tuple[str, str]:
 def _replicates(row: pd.Series) -> str:
     """What a row's interval is over, from its count columns."""
     per_map = next((row[c] for c in ("n_robots", "n_episodes_per_map") if c in row and not pd.isna(row[c])), None)
+    if "n_networks" in row and not pd.isna(row["n_networks"]):
+        nets = int(row["n_networks"])
+        return f"{nets} network{'s' * (nets != 1)} × {int(row['n_robots'])}" + ("" if nets > 1 else ", no interval")
     if "n_maps" in row and not pd.isna(row["n_maps"]):
         maps = int(row["n_maps"])
         text = f"{maps} map{'s' * (maps != 1)}"
@@ -403,9 +451,32 @@ def results_page(root: Path, headlines: tuple[Headline, ...] = HEADLINES) -> str
         lines += [f"## {section}", ""]
         lines += _md_table(["quantity", "paper", "ours", "over", "table"], rows)
         lines.append("")
+        if section == NETWORK_SECTION:
+            lines += _phase_diagram(root)
     lines += _selection(root)
     lines += _timings(root)
     return "\n".join(lines) + "\n"
+
+
+def _phase_diagram(root: Path) -> list[str]:
+    """The network figure's phase diagram as tables: the learned policy's success (mean over
+    networks) over mean flow and hematocrit, one table per direction; nothing before the run."""
+    path = root / NET
+    if not path.is_file():
+        return ["The phase diagram appears here once `make fig-network` has written `results/fig_network/metrics.csv`.", ""]
+    table = pd.read_csv(path)
+    learned = table[(table.controller == "learned") & (table.policy == NETWORK_POLICY)]
+    lines = [
+        f"Phase diagram: success of the learned policy (`{NETWORK_POLICY}`) by mean flow in the root vessel "
+        "(columns, units of v_sp) and hematocrit (rows), mean over networks (`results/fig_network/metrics.csv`).",
+        "",
+    ]
+    for direction, rows in learned.groupby("direction", sort=True):
+        grid = rows.pivot_table(index="rbc_fraction", columns="mean_flow", values="success_fraction", aggfunc="first")
+        header = [f"{direction}: hematocrit \\ flow", *(f"{v:g} v_sp" for v in grid.columns)]
+        body = [[f"{100 * f:.0f} %", *(_number(v, 2) for v in grid.loc[f])] for f in grid.index]
+        lines += [*_md_table(header, body), ""]
+    return lines
 
 
 #: Model selection's table (``make validate``): every candidate and ablation run on validation maps.

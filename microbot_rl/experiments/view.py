@@ -26,18 +26,18 @@ import plotly.graph_objects as go
 from omegaconf import DictConfig
 
 from microbot_rl.errors import ConfigError
-from microbot_rl.experiments import fig2, fig3, fig4
+from microbot_rl.experiments import fig2, fig3, fig4, fig_network
 from microbot_rl.experiments.cases import LATTICE, parse_case, read_plot_data
 from microbot_rl.experiments.path_cases import AxisPathCase, PathCase, case_map_seeds
 from microbot_rl.io import atomic_write
-from microbot_rl.nav.render import wall_surface
+from microbot_rl.nav.render import piece_surfaces, wall_surface
 from microbot_rl.world.maps import make_scene
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import StraightVessel, Vessel
 
 #: Figures with a view: those that save 3-D trajectories.
-FIGURES = ("fig2", "fig3", "fig4")
+FIGURES = ("fig2", "fig3", "fig4", "fig_network")
 #: Angles and profile points of an RBC's surface mesh (a few hundred triangles a cell).
 RBC_ANGLES = 16
 RBC_PROFILE = 4
@@ -153,8 +153,21 @@ def _fig2(case: str, spec: fig2.Fig2Case, cfg: DictConfig):
     return None, None, lambda scene, start: targets
 
 
-_CASE_WORLD = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4}
-_MODULES = {"fig2": fig2, "fig3": fig3, "fig4": fig4}
+def _fig_network(case: str, spec: fig_network.NetworkCase, cfg: DictConfig):
+    """The case's first network; its example delivery's route (``params.example``), which needs
+    the placed map (start and goal moved off any RBC), so it comes as a function of the scene."""
+    p = cfg.params
+    world = fig_network.world_of(p, spec, min(int(s) for s in spec.map_seeds or p.map_seeds))
+
+    def route(scene: Scene) -> np.ndarray:
+        example = [d for d in fig_network.deliveries(scene, p, world.seed) if d.direction == str(p.example.direction)]
+        return example[0].waypoints
+
+    return world, route, None
+
+
+_CASE_WORLD = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4, "fig_network": _fig_network}
+_MODULES = {"fig2": fig2, "fig3": fig3, "fig4": fig4, "fig_network": fig_network}
 
 
 def case_view(cfg: DictConfig) -> tuple[CaseView, Scene | None]:
@@ -183,6 +196,8 @@ def case_view(cfg: DictConfig) -> tuple[CaseView, Scene | None]:
     world = recorded or world
     scene = make_scene(world, cfg.paths.scene_dir) if world is not None else None
     start = traj[traj.robot == traj.robot.min()][["x", "y", "z"]].to_numpy()[0]
+    if callable(path):
+        path = path(scene)
     if targets_of is not None:
         targets = targets_of(scene, start)
     else:
@@ -198,6 +213,21 @@ def case_figure(view: CaseView, scene: Scene | None) -> go.Figure:
     if scene is not None:
         z_low, z_high = scene.vessel.bounds()[0][2], scene.vessel.bounds()[1][2]
         wall = wall_surface(scene.vessel, z_low, z_high, n_theta=48, n_z=80)
+        for k, piece in enumerate(piece_surfaces(scene.vessel, n_theta=32)):
+            fig.add_trace(
+                go.Surface(
+                    x=piece[0],
+                    y=piece[1],
+                    z=piece[2],
+                    opacity=0.15,
+                    colorscale=[[0, "#8c99bf"], [1, "#8c99bf"]],
+                    showscale=False,
+                    name="vessel lumen",
+                    legendgroup="lumen",
+                    showlegend=k == 0,
+                    hoverinfo="skip",
+                )
+            )
         if wall is not None:
             fig.add_trace(
                 go.Surface(

@@ -74,6 +74,29 @@ def wall_surface(
     return x, y, np.repeat(z[:, None], n_theta, axis=1)
 
 
+def piece_surfaces(vessel: Vessel, n_theta: int = 24, n_along: int = 2) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Grids ``X, Y, Z`` of a vessel network's lumen, one truncated cone a straight piece (its
+    round-cone wall between the two end circles; the junctions' spherical blends are left out);
+    empty for a vessel without pieces."""
+    pieces = getattr(vessel, "pieces", None)
+    if pieces is None:
+        return []
+    theta = np.linspace(0.0, 2 * np.pi, n_theta)
+    t = np.linspace(0.0, 1.0, n_along)
+    grids = []
+    for (a, b), (r_a, r_b) in zip(np.asarray(pieces, float), np.asarray(vessel.piece_radius, float), strict=True):
+        axis = (b - a) / np.linalg.norm(b - a)
+        helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        u = np.cross(axis, helper)
+        u /= np.linalg.norm(u)
+        v = np.cross(axis, u)
+        radius = (r_a + t * (r_b - r_a))[:, None, None]
+        ring = np.cos(theta)[None, :, None] * u + np.sin(theta)[None, :, None] * v
+        pts = (a + t[:, None] * (b - a))[:, None, :] + radius * ring
+        grids.append((pts[..., 0], pts[..., 1], pts[..., 2]))
+    return grids
+
+
 def cube_edges(centre: np.ndarray, ori: np.ndarray, edge: float) -> np.ndarray:
     """The 12 edges ``(12, 2, 3)`` of a cube of side ``edge`` about ``centre``, aligned with the
     robot's frame ``(p, q1, q2)`` (:func:`microbot_rl.world.robot.frames`)."""
@@ -149,10 +172,14 @@ def style_panel(
 
 def draw_wall(ax, vessel: Vessel, z_low: float, z_high: float, clip: bool = False) -> list:
     """The vessel wall between ``z_low`` and ``z_high`` as a translucent surface (nothing in
-    free space); ``clip`` hides what lies outside the panel's limits."""
+    free space; a network's whole lumen, :func:`piece_surfaces`); ``clip`` hides what lies
+    outside the panel's limits."""
     grid = wall_surface(vessel, z_low, z_high)
     if grid is None:
-        return []
+        return [
+            ax.plot_surface(*g, color=WALL_COLOUR, alpha=0.10, linewidth=0, shade=False, axlim_clip=clip, zorder=1)
+            for g in piece_surfaces(vessel)
+        ]
     surface = ax.plot_surface(
         *grid, color=WALL_COLOUR, alpha=0.12, linewidth=0, shade=False, rstride=1, cstride=1, axlim_clip=clip, zorder=1
     )
