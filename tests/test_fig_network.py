@@ -157,3 +157,71 @@ def test_the_full_figure_config_runs_every_network_flow_and_direction(tmp_path):
 
 def fig_network_controllers() -> set[tuple[str, str | None]]:
     return {("learned", "zero_shot"), ("learned", "network"), ("direct", None), ("oracle", None)}
+
+
+def test_the_results_page_writes_the_phase_diagram_from_the_table(tmp_path):
+    """Once the table exists, the page's phase diagram gives each cell's success and interval."""
+    import shutil
+    from pathlib import Path
+
+    from microbot_rl.experiments.results_page import readme_summary, results_page
+
+    root = Path(__file__).resolve().parents[1] / "results"
+    shutil.copytree(
+        root, tmp_path / "results", ignore=shutil.ignore_patterns("policies", "movies", "scenes", "*.png", "*.pdf")
+    )
+    rng = np.random.default_rng(1)
+    rows = []
+    for d in fig_network.DIRECTIONS:
+        for h in (0.0, 0.1, 0.2):
+            for f in (0.0, 0.25, 0.5, 1.0):
+                s = round(float(rng.uniform(0.1, 0.9)), 4)
+                rows.append(
+                    {"controller": "learned", "policy": "zero_shot", "direction": d, "rbc_fraction": h, "mean_flow": f}
+                    | {"success_fraction": s, "success_fraction_ci_low": s - 0.05, "success_fraction_ci_high": s + 0.05}
+                    | {"time_over_optimum": 1.5, "n_networks": 5, "n_robots": 20}
+                )
+    table = pd.DataFrame(rows)
+    example = (table.direction == "downstream") & (table.rbc_fraction == 0.1) & (table.mean_flow == 0.5)
+    table = pd.concat([table, table[example].assign(controller="oracle", policy=None)], ignore_index=True)
+    (tmp_path / "results" / "fig_network").mkdir(exist_ok=True)
+    table.to_csv(tmp_path / "results" / "fig_network" / "metrics.csv", index=False)
+    page = results_page(tmp_path / "results")
+    for d in fig_network.DIRECTIONS:
+        lines = page.split(f"| {d}: hematocrit / mean flow |")[1].split("\n\n")[0].splitlines()[2:]
+        assert len(lines) == 3
+        for line, h in zip(lines, (0.0, 0.1, 0.2), strict=True):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            own = table[(table.direction == d) & (table.rbc_fraction == h) & (table.controller == "learned")]
+            want = [
+                f"{r.success_fraction:.2f} [{r.success_fraction_ci_low:.2f}, {r.success_fraction_ci_high:.2f}]"
+                for r in own.itertuples()
+            ]
+            assert cells == [f"{100 * h:.0f} %", *want]
+    row = table[(table.direction == "downstream") & (table.rbc_fraction == 0.1) & (table.mean_flow == 0.5)].iloc[0]
+    assert f"| learned success, downstream, 0.5 v_sp, 10 % RBCs | — | {row.success_fraction:.2f} [" in readme_summary(
+        tmp_path / "results"
+    )
+
+
+def test_movie_s5_replays_a_network_delivery_with_its_lumen(tiny_run):
+    """The movie machinery on the network figure's plot data: one panel, the network's map
+    rebuilt (no saved position inside its wall), the lumen drawn, the robots moving."""
+    from microbot_rl.experiments import movies
+    from microbot_rl.nav.render import piece_surfaces
+
+    tmp_path, cfg = tiny_run
+    tiny = ["params.frames=4", "params.hold_s=0", "++cases.S5.size=[320,192]", "cases.S5.panels=[learned_h0]"]
+    movie = compose_cfg("reproduce", tmp_path, ["figure=movie_network", *tiny, "cases.S5.titles=[no RBCs]"])
+    with open_dict(movie):
+        movie.out_dir = str(tmp_path / "movie")
+        movie.params.data_dir = str(tmp_path)
+        movie.paths.scene_dir = cfg.paths.scene_dir
+    spec = parse_case("S5", movie.cases.S5, movies.MovieCase)
+    (panel,) = movies.build_panels("S5", spec, movie)
+    assert panel.world.vessel.label().startswith("tree_g3_seed3000") and panel.path is not None
+    assert len(piece_surfaces(panel.scene.vessel)) == len(panel.scene.vessel.pieces) == 15
+    assert movies.compute_case("S5", spec, movie)
+    frames = movies.read_movie(tmp_path / "movie" / "S5.mp4")
+    assert frames.shape == (4, 192, 320, 3)
+    assert np.abs(frames[-1].astype(int) - frames[0].astype(int)).max() > 60

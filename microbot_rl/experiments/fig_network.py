@@ -559,7 +559,7 @@ def draw_phase(ax, table: pd.DataFrame, title: str) -> None:
     image = ax.imshow(values, origin="lower", cmap="RdYlGn", vmin=0.0, vmax=1.0, aspect="auto")
     for (i, j), v in np.ndenumerate(values):
         if np.isfinite(v):
-            ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize=10, color="k")
+            ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize=10, color="w" if v < 0.2 else "k")
     ax.set_xticks(range(len(table.columns)), [f"{v:g}" for v in table.columns])
     ax.set_yticks(range(len(table.index)), [f"{100 * v:.0f} %" for v in table.index])
     ax.set(xlabel="mean flow in the root vessel (v_sp)", ylabel="hematocrit (RBC volume fraction)")

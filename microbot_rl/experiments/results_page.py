@@ -458,6 +458,15 @@ def results_page(root: Path, headlines: tuple[Headline, ...] = HEADLINES) -> str
     return "\n".join(lines) + "\n"
 
 
+def _with_ci(row: pd.Series, metric: str, digits: int) -> str:
+    """``mean [low, high]`` of ``metric`` in ``row`` (the mean alone where it has no interval)."""
+    text = _number(row[metric], digits)
+    low = row.get(f"{metric}_ci_low")
+    if low is not None and not pd.isna(low):
+        text += f" [{_number(low, digits)}, {_number(row[f'{metric}_ci_high'], digits)}]"
+    return text
+
+
 def _phase_diagram(root: Path) -> list[str]:
     """The network figure's phase diagram as tables: the learned policy's success (mean over
     networks) over mean flow and hematocrit, one table per direction; nothing before the run."""
@@ -468,13 +477,15 @@ def _phase_diagram(root: Path) -> list[str]:
     learned = table[(table.controller == "learned") & (table.policy == NETWORK_POLICY)]
     lines = [
         f"Phase diagram: success of the learned policy (`{NETWORK_POLICY}`) by mean flow in the root vessel "
-        "(columns, units of v_sp) and hematocrit (rows), mean over networks (`results/fig_network/metrics.csv`).",
+        "(columns, units of v_sp) and hematocrit (rows), mean over networks [95 % interval] "
+        "(`results/fig_network/metrics.csv`).",
         "",
     ]
     for direction, rows in learned.groupby("direction", sort=True):
-        grid = rows.pivot_table(index="rbc_fraction", columns="mean_flow", values="success_fraction", aggfunc="first")
-        header = [f"{direction}: hematocrit \\ flow", *(f"{v:g} v_sp" for v in grid.columns)]
-        body = [[f"{100 * f:.0f} %", *(_number(v, 2) for v in grid.loc[f])] for f in grid.index]
+        cells = rows.assign(text=[_with_ci(r, "success_fraction", 2) for _, r in rows.iterrows()])
+        grid = cells.pivot_table(index="rbc_fraction", columns="mean_flow", values="text", aggfunc="first")
+        header = [f"{direction}: hematocrit / mean flow", *(f"{v:g} v_sp" for v in grid.columns)]
+        body = [[f"{100 * f:.0f} %", *(str(v) if isinstance(v, str) else "—" for v in grid.loc[f])] for f in grid.index]
         lines += [*_md_table(header, body), ""]
     return lines
 
