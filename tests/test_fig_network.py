@@ -137,7 +137,7 @@ def test_the_full_figure_config_runs_every_network_flow_and_direction(tmp_path):
     assert all(s.remap == (s.controller == "learned") for s in specs.values())
     worlds = {}
     for name, spec in specs.items():
-        missing = fig_network.missing_policy(spec, cfg)
+        missing = fig_network.missing_policy(name, spec, cfg)
         if missing is not None:
             assert spec.learned != "zero_shot", name  # the figure policy is shipped
             continue

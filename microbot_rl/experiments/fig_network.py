@@ -250,14 +250,14 @@ def check_params(p: DictConfig) -> None:
     check_int("params.max_steps", p.max_steps, 1)
 
 
-def policy_dir_of(spec: NetworkCase, cfg: DictConfig) -> str | None:
+def policy_dir_of(case: str, spec: NetworkCase, cfg: DictConfig) -> str | None:
     """The policy directory of a learned case (``params.policy_root`` / its
     ``params.learned_policies`` name), None for a baseline."""
     if spec.controller != "learned":
         return None
     policies = cfg.params.learned_policies
     if spec.learned not in policies:
-        raise ConfigError("cases.<case>.learned", spec.learned, f"a key of params.learned_policies: {list(policies)}")
+        raise ConfigError(f"cases.{case}.learned", spec.learned, f"a key of params.learned_policies: {list(policies)}")
     return str(Path(cfg.params.policy_root) / str(policies[spec.learned]))
 
 
@@ -268,7 +268,7 @@ def resolve_network_case(case: str, spec: NetworkCase, cfg: DictConfig) -> CaseI
     spec.check(case)
     check_params(p)
     seeds = check_map_seeds(f"cases.{case}.map_seeds", spec.map_seeds or p.map_seeds)
-    policy_dir = policy_dir_of(spec, cfg)
+    policy_dir = policy_dir_of(case, spec, cfg)
     policy = policy_for(spec.controller, policy_dir)
     sensor = policy.sensor if policy else instantiate(cfg.sensor)
     base = policy.physics if policy else instantiate(cfg.physics)
@@ -290,9 +290,9 @@ def resolve_network_case(case: str, spec: NetworkCase, cfg: DictConfig) -> CaseI
     )
 
 
-def missing_policy(spec: NetworkCase, cfg: DictConfig) -> str | None:
+def missing_policy(case: str, spec: NetworkCase, cfg: DictConfig) -> str | None:
     """The policy directory of a learned case if it holds no policy yet, else None."""
-    policy_dir = policy_dir_of(spec, cfg)
+    policy_dir = policy_dir_of(case, spec, cfg)
     if policy_dir is None or has_weights(policy_dir):
         return None
     return policy_dir
@@ -303,10 +303,9 @@ def compute_case(case: str, spec: NetworkCase, cfg: DictConfig) -> bool:
     for ``params.max_steps`` control steps or until all arrived; a row per robot (with the
     reference time) and the first network's trajectories of a few robots."""
     p = cfg.params
-    absent = missing_policy(spec, cfg)
+    absent = missing_policy(case, spec, cfg)
     if absent is not None:
         log.warning("fig_network case %s skipped: no policy in %s (its rows stay missing)", case, absent)
-        print(f"WARNING: fig_network case {case} skipped: no policy in {absent} (its rows stay missing)")
         return True
     cache = Path(p.reference_dir) if p.get("reference_dir") else None
 
