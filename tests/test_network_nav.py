@@ -206,6 +206,41 @@ def test_time_optimal_stops_where_the_flow_outruns_the_robot():
     assert time_optimal(scene, UniformFlow((0.0, 0.0, 1.5)), 1.0, (0, 0, 4), (0, 0, 16)).time == pytest.approx(12 / 2.5)
 
 
+class _Slab:
+    """Open space but for the slab ``|x - 5| < 0.5`` (blocks the voxel centres at x = 5 only)."""
+
+    def __init__(self, slab: bool) -> None:
+        self.slab = slab
+
+    def blocked(self, points):
+        points = np.asarray(points, dtype=float)
+        return (np.abs(points[..., 0] - 5.0) < 0.5) if self.slab else np.zeros(points.shape[:-1], dtype=bool)
+
+
+def test_time_optimal_crosses_a_flow_faster_than_the_robot_only_with_the_wider_stencil():
+    """In a uniform flow of 3.5 v_sp along (2, 1, 0) the ground velocity lies within 16.6° of it:
+    no 26-neighbour direction does (the nearest, (1, 1, 0), is 18.4° off), so the 26-stencil
+    finds the downstream point unreachable; reach 2 holds (2, 1, 0) itself and gives the exact
+    L / (v_sp + u)."""
+    e = np.array([2.0, 1.0, 0.0]) / np.sqrt(5.0)
+    flow, box = UniformFlow(3.5 * e), (np.array([-2.0, -2.0, -2.0]), np.array([26.0, 14.0, 2.0]))
+    goal = np.array([24.0, 12.0, 0.0])
+    assert time_optimal(_Slab(False), flow, 1.0, (0, 0, 0), goal, box=box).time == np.inf
+    r = time_optimal(_Slab(False), flow, 1.0, (0, 0, 0), goal, box=box, reach=2)
+    assert r.time == pytest.approx(np.linalg.norm(goal) / 4.5, rel=1e-9)
+    # reach=None picks the wider stencil in this flow (> sqrt(2) v_sp), the 26 neighbours in a slow one.
+    assert time_optimal(_Slab(False), flow, 1.0, (0, 0, 0), goal, box=box, reach=None).time == r.time
+    slow = UniformFlow(1.4 * e)
+    assert time_optimal(_Slab(False), slow, 1.0, (0, 0, 0), goal, box=box, reach=None).time == pytest.approx(
+        time_optimal(_Slab(False), slow, 1.0, (0, 0, 0), goal, box=box).time, rel=1e-12
+    )
+    # A long edge never jumps an obstacle its ends miss: the slab stops both stencils.
+    box = (np.array([0.0, -3.0, -3.0]), np.array([10.0, 3.0, 3.0]))
+    for reach in (1, 2):
+        assert time_optimal(_Slab(True), UniformFlow(), 1.0, (0, 0, 0), (10, 0, 0), box=box, reach=reach).time == np.inf
+    assert time_optimal(_Slab(False), UniformFlow(), 1.0, (0, 0, 0), (10, 0, 0), box=box, reach=2).time == pytest.approx(10.0)
+
+
 def test_time_optimal_in_poiseuille_flow_rides_the_axis_downstream():
     scene = Scene(StraightVessel(5.0, 40.0))
     tube = PoiseuilleTube(0.25, 5.0)

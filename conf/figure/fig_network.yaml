@@ -28,6 +28,7 @@ params:
   end_tolerance: 3.0   # a: success = within this distance of the goal
   seed: 3000           # robot orientations and noise (network k uses seed + k), the same for every controller
   reference_resolution: 1.0   # a, the time-optimal grid
+  reference_reach: null   # its stencil; null: 26 neighbours, 98 directions where the flow exceeds sqrt(2) v_sp (root axis at 1 v_sp: 2 v_sp)
   reference_dir: ${paths.scene_dir}/time_optimal   # cache of the time-optimal references
   policy_root: ${paths.root}/results/policies
   learned_policies:    # name -> directory under policy_root; the first is the phase diagram's

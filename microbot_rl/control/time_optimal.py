@@ -15,10 +15,19 @@ is Dijkstra's shortest path on this directed graph (``scipy.sparse.csgraph``): a
 travel-time field. Its error is that of a 26-connected grid path: none along an axis or a
 diagonal, up to ~13 % longer than the straight line between them. Efficiency of a controller
 is then its time over :attr:`TravelTime.time`.
+
+Flows faster than the robot. Where ``|u| > v_sp`` the ground velocity can point only within the
+cone of half-angle ``asin(v_sp / |u|)`` about the flow; the 26 neighbour directions lie 35-45°
+apart, so in a flow of ``|u| > sqrt(2) v_sp`` not aligned with the grid no edge is feasible and
+a point the robot reaches in fact comes out unreachable. ``reach = 2`` joins each voxel to
+every voxel of the ``5^3`` block about it along a primitive offset (98 directions, at most
+~20° apart, each edge checked free at points ``<= resolution / 2`` apart along it), which resolves
+the cone for ``|u|`` up to ~3 ``v_sp``.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -26,14 +35,23 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from microbot_rl.control.flow import ground_speed
-from microbot_rl.errors import check_range
+from microbot_rl.errors import check_int, check_range
 from microbot_rl.world.flow import VelocityField
 
+
+def stencil(reach: int = 1) -> np.ndarray:
+    """The edge offsets of the grid: every primitive integer vector (components' gcd 1) with
+    components in ``[-reach, reach]`` and a positive first nonzero component (the others are
+    their negatives); ``reach = 1``: the 13 of the 26 neighbours."""
+    span = range(-reach, reach + 1)
+    offsets = [
+        (dx, dy, dz) for dx in span for dy in span for dz in span if (dx, dy, dz) > (0, 0, 0) and math.gcd(dx, dy, dz) == 1
+    ]
+    return np.array(offsets, dtype=np.int64)
+
+
 #: The 13 neighbour offsets with a positive first nonzero component (the other 13 are their negatives).
-_OFFSETS = np.array(
-    [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1) if (dx, dy, dz) > (0, 0, 0)],
-    dtype=np.int64,
-)
+_OFFSETS = stencil(1)
 
 
 class TravelTime(NamedTuple):
@@ -61,6 +79,7 @@ def time_optimal(
     goal: np.ndarray,
     resolution: float = 1.0,
     box: tuple[np.ndarray, np.ndarray] | None = None,
+    reach: int | None = 1,
 ) -> TravelTime:
     """The fastest route from ``start`` to ``goal`` (module doc).
 
@@ -72,6 +91,9 @@ def time_optimal(
     :param goal: the goal point (a); snapped to the nearest free voxel
     :param resolution: the voxel size (a)
     :param box: ``(low, high)`` of the grid (a); default: the vessel's bounds
+    :param reach: the stencil (:func:`stencil`): 1, the 26 neighbours; 2, 98 directions for
+        flows faster than the robot (module doc); None: 1 where the flow at every free voxel
+        is at most ``sqrt(2) v_sp`` (its cone, >= 45°, always holds a neighbour direction), else 2
     :raises ValueError: where the start or the goal has no free voxel near it
     """
     v_sp = check_range("time_optimal: v_sp", v_sp, 0.0, low_inclusive=False, argument=True)
@@ -85,14 +107,22 @@ def time_optimal(
     ids = np.full(shape, -1, dtype=np.int64)
     cells = np.argwhere(free)
     ids[tuple(cells.T)] = np.arange(len(cells))
+    if reach is None:
+        fastest = float(np.linalg.norm(flow.velocity(low + cells * h), axis=-1).max(initial=0.0))
+        reach = 1 if fastest <= math.sqrt(2.0) * v_sp else 2
+    reach = check_int("time_optimal: reach", reach, 1, 3, argument=True)
     rows, cols, times = [], [], []
-    for off in _OFFSETS:
+    for off in _OFFSETS if reach == 1 else stencil(reach):
         nxt = cells + off
         inside = np.all((nxt >= 0) & (nxt < np.array(shape)), axis=1)
         a, b = cells[inside], nxt[inside]
         both = free[tuple(b.T)]
         a, b = a[both], b[both]
         length = h * float(np.linalg.norm(off))
+        if np.abs(off).max() > 1:  # a long edge: free all along, not only at its ends
+            for w in np.linspace(0.0, 1.0, int(np.ceil(2.0 * length / h)) + 1)[1:-1]:
+                clear = ~np.asarray(scene.blocked(low + (a + w * off) * h), dtype=bool)
+                a, b = a[clear], b[clear]
         t = off / np.linalg.norm(off)
         mid = low + (a + 0.5 * off) * h
         u = flow.velocity(mid)

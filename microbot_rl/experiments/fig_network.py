@@ -23,8 +23,11 @@ missing until the policy is shipped.
 The reference is the time-optimal delivery (:func:`~microbot_rl.control.time_optimal.
 time_optimal`): the fastest a robot of speed ``v_sp`` reaches the end tolerance ball about the
 goal in the known flow and geometry (RBCs included), on a grid of ``params.reference_resolution``
-over the box of the route's edges (in a tree every path between two points passes those edges);
-it is cached per map, flow and delivery under ``params.reference_dir``.
+with the stencil ``params.reference_reach`` (null: the 26 neighbours where the flow stays below
+``sqrt(2) v_sp``, else 98 directions: the root's axis flows at twice the mean, 2 ``v_sp`` at
+1 ``v_sp``, too fast for the robot to cross on the 26 neighbours) over the box of the route's
+edges (in a tree every path between two points passes those edges); it is cached per map, flow
+and delivery under ``params.reference_dir``.
 
 Metrics, a row per case, flow and direction, each the mean over networks with its 95 % interval
 (:func:`~microbot_rl.evaluation.stats.summarise_over_maps`): ``success_fraction`` (within
@@ -191,11 +194,19 @@ def deliveries(scene: Scene, params: Mapping[str, Any], seed: int) -> Iterator[D
 
 
 def reference_time(
-    scene: Scene, field: VelocityField, v_sp: float, delivery: Delivery, tolerance: float, resolution: float
+    scene: Scene,
+    field: VelocityField,
+    v_sp: float,
+    delivery: Delivery,
+    tolerance: float,
+    resolution: float,
+    reach: int | None = None,
 ) -> float:
     """The fastest time (tau) from the delivery's start to within ``tolerance`` (a) of its goal
-    (:func:`time_optimal` over the route's box; inf where no free voxel there is reachable)."""
-    tt = time_optimal(scene, field, v_sp, delivery.start, delivery.goal, resolution, box=delivery.box)
+    (:func:`time_optimal` over the route's box with the stencil ``reach``, which must resolve
+    the cone of directions a flow faster than the robot leaves it; inf where no free voxel there
+    is reachable)."""
+    tt = time_optimal(scene, field, v_sp, delivery.start, delivery.goal, resolution, box=delivery.box, reach=reach)
     axes = [tt.low[d] + tt.resolution * np.arange(tt.field.shape[d]) for d in range(3)]
     near = [np.abs(a - delivery.goal[d]) < tolerance for d, a in enumerate(axes)]
     sub = tt.field[np.ix_(*near)]
@@ -228,7 +239,7 @@ def cached_reference(
                 return float(stored["time"])
         except (OSError, ValueError, KeyError):
             pass
-    time = reference_time(scene, field, v_sp, delivery, what["tolerance"], what["resolution"])
+    time = reference_time(scene, field, v_sp, delivery, what["tolerance"], what["resolution"], what["reach"])
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         atomic_write(path, lambda tmp: tmp.write_text(json.dumps({"key": key_fields, "time": time})))
@@ -247,6 +258,8 @@ def check_params(p: DictConfig) -> None:
     check_range("params.start_offset", p.start_offset, 0.0)
     check_range("params.end_tolerance", p.end_tolerance, 0.0, low_inclusive=False)
     check_range("params.reference_resolution", p.reference_resolution, 0.1, 10.0)
+    if p.reference_reach is not None:
+        check_int("params.reference_reach", p.reference_reach, 1, 3)
     check_int("params.max_steps", p.max_steps, 1)
 
 
@@ -330,6 +343,7 @@ def compute_case(case: str, spec: NetworkCase, cfg: DictConfig) -> bool:
                             delivery=delivery,
                             tolerance=float(p.end_tolerance),
                             resolution=float(p.reference_resolution),
+                            reach=None if p.reference_reach is None else int(p.reference_reach),
                         )
                         rng = np.random.default_rng([seed, i, j])
                         traj = follow_path(
