@@ -148,3 +148,17 @@ def test_time_to_quality_finds_the_first_evaluation_meeting_both_bars():
     assert math.isnan(never["wall_s"]) and math.isnan(never["timesteps"])
     with pytest.raises(ConfigError, match="R12_f10"):
         time_to_quality(curve, "R12_f10")
+
+
+def test_passed_within_counts_a_robot_carried_through_the_ball_between_steps():
+    from microbot_rl.evaluation.metrics import passed_within
+
+    goal = np.array([0.0, 1.0, 0.0])
+    # Moves of ~6 a along x, 1 a from the goal: no control step lies within 1.5 a of it (the
+    # nearest is 2.8 a away), but the move from x = -3.4 to 2.6 passes 1 a from it.
+    traj = np.array([[-7.5, 0, 0], [-2.5 - 0.9, 0, 0], [2.5 - 0.9 + 1.0, 0, 0], [6.0, 0, 0]])
+    assert not reached_end(traj, goal, 1.5)[0]
+    assert passed_within(traj, goal, 1.5) == (True, 2)
+    assert passed_within(traj, goal, 0.9) == (False, -1)
+    assert passed_within(traj[::-1], goal, 1.5) == (True, 2)
+    assert passed_within(np.array([[0.0, 0.5, 0.0], [9.0, 0, 0]]), goal, 1.0) == (True, 0)

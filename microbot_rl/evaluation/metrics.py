@@ -34,6 +34,23 @@ def reached_end(traj: np.ndarray, end: np.ndarray, tolerance: float) -> tuple[bo
     return bool(hit.any()), int(np.argmax(hit)) if hit.any() else -1
 
 
+def passed_within(traj: np.ndarray, point: np.ndarray, tolerance: float) -> tuple[bool, int]:
+    """Delivery past a point: did the straight move between two control steps come within
+    ``tolerance`` (a, Euclidean) of ``point``, and at the end of which step (``-1`` if never)?
+    Unlike :func:`reached_end` it counts a robot that a fast flow carries through the tolerance
+    ball between two steps (at 2.5 v_sp a step is 5 a, most of the ball's 6 a); a robot within
+    it at step 0 arrives at step 0."""
+    traj = np.asarray(traj, dtype=np.float64)
+    point = np.asarray(point, dtype=np.float64)
+    if np.linalg.norm(traj[0] - point) < tolerance:
+        return True, 0
+    a, b = traj[:-1], traj[1:]
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", point - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
+    hit = np.linalg.norm(a + t[:, None] * d - point, axis=1) < tolerance
+    return (True, int(np.argmax(hit)) + 1) if hit.any() else (False, -1)
+
+
 def path_progress(traj: np.ndarray, samples: np.ndarray) -> np.ndarray:
     """Arc length (a) along the path (``samples`` at equal spacing) of the sample nearest each
     position: how far along the path the robot has come."""

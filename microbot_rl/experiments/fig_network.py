@@ -30,8 +30,8 @@ edges (in a tree every path between two points passes those edges); it is cached
 and delivery under ``params.reference_dir``.
 
 Metrics, a row per case, flow and direction, each the mean over networks with its 95 % interval
-(:func:`~microbot_rl.evaluation.stats.summarise_over_maps`): ``success_fraction`` (within
-``params.end_tolerance`` of the goal in ``params.max_steps`` control steps), ``time_over_optimum``
+(:func:`~microbot_rl.evaluation.stats.summarise_over_maps`): ``success_fraction`` (passing
+within ``params.end_tolerance`` of the goal in ``params.max_steps`` control steps), ``time_over_optimum``
 (arrival time over the reference, arrived robots) and ``path_efficiency`` (route length over the
 distance the robot travelled to arrival, arrived robots).
 """
@@ -55,7 +55,7 @@ from omegaconf import DictConfig, OmegaConf
 from microbot_rl.control.network_routes import TargetSite, plan_network_route
 from microbot_rl.control.time_optimal import time_optimal
 from microbot_rl.errors import ConfigError, check_int, check_range
-from microbot_rl.evaluation.metrics import reached_end
+from microbot_rl.evaluation.metrics import passed_within
 from microbot_rl.evaluation.stats import summarise_over_maps
 from microbot_rl.experiments.cases import (
     case_records,
@@ -372,12 +372,14 @@ def compute_case(case: str, spec: NetworkCase, cfg: DictConfig) -> bool:
 def robot_rows(
     traj: np.ndarray, delivery: Delivery, t_opt: float, t_c: float, tolerance: float, ident: Mapping[str, Any]
 ) -> pd.DataFrame:
-    """A row per robot of one delivery: arrival (within ``tolerance`` a of the goal), its time
-    (tau), the distance travelled to it (a), the route length (a) and the reference time (tau)."""
+    """A row per robot of one delivery: arrival (its move between two control steps came within
+    ``tolerance`` a of the goal, :func:`passed_within`: a fast flow carries a robot through the
+    ball in one step), its time (tau, at the end of that step), the distance travelled to it
+    (a), the route length (a) and the reference time (tau)."""
     rows = []
     for robot in range(traj.shape[1]):
         xyz = traj[:, robot]
-        hit, step = reached_end(xyz, delivery.goal, tolerance)
+        hit, step = passed_within(xyz, delivery.goal, tolerance)
         stop = step if hit else len(xyz) - 1
         travelled = float(np.sum(np.linalg.norm(np.diff(xyz[: stop + 1], axis=0), axis=1)))
         rows.append(
