@@ -156,7 +156,7 @@ def test_the_full_figure_config_runs_every_network_flow_and_direction(tmp_path):
 
 
 def fig_network_controllers() -> set[tuple[str, str | None]]:
-    return {("learned", "zero_shot"), ("learned", "network"), ("direct", None), ("oracle", None)}
+    return {("learned", "zero_shot"), ("learned", "no_memory"), ("learned", "network"), ("direct", None), ("oracle", None)}
 
 
 def test_the_results_page_writes_the_phase_diagram_from_the_table(tmp_path):

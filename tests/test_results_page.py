@@ -49,3 +49,12 @@ def test_every_headline_finds_one_row_and_the_readme_keeps_at_most_six():
     assert sum(line.startswith("| Fig.") for line in summary.splitlines()) <= 6
     with pytest.raises(ValueError, match="results:start"):
         with_summary("no markers here", summary)
+
+
+def test_the_page_heads_the_low_level_rows_of_the_figure_policy():
+    from omegaconf import OmegaConf
+
+    from microbot_rl.experiments.results_page import FIGURE_POLICY
+
+    policy_dir = OmegaConf.load(ROOT / "conf" / "reproduce.yaml").policy_dir
+    assert policy_dir.rsplit("/", 1)[-1] == FIGURE_POLICY

@@ -32,8 +32,9 @@ params:
   reference_dir: ${paths.scene_dir}/time_optimal   # cache of the time-optimal references
   policy_root: ${paths.root}/results/policies
   learned_policies:    # name -> directory under policy_root; the first is the phase diagram's
-    zero_shot: vessels_robust    # the figure policy of Figs. 3, 4, zero-shot
-    network: vessels_network     # fine-tuned in networks with flow (its training config: issue 20)
+    zero_shot: vessels_robust_memory_still   # the figure policy of Figs. 3-5 (motion memory), zero-shot
+    no_memory: vessels_robust    # its parent without motion memory, zero-shot: does memory help against flow?
+    network: vessels_network     # vessels_robust fine-tuned in networks with flow (experiment=vessels_network)
   example: {mean_flow: 0.5, direction: downstream}   # the delivery the movie and the 3-D view replay
 _h0: &h0 {rbc_fraction: 0.0}
 _h10: &h10 {rbc_fraction: 0.10, placement: packed}   # sequential addition jams near 10 % in the 12.5 a leaves
@@ -42,12 +43,15 @@ cases:
   oracle_h20: {<<: *h20, controller: oracle}
   learned_h20: {<<: *h20, remap: true}
   network_h20: {<<: *h20, remap: true, learned: network}
+  nomemory_h20: {<<: *h20, remap: true, learned: no_memory}
   oracle_h10: {<<: *h10, controller: oracle}
   learned_h10: {<<: *h10, remap: true}
   network_h10: {<<: *h10, remap: true, learned: network}
+  nomemory_h10: {<<: *h10, remap: true, learned: no_memory}
   direct_h20: {<<: *h20, controller: direct}
   oracle_h0: {<<: *h0, controller: oracle}
   learned_h0: {<<: *h0, remap: true}
   network_h0: {<<: *h0, remap: true, learned: network}
+  nomemory_h0: {<<: *h0, remap: true, learned: no_memory}
   direct_h10: {<<: *h10, controller: direct}
   direct_h0: {<<: *h0, controller: direct}

@@ -56,6 +56,8 @@ class Headline:
 F2, F3, F3V, F4, F4V = (f"{f}/metrics.csv" for f in ("fig2", "fig3", "fig3_variants", "fig4", "fig4_variants"))
 LOW = "lowlevel/metrics.csv"
 NET = "fig_network/metrics.csv"
+#: The figure policy (``conf/reproduce.yaml``'s ``policy_dir``), whose low-level rows the page heads.
+FIGURE_POLICY = "vessels_robust_memory_still"
 #: The network figure's section and the learned policy of its phase diagram.
 NETWORK_SECTION = "Network figure: delivery in vessel networks with flow"
 NETWORK_POLICY = "zero_shot"
@@ -236,7 +238,15 @@ HEADLINES: tuple[Headline, ...] = (
         "Low-level policy (test maps)",
         "success, R50 10 %",
         LOW,
-        "policy=vessels_robust;world=R50_f10",
+        f"policy={FIGURE_POLICY};world=R50_f10",
+        "success_fraction",
+        digits=3,
+    ),
+    Headline(
+        "Low-level policy (test maps)",
+        "success, R50 10 %, noise off",
+        LOW,
+        f"policy={FIGURE_POLICY};world=R50_f10_noiseless",
         "success_fraction",
         digits=3,
     ),
@@ -244,7 +254,7 @@ HEADLINES: tuple[Headline, ...] = (
         "Low-level policy (test maps)",
         "steps / straight-line optimum, R50 10 %",
         LOW,
-        "policy=vessels_robust;world=R50_f10",
+        f"policy={FIGURE_POLICY};world=R50_f10",
         "steps_over_optimal",
     ),
     Headline(
@@ -258,7 +268,7 @@ HEADLINES: tuple[Headline, ...] = (
         "Low-level policy (test maps)",
         "success, R12 10 %",
         LOW,
-        "policy=vessels_robust;world=R12_f10",
+        f"policy={FIGURE_POLICY};world=R12_f10",
         "success_fraction",
         digits=3,
     ),
