@@ -6,6 +6,7 @@ import pytest
 from microbot_rl import ConfigError, FreeSpace, Scene, StraightVessel, VoxelSensor, place_rbcs
 from microbot_rl.world.network import bifurcating_tree
 from microbot_rl.world.rbc import rbcs_contain
+from microbot_rl.world.rbc_packing import place_rbcs_packed
 
 
 def reference(sensor: VoxelSensor, scene: Scene, pos, ori) -> np.ndarray:
@@ -58,6 +59,48 @@ def test_sensor_equals_brute_force_in_a_network_and_off_the_grid(rng):
     got = sensor.sense(scene.arrays, pos, ori)
     np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
     assert 0 < got[:24].mean() < 1
+
+
+def random_poses(scene: Scene, rng: np.random.Generator, n: int, wall_margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` unblocked robot centres in the lumen shrunk by ``wall_margin`` (negative: up to and
+    past the padded wall, where the sensor sees the wall and the grid's edge) and random axes."""
+    pos = scene.vessel.sample_inside(rng, 40 * n, wall_margin)
+    pos = pos[~scene.blocked(pos)][:n]
+    return pos, rng.normal(size=(len(pos), 3))
+
+
+def test_sensor_equals_brute_force_at_high_rbc_fraction(rng):
+    """A packed straight vessel at 20 % RBCs (most voxels near a cell surface) and random sensor
+    lattices: every voxel equals the exact test, and so do random points."""
+    scene = place_rbcs_packed(StraightVessel(12.0, 40.0), 0.20, seed=int(rng.integers(1000)))
+    pos, ori = random_poses(scene, rng, 24, -1.0)
+    assert len(pos) == 24
+    for size, width in ((11, 2.5), (int(rng.integers(5, 16)), float(rng.uniform(0.3, 3.0)))):
+        sensor = VoxelSensor(size, width)
+        got = sensor.sense(scene.arrays, pos, ori)
+        np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
+    pts = rng.uniform(*scene.vessel.bounds(), (50_000, 3))
+    exact = rbcs_contain(scene.centres, scene.axes, scene.scales, pts, pad=1.0) | scene.vessel.outside(pts, 1.0, 0.0)
+    np.testing.assert_array_equal(scene.blocked(pts), exact)
+    inside = ~scene.vessel.outside(pts, 1.0, 0.0)
+    assert 0.2 < scene.blocked(pts[inside]).mean() < 0.9  # the cells fill much of the lumen
+
+
+def test_sensor_equals_brute_force_in_a_three_generation_network(rng):
+    """A curved 3-generation tree with RBCs, robots anywhere in it (junctions, bends, next to the
+    closed ends) and random sensor lattices, on the network's usual grid and a finer one."""
+    tree = bifurcating_tree(
+        generations=3, root_radius=20.0, min_radius=8.0, root_length=50.0, bend=0.15, bend_points=3, seed=1
+    )
+    scene = place_rbcs(tree, 0.05, seed=3, grid_fine=1.0)
+    pos, ori = random_poses(scene, rng, 24, -1.0)
+    for grid_fine in (1.0, 0.7):
+        grid = Scene(tree, scene.centres, scene.axes, scene.scales, grid_fine=grid_fine)
+        for size, width in ((11, 2.5), (int(rng.integers(5, 16)), float(rng.uniform(0.3, 3.0)))):
+            sensor = VoxelSensor(size, width)
+            got = sensor.sense(grid.arrays, pos, ori)
+            np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
+            assert 0 < got.mean() < 1
 
 
 def test_sensor_range_and_bad_config():
