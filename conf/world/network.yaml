@@ -23,7 +23,8 @@ network:
   bend: 0.0               # sagitta / chord of each child's arc (0: straight edges)
   bend_points: 6          # interior centreline points of a bent edge
   seed: 0                 # the tree's seed (world.seed places the RBCs)
-rbc_fraction: 0.0
+rbc_fraction: 0.0       # RBC volume / lumen volume: sequential <= 0.25, packed <= 0.30
 seed: 0
 grid_fine: 1.0
 placement_voxel: 0.4
+placement: sequential   # sequential (random sequential addition) | packed (grown: hematocrit)

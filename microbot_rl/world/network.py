@@ -82,7 +82,7 @@ from numba import njit, prange
 from microbot_rl.errors import ConfigError, NetworkError, check_int, check_range
 from microbot_rl.provenance import resolve_repo_path
 from microbot_rl.world.round_cones import PIECE, locate_one, network_depth, pack
-from microbot_rl.world.spec import WorldSpec
+from microbot_rl.world.spec import WorldSpec, check_placement
 from microbot_rl.world.vessel import NETWORK, Vessel, register_vessel
 
 __all__ = [
@@ -851,7 +851,10 @@ def network_world(
     seed: int = 0,
     grid_fine: float = 0.5,
     placement_voxel: float = 0.4,
+    placement: str = "sequential",
 ) -> WorldSpec:
     """The world spec of ``conf/world/network.yaml``: a :class:`WorldSpec` whose vessel is
-    :func:`network_vessel` of the ``world.network`` keys."""
-    return WorldSpec(network_vessel(**dict(network)), rbc_fraction, seed, grid_fine, placement_voxel)
+    :func:`network_vessel` of the ``world.network`` keys; ``placement`` and ``rbc_fraction`` are
+    checked before the network is built."""
+    check_placement(placement, rbc_fraction)
+    return WorldSpec(network_vessel(**dict(network)), rbc_fraction, seed, grid_fine, placement_voxel, placement)

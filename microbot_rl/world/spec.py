@@ -54,15 +54,22 @@ MAX_PACKED_FRACTION = 0.30
 PLACEMENTS = {"sequential": MAX_RBC_FRACTION, "packed": MAX_PACKED_FRACTION}
 
 
-def _check_fraction(rbc_fraction: float, placement: str) -> float:
-    """``world.rbc_fraction`` within what ``placement`` can reach, else a ConfigError saying so."""
+def check_placement(placement: str, rbc_fraction: float) -> tuple[str, float]:
+    """``world.placement`` one of :data:`PLACEMENTS` and ``world.rbc_fraction`` within what it
+    can reach; needs no vessel, so a world that builds its vessel (a network) checks first.
+
+    :raises ConfigError: naming ``world.placement`` for an unknown method, else
+        ``world.rbc_fraction`` for a fraction above the method's ceiling
+    """
+    if placement not in PLACEMENTS:
+        raise ConfigError("world.placement", placement, " or ".join(PLACEMENTS))
     fraction = check_range("world.rbc_fraction", rbc_fraction, 0.0)
     ceiling = PLACEMENTS[placement]
     if fraction > ceiling:
         better = [k for k, v in PLACEMENTS.items() if v >= fraction]
         hint = f"; world.placement={better[0]} reaches it" if better else ""
         raise ConfigError("world.rbc_fraction", rbc_fraction, f"[0.0, {ceiling}] with world.placement={placement}{hint}")
-    return fraction
+    return placement, fraction
 
 
 class WorldSpec:
@@ -101,12 +108,11 @@ class WorldSpec:
     ) -> None:
         if not isinstance(vessel, Vessel):
             raise TypeError(f"world.vessel must be a Vessel, not {type(vessel).__name__}")
-        if placement not in PLACEMENTS:
-            raise ConfigError("world.placement", placement, " or ".join(PLACEMENTS))
+        placement, rbc_fraction = check_placement(placement, rbc_fraction)
         values = {
             "vessel": vessel,
             "placement": placement,
-            "rbc_fraction": _check_fraction(rbc_fraction, placement),
+            "rbc_fraction": rbc_fraction,
             "seed": check_int("world.seed", seed, 0),
             "grid_fine": check_range("world.grid_fine", grid_fine, 0.1, 10.0),
             "placement_voxel": check_range("world.placement_voxel", placement_voxel, 0.05, 2.0),
