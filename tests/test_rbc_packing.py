@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 
 from microbot_rl import ConfigError, CurvedVessel, PlacementError, Scene, StraightVessel, WorldSpec, make_scene, place_rbcs
-from microbot_rl.world.rbc import SCALE_MIN, rbc_volume
+from microbot_rl.world.network import bifurcating_tree, network_world
+from microbot_rl.world.rbc import SCALE_MIN, random_axes, rbc_volume
 from microbot_rl.world.rbc_motion import RBCMotion
-from microbot_rl.world.rbc_packing import overlapping_pairs, pack_rbc_arrays, place_rbcs_packed
+from microbot_rl.world.rbc_packing import WALL, _visit, overlapping_pairs, pack_rbc_arrays, place_rbcs_packed, wall_labels
 from microbot_rl.world.rbc_placement import OccupancyGrid, draw_scales
 from microbot_rl.world.vessel import Vessel
+from tests.helpers import compose_cfg
 
 
 class YVessel(Vessel):
@@ -203,10 +205,16 @@ def test_moving_rbcs_keep_a_packed_map_free_of_overlaps(rng):
     assert_no_overlap(scene.vessel, scene.centres, scene.axes, scene.scales, rng, per_rbc=30)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", list(range(12)) + list(range(3000, 3006)))
+#: Seeds of the R12 test in the default suite; the other seeds of 0-11 and the figure seeds
+#: 3000-3005 are slow tests.
+FAST_R12_SEEDS = (0, 1, 2)
+
+
+@pytest.mark.parametrize(
+    "seed", [pytest.param(s, marks=() if s in FAST_R12_SEEDS else pytest.mark.slow) for s in [*range(12), *range(3000, 3006)]]
+)
 def test_r12_reaches_ten_percent_on_every_seed(seed, rng):
-    """Random sequential addition jams at 9.4-9.8 % on half of these; the figure maps use
+    """Random sequential addition jams at 9.4-9.8 % on half of seeds 0-11; the figure maps use
     H = 500 and seeds 3000-3005."""
     vessel = StraightVessel(12.0, 500.0)
     packed = pack_rbc_arrays(vessel, 0.10, seed)
@@ -229,3 +237,125 @@ def test_packed_reaches_physiological_hematocrit(vessel, fraction, rng):
     packed = pack_rbc_arrays(vessel, fraction, seed=0)
     assert_fraction_met(vessel, packed.scales, fraction)
     assert_no_overlap(vessel, packed.centres, packed.axes, packed.scales, rng, per_rbc=20, grid_replay=vessel.kind >= 0)
+
+
+def voxel_centres(grid: OccupancyGrid) -> np.ndarray:
+    """``(*grid.occ.shape, 3)`` centres of every voxel of ``grid``."""
+    axes = [grid.origin[d] + (np.arange(n) + 0.5) * grid.voxel for d, n in enumerate(grid.occ.shape)]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+
+
+SMALL_TREE = {"generations": 2, "root_radius": 12.0, "min_radius": 8.0, "root_length": 20.0, "bend": 0.15, "bend_points": 3}
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: StraightVessel(12.0, 20.0),
+        lambda: CurvedVessel(amplitude=15.0, mean_radius=12.0, radius_amplitude=4.0, length=30.0),
+        lambda: YVessel(r0=10.0, h=16.0),
+        lambda: bifurcating_tree(seed=3, **SMALL_TREE),
+    ],
+    ids=["straight", "curved", "generic", "network"],
+)
+def test_wall_labels_are_the_voxel_by_voxel_wall_test(make):
+    """Blocks settled by their centre (the slope bound) give exactly the labels of testing every
+    voxel centre against the padded lumen."""
+    vessel = make()
+    grid = OccupancyGrid(vessel, 0.4)
+    labels = wall_labels(vessel, grid)
+    outside = vessel.outside(voxel_centres(grid), grid.wall_pad, grid.wall_pad)
+    np.testing.assert_array_equal(labels, np.where(outside, WALL, 0).astype(np.uint16))
+    assert 0.05 < outside.mean() < 0.95
+
+
+def test_the_packing_raster_is_the_occupancy_grids(rng):
+    """The label grid's sqrt-free shape test marks the voxels OccupancyGrid marks, RBC by RBC:
+    its rasters never miss one (disjoint labels mean disjoint occupancy rasters)."""
+    vessel = StraightVessel(25.0, 40.0)
+    grid = OccupancyGrid(vessel, 0.4)
+    empty = wall_labels(vessel, grid)
+    for k in range(40):
+        row = np.empty((1, 7))
+        row[0, :3] = rng.uniform([-12, -12, 12], [12, 12, 28])
+        row[0, 3:6] = random_axes(rng, 1)[0] if k else (0.0, 0.0, 1.0)
+        row[0, 6] = rng.uniform(0.6, 2.0)
+        labels = empty.copy()
+        _visit(labels, grid.origin, grid.voxel, grid.delta, row, 7, 1)
+        fresh = OccupancyGrid(vessel, 0.4)
+        fresh.mark(row[0, :3], row[0, 3:6], row[0, 6])
+        np.testing.assert_array_equal(labels == 7, fresh.occ.astype(bool))
+        assert _visit(labels, grid.origin, grid.voxel, grid.delta, row, 7, 0)  # its own raster is free for it
+        assert not _visit(labels, grid.origin, grid.voxel, grid.delta, row, 8, 0)  # and taken for another
+
+
+def built_world(tmp_path, overrides: list[str]) -> WorldSpec:
+    """``cfg.world`` of the make_scene config with ``overrides``, instantiated; a ConfigError
+    raised inside Hydra's instantiate comes out as itself."""
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    try:
+        return instantiate(compose_cfg("make_scene", tmp_path, overrides).world)
+    except InstantiationException as e:
+        if isinstance(e.__cause__, ConfigError):
+            raise e.__cause__ from None
+        raise
+
+
+TINY_NETWORK = [
+    f"world.network.{k}={v}"
+    for k, v in {"generations": 1, "root_radius": 12.0, "min_radius": 8.0, "root_length": 20.0}.items()
+]
+
+
+@pytest.mark.parametrize("world", ["straight", "curved", "network", "free"])
+def test_every_world_config_takes_world_placement(world, tmp_path):
+    extra = TINY_NETWORK if world == "network" else []
+    assert built_world(tmp_path, [f"world={world}", *extra]).placement == "sequential"
+    assert built_world(tmp_path, [f"world={world}", "world.placement=packed", *extra]).placement == "packed"
+
+
+@pytest.mark.parametrize("world", ["straight", "curved", "network"])
+def test_a_bad_world_placement_is_a_config_error_before_any_work(world, tmp_path):
+    # a network file that does not exist: the error names world.placement, so nothing was read
+    extra = ["world.network.file=no/such/network.json"] if world == "network" else []
+    with pytest.raises(ConfigError) as e:
+        built_world(tmp_path, [f"world={world}", "world.placement=lattice", *extra])
+    assert e.value.field == "world.placement" and "sequential or packed" in str(e.value)
+    with pytest.raises(ConfigError) as e:
+        network_world({"file": "no/such/network.json"}, rbc_fraction=0.4, placement="packed")
+    assert e.value.field == "world.rbc_fraction"
+
+
+def assert_inside_the_lumen(vessel: Vessel, centres, axes, scales) -> None:
+    """Every RBC fully inside the lumen: the corners of the box about each padded RBC that lie
+    in it, and points on its rim and faces, are all inside (a check independent of the grids)."""
+    angles = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
+    for c, n, s in zip(centres, axes, scales, strict=True):
+        u = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        v = np.cross(n, u)
+        ring = np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v
+        rim = [c + 0.999 * 4 * s * ring + h * n for h in (-0.999 * 1.3 * s, 0.0, 0.999 * 1.3 * s)]
+        assert not vessel.outside(np.concatenate(rim), wall_pad=0.0, end_pad=0.0).any()
+
+
+@pytest.mark.parametrize(
+    "tree, fraction",
+    [
+        pytest.param({"generations": 3, "root_radius": 25.0, "root_length": 30.0, "seed": 1}, 0.20, id="small_tree3_f20"),
+        pytest.param({"generations": 3}, 0.20, marks=pytest.mark.slow, id="network_yaml_tree3_f20"),
+    ],
+)
+def test_packed_fills_a_three_generation_network(tree, fraction, rng):
+    """>= 20 % in a 3-generation tree (conf/world/network.yaml's in the slow case), no overlap,
+    every RBC inside the lumen, RBCs in the last generation's branches too."""
+    vessel = bifurcating_tree(**tree)
+    packed = pack_rbc_arrays(vessel, fraction, seed=2)
+    assert_fraction_met(vessel, packed.scales, fraction)
+    assert_no_overlap(vessel, packed.centres, packed.axes, packed.scales, rng, per_rbc=20)
+    assert_inside_the_lumen(vessel, packed.centres, packed.axes, packed.scales)
+    piece, *_ = vessel.locate(packed.centres)
+    leaves = np.flatnonzero(np.isin(vessel.edges[:, 1], vessel.outlets))
+    assert np.isin(vessel.piece_edge[piece], leaves).sum() > 0.15 * len(packed.scales)  # the leaves hold ~1/4 of the lumen

@@ -10,15 +10,20 @@ Lubachevsky-Stillinger compression:
 2. every RBC is inserted at a reduced scale ``lambda_0 s_j`` (``lambda_0^3`` times the request
    is :data:`START_FRACTION`), where random sequential addition never jams; the candidate
    centres come from :meth:`Vessel.sample_inside`;
-3. sweeps in a seeded random order give each RBC a trial move (a Gaussian displacement and axis
-   tilt, the moves of :mod:`~microbot_rl.world.rbc_motion`) and a trial growth by its own
-   factor (grown 1.5x on success, halved on failure); growth is capped at ``(lambda_min +
+3. sweeps in a seeded random order give each active RBC a trial move (a Gaussian displacement
+   and axis tilt, the moves of :mod:`~microbot_rl.world.rbc_motion`) and a trial growth by its
+   own factor (grown 1.5x on success, halved on failure); growth is capped at ``(lambda_min +
    GROWTH_LEAD) s_j``, ``lambda_min`` the smallest ``sigma_j / s_j``, so the RBCs grow
    together and none is caged by full-size neighbours; the step adapts to 30-50 % acceptance;
-4. while ``lambda_min`` stalls, the few smallest RBCs try random poses elsewhere in the lumen
+4. an RBC is active while it lags (more than :data:`LAG_TOLERANCE` below the cap, or below full
+   size once the cap is) or lies within :data:`ACTIVE_REACH` bounding radii of one that lags:
+   most RBCs wait at the cap for the smallest, and only its neighbourhood needs to move for it
+   to grow, so a sweep costs the lagging regions, not the whole map;
+5. while ``lambda_min`` stalls, the few smallest RBCs try random poses elsewhere in the lumen
    at 2 % more than their scale (:data:`RELOCATE_AFTER`): a caged RBC may find a larger hole;
-5. it stops when every RBC has its full scale, or raises :class:`PlacementError` when
-   ``lambda_min`` stalls for :data:`STALL_SWEEPS` sweeps (the packing has jammed).
+6. it stops when every RBC has its full scale (the convergence criterion: exact, nothing is
+   left smaller), or raises :class:`PlacementError` when ``lambda_min`` grows by less than
+   1e-3 in :data:`STALL_SWEEPS` sweeps (the packing has jammed).
 
 Why growth rather than inserting every RBC at full size and relaxing the overlaps away: a move
 is accepted only if the RBC overlaps nothing, so the state is overlap-free after every move,
@@ -33,11 +38,14 @@ conservative raster and wall rule): each RBC marks every voxel whose centre lies
 voxel diagonal of it, and a pose is accepted only if its voxels are free and inside the padded
 lumen, so two RBCs with disjoint voxels cannot overlap, exactly. Here the grid holds each voxel's
 owner (``uint16``: 0 free, ``j + 1`` RBC ``j``, :data:`WALL` outside the lumen), so a trial needs
-no clearing and the shape test runs only on occupied voxels. The wall is read once through
-:meth:`Vessel.outside` at every voxel centre, so any :class:`Vessel` (a network included)
-works through its generic API (``outside``, ``sample_inside``, ``volume``, ``bounds``,
-``slope``). The final RBCs are disjoint on a fresh :class:`OccupancyGrid`, so
-:class:`~microbot_rl.world.rbc_motion.RBCMotion` moves them with its usual invariant.
+no clearing; a trial reads each voxel column once, branch-free, and runs the shape test only in
+columns that meet another owner; the shape test is ``rbc_contains``'s without its square root,
+widened by :data:`_SHAPE_MARGIN` (1e-9 a) so that rounding can only add voxels. The wall is
+read once through :meth:`Vessel.outside` (:func:`wall_labels`: voxel by voxel only near the
+wall), so any :class:`Vessel` (a network included) works through its generic API (``outside``,
+``sample_inside``, ``volume``, ``bounds``, ``slope``). The final RBCs are disjoint on a fresh
+:class:`OccupancyGrid`, so :class:`~microbot_rl.world.rbc_motion.RBCMotion` moves them with its
+usual invariant.
 
 Deterministic for a seed: every random number comes from ``numpy.random.default_rng(seed)``
 and the compiled sweep is sequential.
@@ -52,7 +60,18 @@ import numpy as np
 from numba import njit
 
 from microbot_rl.errors import PlacementError, check_int
-from microbot_rl.world.rbc import H_PAD_FACTOR, HALF_HEIGHT, RIM_RADIUS, random_axes, rbc_contains, rbc_volume
+from microbot_rl.world.rbc import (
+    CENTRE_HALF,
+    H_PAD_FACTOR,
+    HALF_HEIGHT,
+    RIM_RADIUS,
+    RIM_SLOPE,
+    SCALE_MAX,
+    bounding_radius,
+    random_axes,
+    rbc_contains,
+    rbc_volume,
+)
 from microbot_rl.world.rbc_placement import OccupancyGrid, draw_scales, footprint_box
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.spec import WorldSpec
@@ -60,6 +79,8 @@ from microbot_rl.world.vessel import Vessel
 
 #: Label of a voxel outside the padded lumen; RBC ``j`` is ``j + 1``, a free voxel 0.
 WALL = 65535
+#: Edge (voxels) of the blocks :func:`wall_labels` decides at once where the wall is far.
+WALL_BLOCK = 8
 #: RBC volume fraction at which the reduced RBCs are inserted (random sequential addition of
 #: full-size RBCs reaches 9 % in R12, so reduced ones at this fraction never jam).
 START_FRACTION = 0.05
@@ -71,52 +92,60 @@ STALL_SWEEPS = 300
 #: RBCs try random poses elsewhere (a caged RBC may find a larger hole than its neighbours open).
 RELOCATE_AFTER = 10
 RELOCATE_COUNT = 3
+#: An RBC lags while it is smaller than the cap less this (in ``sigma_j / s_j``; none once the
+#: cap is full size): only lagging RBCs and those near them move in a sweep.
+LAG_TOLERANCE = 0.005
+#: Centre distance (in bounding radii of the largest RBC) within which an RBC moves with a
+#: lagging one: two reach every RBC that can touch it, three part of the next shell too.
+ACTIVE_REACH = 3.0
 #: Highest growth factor per trial.
 MAX_GROWTH = 0.2
 #: Margin (a) by which the cylinder bounding an RBC's raster is grown before a voxel column is
 #: skipped: only columns that no voxel of the exact test can reach are skipped.
 _COLUMN_MARGIN = 0.05
+#: Margin (a) by which the packing's shape test exceeds ``rbc_contains``: the label grid's
+#: rasters hold :class:`OccupancyGrid`'s whatever the rounding, so disjoint labels mean
+#: disjoint occupancy rasters exactly.
+_SHAPE_MARGIN = 1e-9
 
 
 @njit(cache=True)
-def _column_range(rbc, x, y, r_lim, h_lim):
-    """Interval of ``t = z - c_z`` where the column through ``(x, y)`` meets the cylinder
-    ``rho < r_lim, |h| < h_lim`` about RBC ``rbc`` (one packed row, ``(1, 7)``); empty: lo > hi."""
-    dx = x - rbc[0, 0]
-    dy = y - rbc[0, 1]
-    nx, ny, nz = rbc[0, 3], rbc[0, 4], rbc[0, 5]
+def _column_range(dx, dy, nx, ny, nz, inv_nz, inv_quad, r_lim, h_lim):
+    """Interval of ``t = z - c_z`` where the column at offset ``(dx, dy)`` from an RBC's centre
+    (axis ``n``; ``inv_nz = 1 / n_z``, ``inv_quad = 1 / (1 - n_z^2)``, 0 where those vanish)
+    meets the cylinder ``rho < r_lim, |h| < h_lim`` about it; empty: lo > hi."""
     a = dx * nx + dy * ny
+    e = dx * dx + dy * dy
     t_lo, t_hi = -1e30, 1e30
-    if abs(nz) > 1e-9:
-        t1 = (-h_lim - a) / nz
-        t2 = (h_lim - a) / nz
+    if inv_nz != 0.0:
+        t1 = (-h_lim - a) * inv_nz
+        t2 = (h_lim - a) * inv_nz
         t_lo, t_hi = min(t1, t2), max(t1, t2)
     elif abs(a) >= h_lim:
         return 1.0, -1.0
-    quad = 1.0 - nz * nz  # rho^2 = quad t^2 + lin t + const
-    if quad > 1e-9:
-        lin = -2.0 * a * nz
-        const = dx * dx + dy * dy - a * a - r_lim * r_lim
-        disc = lin * lin - 4.0 * quad * const
+    if inv_quad != 0.0:  # rho^2 = (1 - n_z^2) t^2 - 2 a n_z t + e - a^2 < r_lim^2
+        half = a * nz
+        disc = half * half - (e - a * a - r_lim * r_lim) / inv_quad
         if disc <= 0.0:
             return 1.0, -1.0
         sq = math.sqrt(disc)
-        t_lo = max(t_lo, (-lin - sq) / (2.0 * quad))
-        t_hi = min(t_hi, (-lin + sq) / (2.0 * quad))
-    elif dx * dx + dy * dy >= r_lim * r_lim:
+        t_lo = max(t_lo, (half - sq) * inv_quad)
+        t_hi = min(t_hi, (half + sq) * inv_quad)
+    elif e >= r_lim * r_lim:
         return 1.0, -1.0
     return t_lo, t_hi
 
 
 @njit(cache=True)
 def _visit(labels, origin, vox, delta, rbc, me, mode):
-    """The raster of RBC ``rbc`` (one packed row) on the label grid, exactly the voxels
-    :class:`OccupancyGrid` marks for it (its box, its conservative test).
+    """The raster of RBC ``rbc`` (one packed row) on the label grid: the voxels
+    :class:`OccupancyGrid` marks for it (its box, its conservative test), widened by
+    :data:`_SHAPE_MARGIN` so that it holds them whatever the rounding.
 
     mode 0: True if the raster lies in the grid and meets no label but 0 and ``me``;
-    1: write ``me`` on the raster; 2: clear ``me`` from the voxels it may hold.
+    1: write ``me`` on the raster (voxels already ``me`` are kept: a grown RBC's raster holds
+    its old one); 2: clear ``me`` from the voxels it may hold.
     """
-    pad_h = H_PAD_FACTOR * delta
     lo = np.empty(3, np.int64)
     hi = np.empty(3, np.int64)
     shape = np.empty(3, np.int64)
@@ -126,31 +155,58 @@ def _visit(labels, origin, vox, delta, rbc, me, mode):
     if mode == 0 and not inside:
         return False
     s = rbc[0, 6]
+    cx, cy, cz = rbc[0, 0], rbc[0, 1], rbc[0, 2]
+    nx, ny, nz = rbc[0, 3], rbc[0, 4], rbc[0, 5]
     r_lim = RIM_RADIUS * s + delta + _COLUMN_MARGIN
     h_lim = HALF_HEIGHT * s + 1.25 * delta + _COLUMN_MARGIN  # the test reaches |h| < 1.3 s + 1.22 delta
-    cz = rbc[0, 2]
+    # rbc_contains(rho < 4 s + delta, |h| - 0.5 s - 0.2 rho < H_PAD_FACTOR delta) without the
+    # square root: rho^2 < rho_max^2 and (|h| - h_0 <= 0 or (|h| - h_0)^2 < 0.04 rho^2)
+    rho_max2 = (RIM_RADIUS * s + delta + _SHAPE_MARGIN) ** 2
+    h_0 = CENTRE_HALF * s + H_PAD_FACTOR * delta + _SHAPE_MARGIN
+    slope2 = RIM_SLOPE * RIM_SLOPE
+    z_0 = origin[2] + 0.5 * vox - cz
+    inv_nz = 1.0 / nz if abs(nz) > 1e-9 else 0.0
+    inv_quad = 1.0 / (1.0 - nz * nz) if 1.0 - nz * nz > 1e-9 else 0.0
+    inv_vox = 1.0 / vox
+    k_shift = (cz - origin[2]) * inv_vox - 0.5
     for ix in range(lo[0], hi[0] + 1):
-        x = origin[0] + (ix + 0.5) * vox
+        dx = origin[0] + (ix + 0.5) * vox - cx
         for iy in range(lo[1], hi[1] + 1):
-            y = origin[1] + (iy + 0.5) * vox
-            t_lo, t_hi = _column_range(rbc, x, y, r_lim, h_lim)
+            dy = origin[1] + (iy + 0.5) * vox - cy
+            t_lo, t_hi = _column_range(dx, dy, nx, ny, nz, inv_nz, inv_quad, r_lim, h_lim)
             if t_hi < t_lo:
                 continue
-            k0 = max(lo[2], int(math.floor((cz + t_lo - origin[2]) / vox - 0.5)) - 1)
-            k1 = min(hi[2], int(math.ceil((cz + t_hi - origin[2]) / vox - 0.5)) + 1)
+            k0 = max(lo[2], int(math.floor(k_shift + t_lo * inv_vox)) - 1)
+            k1 = min(hi[2], int(math.ceil(k_shift + t_hi * inv_vox)) + 1)
+            column = labels[ix, iy]
+            if mode == 2:
+                for iz in range(k0, k1 + 1):
+                    if column[iz] == me:
+                        column[iz] = 0
+                continue
+            if mode == 0:  # most columns meet no other label: one branch-free scan decides
+                foreign = False
+                for iz in range(k0, k1 + 1):
+                    foreign |= (column[iz] != 0) & (column[iz] != me)
+                if not foreign:
+                    continue
+            a = dx * nx + dy * ny
+            e = dx * dx + dy * dy
             for iz in range(k0, k1 + 1):
-                label = labels[ix, iy, iz]
-                if mode == 2:
-                    if label == me:
-                        labels[ix, iy, iz] = 0
+                label = column[iz]
+                if label == me or (mode == 0 and label == 0):
                     continue
-                if mode == 0 and (label == 0 or label == me):
+                dz = z_0 + iz * vox
+                h = a + nz * dz
+                rho2 = e + dz * dz - h * h
+                if rho2 >= rho_max2:
                     continue
-                z = origin[2] + (iz + 0.5) * vox
-                if rbc_contains(rbc, 0, x, y, z, delta, pad_h):
-                    if mode == 0:
-                        return False
-                    labels[ix, iy, iz] = me
+                excess = abs(h) - h_0
+                if excess > 0.0 and excess * excess >= slope2 * rho2:
+                    continue
+                if mode == 0:
+                    return False
+                column[iz] = me
     return True
 
 
@@ -172,14 +228,16 @@ def _insert(labels, origin, vox, delta, rbcs, j, candidates):
 
 
 @njit(cache=True)
-def _sweep(labels, origin, vox, delta, rbcs, full, growth, order, noise, step, tilt, cap):
-    """One trial move and one trial growth per RBC in ``order``; ``rbcs`` and ``growth`` are
-    updated in place. Returns the accepted moves."""
+def _sweep(labels, origin, vox, delta, rbcs, full, growth, order, noise, step, tilt, cap, active):
+    """One trial move and one trial growth per ``active`` RBC in ``order``; ``rbcs`` and
+    ``growth`` are updated in place. Returns the accepted moves."""
     trial = np.empty((1, 7))
     old = np.empty((1, 7))
     accepted = 0
     for k in range(order.shape[0]):
         j = order[k]
+        if not active[j]:
+            continue
         me = j + 1
         norm = 0.0
         for d in range(3):
@@ -213,20 +271,54 @@ def _sweep(labels, origin, vox, delta, rbcs, full, growth, order, noise, step, t
     return accepted
 
 
+@njit(cache=True)
+def _near(centres, lagging, radius, active):
+    """``active[i]``: RBC ``i`` lags or its centre lies within ``radius`` (a) of one that does."""
+    lag = np.nonzero(lagging)[0]
+    r2 = radius * radius
+    for i in range(centres.shape[0]):
+        active[i] = lagging[i]
+        if active[i]:
+            continue
+        for j in lag:
+            d2 = (
+                (centres[i, 0] - centres[j, 0]) ** 2
+                + (centres[i, 1] - centres[j, 1]) ** 2
+                + (centres[i, 2] - centres[j, 2]) ** 2
+            )
+            if d2 < r2:
+                active[i] = True
+                break
+
+
 def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
     """The label grid of an empty vessel: :data:`WALL` at every voxel whose centre is outside
-    the lumen padded as :class:`OccupancyGrid` pads it (``vessel.outside``), else 0."""
-    shape = grid.occ.shape
-    labels = np.zeros(shape, dtype=np.uint16)
+    the lumen padded as :class:`OccupancyGrid` pads it (``vessel.outside``), else 0.
+
+    Cubes of :data:`WALL_BLOCK` voxels a side are decided by their centre where
+    :meth:`Vessel.slope`'s bound settles them (the centre inside with the pad raised by the block's half-diagonal
+    ``d`` times ``1 + slope``: every voxel inside; outside with it lowered so: every voxel
+    outside); only the voxels of the other blocks, near the wall, are tested one by one. The
+    labels are those of the voxel-by-voxel test, exactly (``tests/test_rbc_packing.py``)."""
+    shape = np.array(grid.occ.shape)
+    labels = np.zeros(tuple(shape), dtype=np.uint16)
+    b = WALL_BLOCK
+    blocks = -(-shape // b)
+    centres = [grid.origin[d] + (np.arange(blocks[d]) * b + 0.5 * b) * grid.voxel for d in range(3)]
+    block_centres = np.stack(np.meshgrid(*centres, indexing="ij"), axis=-1)
+    margin = 0.5 * math.sqrt(3.0) * (b - 1) * grid.voxel * (1.0 + vessel.slope()) + 1e-6
+    deep = ~vessel.outside(block_centres, grid.wall_pad + margin, grid.wall_pad + margin)
+    far = vessel.outside(block_centres, grid.wall_pad - margin, grid.wall_pad - margin)
     ys = grid.origin[1] + (np.arange(shape[1]) + 0.5) * grid.voxel
     zs = grid.origin[2] + (np.arange(shape[2]) + 0.5) * grid.voxel
-    plane = np.empty((shape[1] * shape[2], 3))
-    plane[:, 1] = np.repeat(ys, shape[2])
-    plane[:, 2] = np.tile(zs, shape[1])
     for ix in range(shape[0]):
-        plane[:, 0] = grid.origin[0] + (ix + 0.5) * grid.voxel
-        outside = vessel.outside(plane, grid.wall_pad, grid.wall_pad).reshape(shape[1], shape[2])
-        labels[ix][outside] = WALL
+        bx = ix // b
+        near = np.repeat(np.repeat(~(deep[bx] | far[bx]), b, axis=0), b, axis=1)[: shape[1], : shape[2]]
+        wall = np.repeat(np.repeat(far[bx], b, axis=0), b, axis=1)[: shape[1], : shape[2]]
+        iy, iz = np.nonzero(near)
+        points = np.column_stack([np.full(len(iy), grid.origin[0] + (ix + 0.5) * grid.voxel), ys[iy], zs[iz]])
+        wall[iy, iz] = vessel.outside(points, grid.wall_pad, grid.wall_pad)
+        labels[ix][wall] = WALL
     return labels
 
 
@@ -279,6 +371,8 @@ def pack_rbc_arrays(
     rbcs[:, 6] = start * full
     _insert_all(vessel, rng, args, rbcs, fraction, seed)
     growth = np.full(n, 0.05)
+    active = np.zeros(n, dtype=np.bool_)
+    reach = ACTIVE_REACH * float(bounding_radius(full.max(initial=SCALE_MAX), grid.delta))
     step, stalled, best, sweeps = 1.0, 0, 0.0, 0
     while n and (lam := float(np.min(rbcs[:, 6] / full))) < 1.0:
         if sweeps >= max_sweeps or stalled >= STALL_SWEEPS:
@@ -296,10 +390,12 @@ def pack_rbc_arrays(
             if stalled % RELOCATE_AFTER == 0:
                 _relocate_laggards(vessel, rng, args, rbcs, full)
         cap = min(1.0, lam + GROWTH_LEAD)
+        lagging = rbcs[:, 6] < full * (cap - LAG_TOLERANCE if cap < 1.0 else 1.0)
+        _near(rbcs, lagging, reach, active)
         order = rng.permutation(n)
         noise = rng.standard_normal((n, 6))
-        accepted = _sweep(*args, rbcs, full, growth, order, noise, step, step / 8.0, cap)
-        rate = accepted / n
+        accepted = _sweep(*args, rbcs, full, growth, order, noise, step, step / 8.0, cap, active)
+        rate = accepted / max(1, int(active.sum()))
         step = min(3.0, max(0.02, step * (1.1 if rate > 0.5 else 0.9 if rate < 0.3 else 1.0)))
         sweeps += 1
     return PackingResult(rbcs[:, :3].copy(), rbcs[:, 3:6].copy(), full, sweeps)
