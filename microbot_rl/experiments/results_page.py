@@ -367,6 +367,20 @@ def _timings(root: Path) -> list[str]:
         "gradient steps/s",
     ]
     lines += _md_table(header, rows)
+    placement = pd.read_csv(root / "bench/placement.csv")
+    threads = (
+        ", ".join(sorted(placement.numba_threads.astype(str).unique())) if "numba_threads" in placement else "not recorded"
+    )
+    lines += [
+        "",
+        f"`make bench-placement` (`results/bench/placement.csv`; {_machine(placement)}; numba threads: {threads}):",
+        "",
+    ]
+    rows = [
+        [r.map, r.placement, f"{r.rbc_fraction:g}", f"{r.achieved:.4f}", str(r.n_rbcs), f"{r.cpu_s:.1f}"]
+        for r in placement.itertuples()
+    ]
+    lines += _md_table(["map", "placement", "fraction asked", "reached", "RBCs", "CPU time (s)"], rows)
     return lines
 
 
