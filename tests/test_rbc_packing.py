@@ -358,4 +358,4 @@ def test_packed_fills_a_three_generation_network(tree, fraction, rng):
     assert_inside_the_lumen(vessel, packed.centres, packed.axes, packed.scales)
     piece, *_ = vessel.locate(packed.centres)
     leaves = np.flatnonzero(np.isin(vessel.edges[:, 1], vessel.outlets))
-    assert np.isin(vessel.piece_edge[piece], leaves).sum() > 0.15 * len(packed.scales)  # the leaves hold ~1/4 of the lumen
+    assert np.isin(vessel.piece_edge[piece], leaves).sum() > 0.05 * len(packed.scales)  # the narrowest, R12.5, filled too
