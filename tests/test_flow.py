@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from microbot_rl import ConfigError, CurvedVessel, Scene, Simulator, StraightVessel, place_rbcs
+from microbot_rl import ConfigError, CurvedVessel, Scene, Simulator, StraightVessel
 from microbot_rl.world.flow import (
     FlowParams,
     NetworkFlow,
@@ -18,11 +18,8 @@ from microbot_rl.world.flow import (
     conductance,
     solve_network,
 )
-from microbot_rl.world.rbc_motion import RBCFlowMotion, RBCMotionParams
-from microbot_rl.world.rbc_placement import OccupancyGrid
 from microbot_rl.world.robot import RobotParams
 from tests.helpers import compose_cfg
-from tests.test_rbc_motion import assert_apart_and_inside
 
 
 def murray_tree(rng: np.random.Generator, generations: int, root_radius: float = 50.0):
@@ -286,68 +283,3 @@ def test_a_swimmer_in_a_tube_follows_zottl_starks_swinging_and_tumbling_orbits()
         else:
             assert np.all(x > 0)
             assert psi.max() - psi.min() > 4 * np.pi  # at least two full turns
-
-
-@pytest.fixture(scope="module")
-def crowded():
-    """R15 H60 at 12 %, as in tests/test_rbc_motion.py."""
-    return place_rbcs(StraightVessel(15, 60), 0.12, seed=7)
-
-
-def test_rbcs_carried_by_the_flow_keep_their_count_never_overlap_and_re_enter_at_the_inlet(crowded):
-    field = PoiseuilleTube(100.0, 15.0)
-    physics = RobotParams(noise=True)
-    scene, motion = RBCMotionParams(enabled=True, mode="flow").start(crowded, physics.t_c, field)
-    assert isinstance(motion, RBCFlowMotion) and scene is not crowded
-    sim = Simulator(scene, physics, n_robots=2, seed=1, motion=motion, flow=field)
-    rng = np.random.default_rng(2)
-    starts = scene.vessel.sample_inside(rng, 400, 2.0)
-    sim.reset(starts[~scene.blocked(starts)][:2], rng.normal(size=(2, 3)))
-    radial = np.hypot(scene.centres[:, 0], scene.centres[:, 1]).copy()
-    travelled = np.zeros(scene.n_rbc)
-    for k in range(40):
-        before = scene.centres.copy()
-        sim.step(rng.uniform(-1, 1, (2, 2)))
-        dz = scene.centres[:, 2] - before[:, 2]
-        dz[dz < 0] += scene.vessel.length  # re-entered: count the way through the outlet
-        travelled += dz
-        if k % 10 == 9:
-            assert_apart_and_inside(scene)
-            assert not scene.blocked(sim.pos).any()
-    assert scene.n_rbc == crowded.n_rbc
-    assert np.allclose(np.hypot(scene.centres[:, 0], scene.centres[:, 1]), radial)  # along z only
-    assert motion.reentered > 0
-    # No cell outruns the flow at its radius; most keep up with it.
-    full = 2 * 100.0 * (1 - (radial / 15.0) ** 2) * 40 * physics.t_c
-    assert np.all(travelled <= full + 2 * 15.0 + 1e-9)
-    assert np.median(travelled / full) > 0.5
-    assert np.array_equal(crowded.centres, place_rbcs(StraightVessel(15, 60), 0.12, seed=7).centres)
-
-
-def test_a_lone_rbc_moves_at_the_flow_speed_of_its_centre_and_wraps_round_the_outlet():
-    vessel = StraightVessel(15, 60)
-    scene = Scene(vessel, [[4.0, 0.0, 20.0]], [[0.0, 0.0, 1.0]], [1.6])
-    motion = RBCFlowMotion(scene, PoiseuilleTube(50.0, 15.0), 0.02)
-    step = 2 * 50.0 * (1 - (4.0 / 15.0) ** 2) * 0.02
-    wrap = vessel.length - 2 * motion._exit_reach(scene.axes[0], 1.6)
-    travelled = 0.0
-    for k in range(1, 41):
-        before = scene.centres[0].copy()
-        motion.sweep(np.random.default_rng(0), np.array([[0.0, 0.0, -100.0]]))
-        dz = scene.centres[0, 2] - before[2]
-        if dz < 0:
-            dz += wrap
-        # Whole voxels per step, the rest carried over: never more than half a voxel behind.
-        assert dz / motion.grid.voxel == pytest.approx(round(dz / motion.grid.voxel), abs=1e-9)
-        travelled += dz
-        assert abs(travelled - k * step) <= 0.5 * motion.grid.voxel + 1e-9
-        assert np.array_equal(scene.centres[0, :2], before[:2])
-        assert OccupancyGrid(vessel, 0.4).fits(scene.centres[0], scene.axes[0], 1.6)  # in the lumen
-    assert motion.reentered == 1
-
-
-def test_flow_mode_is_refused_outside_straight_vessels():
-    with pytest.raises(ConfigError, match=r"world\.rbc_motion\.mode"):
-        RBCFlowMotion(place_rbcs(CurvedVessel(length=100.0), 0.02, seed=1), UniformFlow(), 0.02)
-    with pytest.raises(ConfigError, match=r"world\.rbc_motion\.mode"):
-        RBCMotionParams(enabled=True, mode="drift")

@@ -6,7 +6,11 @@ worlds: ``R50_H100_f10``, the R50 H100 map at 10 % RBCs (the authors' densest R5
 uniform flow), and ``tree3_f10_poiseuille``, a 3-generation bifurcating tree at 10 % RBCs with
 its Hagen-Poiseuille flow (inlet mean speed ``v_sp / 2``); and RBC maps placed per second
 (R50 H500 at 10.4 %, the paper's test map, ~720 RBCs). Best of three timed repeats after a
-warm-up that compiles the kernels.
+warm-up that compiles the kernels. ``rbc_flow_step``: control steps per CPU second
+(``time.process_time``; run it with ``NUMBA_NUM_THREADS=1``) of RBCs carried by the flow
+(``world.rbc_motion.mode = flow``, inlet mean speed ``v_sp / 2``), the scene's grids updated
+incrementally, in R50 H500 at 10.4 % and the 3-generation tree at 10 %, after a warm-up of five
+steps (the first converts the placed map's grid).
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from microbot_rl.io import atomic_write_csv
 from microbot_rl.provenance import machine
 from microbot_rl.world.flow import FlowParams, VelocityField
 from microbot_rl.world.network import bifurcating_tree
+from microbot_rl.world.rbc_motion import RBCMotionParams
 from microbot_rl.world.rbc_placement import place_rbcs
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.scene import Scene
@@ -55,6 +60,24 @@ def _stepper(sim: Simulator, actions: np.ndarray, sensor: VoxelSensor | None = N
     return step
 
 
+def _flow_steps_per_cpu_second(scene: Scene, flow: VelocityField, seconds: float) -> float:
+    """Control steps of RBCs carried by ``flow`` per CPU second (best of three repeats)."""
+    t_c = RobotParams().t_c
+    moving, motion = RBCMotionParams(enabled=True, mode="flow").start(scene, t_c, flow)
+    rng = np.random.default_rng(0)
+    robot = moving.vessel.sample_inside(rng, 1, 5.0)
+    for _ in range(5):
+        motion.sweep(rng, robot)
+    best = 0.0
+    for _ in range(3):
+        n, t0 = 0, time.process_time()
+        while n < 3 or time.process_time() - t0 < seconds:
+            motion.sweep(rng, robot)
+            n += 1
+        best = max(best, n / (time.process_time() - t0))
+    return best
+
+
 def _worlds() -> list[tuple[str, Scene, VelocityField | None]]:
     tube = place_rbcs(StraightVessel(50.0, 100.0), 0.10, seed=0)
     tree = place_rbcs(bifurcating_tree(generations=3), 0.10, seed=0)
@@ -64,7 +87,8 @@ def _worlds() -> list[tuple[str, Scene, VelocityField | None]]:
 
 def run(seconds: float = 1.0) -> pd.DataFrame:
     rows = []
-    for world, scene, flow in _worlds():
+    worlds = _worlds()
+    for world, scene, flow in worlds:
         rng = np.random.default_rng(0)
         for batch in (1, 64):
             starts = scene.vessel.sample_inside(rng, 20 * batch, 2.0)
@@ -79,6 +103,13 @@ def run(seconds: float = 1.0) -> pd.DataFrame:
     big = StraightVessel(50.0, 500.0)
     place_rate = _best_rate(lambda: place_rbcs(big, 0.104, seed=1), 1, seconds)
     rows.append(("rbc_placement_R50_H500_f10.4", "R50_H500_f10.4", 1, 0, place_rate))
+    v_sp = RobotParams().v_sp
+    poiseuille = FlowParams(kind="poiseuille", mean_speed=0.5)
+    tube = place_rbcs(big, 0.104, seed=1)
+    tree = next(scene for world, scene, _ in worlds if world.startswith("tree3"))
+    for world, scene in (("R50_H500_f10.4_poiseuille", tube), ("tree3_f10_poiseuille", tree)):
+        field = poiseuille.field(scene.vessel, (0.0, 0.0, 0.0), v_sp)
+        rows.append(("rbc_flow_step", world, 1, 0, _flow_steps_per_cpu_second(scene, field, seconds)))
     return pd.DataFrame(rows, columns=["component", "world", "batch", "sensor_voxels", "per_second"])
 
 

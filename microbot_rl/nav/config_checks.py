@@ -358,6 +358,8 @@ def check_training_config(cfg: DictConfig) -> None:
     for node in (cfg.get("physics"), cfg.get("sensor"), cfg.env.get("task"), motion, flow):
         if node is not None:
             _build(node)
+    if motion is not None and flow is not None:
+        instantiate(motion).check_flow(instantiate(flow))  # RBCs carried by the flow need one
 
 
 def _build(node: DictConfig) -> None:

@@ -16,8 +16,9 @@ as a diffused one, so freezing them changes nothing a robot can tell while it sa
 grid updates.
 
 ``world.rbc_motion.mode = flow`` (``world/rbc_motion=flow``) instead carries every RBC with the
-blood flow (:class:`RBCFlowMotion`): once per control step each RBC moves by the flow velocity
-at its centre times ``t_c``, keeping its axis, under the same no-overlap invariant.
+vessel's Hagen-Poiseuille flow (:class:`~microbot_rl.world.rbc_flow.RBCFlowMotion`): along its
+segment at the flow speed of its centre, through junctions by the flux-weighted rule, out at an
+outlet and back in at an inlet, under the same no-overlap invariant.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from microbot_rl.errors import ConfigError, check_int, check_range
-from microbot_rl.world.flow import UniformFlow, VelocityField
+from microbot_rl.world.flow import FlowParams, VelocityField
 from microbot_rl.world.rbc import (
     H_PAD_FACTOR,
     bounding_radius,
@@ -39,9 +40,10 @@ from microbot_rl.world.rbc import (
     rbc_contains,
     rbcs_contain,
 )
+from microbot_rl.world.rbc_flow import RBCFlowMotion, flow_segments
 from microbot_rl.world.rbc_placement import OccupancyGrid, footprint_box
 from microbot_rl.world.scene import CELL_MIXED, ROBOT_RADIUS, Scene, SceneArrays
-from microbot_rl.world.vessel import FREE, StraightVessel, lumen_outside
+from microbot_rl.world.vessel import FREE, lumen_outside
 
 #: How far (a) an RBC may drift from where the coarse lists last placed it before they are
 #: rebuilt: the lists hold every RBC whose bounding sphere grown by this may reach a coarse
@@ -279,120 +281,6 @@ class RBCMotion:
             sa.rbcs[moved] = pack_rbcs(sc.centres[moved], sc.axes[moved], sc.scales[moved])
 
 
-class RBCFlowMotion(RBCMotion):
-    """RBCs carried by the flow along the straight vessel, re-entering at its inlet.
-
-    Each control step every RBC is offered the move ``u(c) t_c`` (``u`` the flow velocity at its
-    centre ``c``; the Poiseuille profile carries an RBC at the speed of its centre's radius). A move
-    along the axis is made in whole voxels of the occupancy grid, the remainder carried over to the
-    next step (so the mean speed is exact): the RBC's raster is then its old one shifted, which
-    costs no new raster (any other move is rasterised afresh). The
-    RBCs are offered their moves downstream first, so an RBC moves into the room its leader has
-    just left. A move that would overlap another RBC (their conservative rasters, the invariant of
-    :mod:`microbot_rl.world.rbc_placement`), leave the lumen or cover a robot centre is shortened to
-    a half, then a quarter, and else dropped: the RBC waits. An RBC whose moved centre passes
-    ``H - e`` leaves through the outlet (``e``: how far its raster reaches along ``z`` plus the
-    grid's wall padding, so an RBC never pokes through the closed end) and re-enters at the inlet
-    with its centre the same distance past ``e``, same radial position and axis (``z -> z - H + 2 e``):
-    the number of RBCs is conserved. In the robot's frame nothing else changes.
-
-    :param scene: the scene to move (modified in place); a straight vessel
-    :param flow: the flow (:mod:`microbot_rl.world.flow`) that carries the RBCs
-    :param t_c: control interval (tau): one move per RBC per control step
-    :param voxel: edge of the occupancy grid (a); the spec's ``placement_voxel``
-    """
-
-    #: Fractions of the flow's move tried in turn before an RBC waits.
-    SHORTEN = (1.0, 0.5, 0.25)
-
-    def __init__(self, scene: Scene, flow: VelocityField, t_c: float, voxel: float = 0.4) -> None:
-        if not isinstance(scene.vessel, StraightVessel):
-            raise ConfigError(
-                "world.rbc_motion.mode", "flow", f"brownian in a {type(scene.vessel).__name__} (flow: straight vessels)"
-            )
-        super().__init__(scene, step=0.0, tilt=0.0, moves_per_step=0, voxel=voxel)
-        self.flow = flow
-        self.t_c = check_range("RBCFlowMotion: t_c", t_c, 0.0, low_inclusive=False, argument=True)
-        self.reentered = 0  # RBCs that left through the outlet and came back at the inlet
-        self._carry = np.zeros((scene.n_rbc, 3))  # each RBC's flow travel not yet made (a)
-
-    def _exit_reach(self, axis: np.ndarray, scale: float) -> float:
-        """``e``: how far (a) the RBC's raster reaches along ``z`` from its centre, plus the
-        grid's wall padding and a voxel."""
-        g = self.grid
-        return float(padded_extent(scale, g.delta, np.asarray(axis, dtype=np.float64))[2]) + g.wall_pad + g.voxel
-
-    def sweep(self, rng: np.random.Generator, robot_positions: np.ndarray) -> int:
-        """One control step of advection; returns how many RBCs moved."""
-        sc = self.scene
-        if sc.n_rbc == 0:
-            return 0
-        robots = np.asarray(robot_positions, float).reshape(-1, 3)
-        vox = self.grid.voxel
-        if len(self._carry) != sc.n_rbc:
-            self._carry = np.zeros((sc.n_rbc, 3))
-        moves = self.flow.velocity(sc.centres) * self.t_c + self._carry
-        whole = np.rint(moves / vox)
-        axial = (whole[:, 0] == 0) & (whole[:, 1] == 0)
-        self._carry = np.where(axial[:, None], moves - whole * vox, 0.0)
-        occ = self.grid.occ.reshape(-1)
-        first_pose: dict[int, tuple] = {}
-        for j in np.argsort(-sc.centres[:, 2], kind="stable"):
-            if axial[j] and whole[j, 2] == 0:
-                continue
-            c0, a0, s = sc.centres[j].copy(), sc.axes[j], sc.scales[j]
-            old = self._voxels.get(int(j))
-            if old is None:
-                old, _ = self._raster(c0, a0, s)
-            occ[old] = 0
-            reach = self._exit_reach(a0, s)
-            placed = False
-            for fraction in self.SHORTEN:
-                # Along the axis by whole voxels the raster is the old one shifted: no re-raster.
-                shift = int(whole[j, 2] * fraction) if axial[j] else 0
-                if axial[j] and shift == 0:
-                    break
-                c1 = c0 + (np.array([0.0, 0.0, shift * vox]) if axial[j] else fraction * moves[j])
-                left = c1[2] > sc.vessel.length - reach
-                if left:
-                    c1[2] -= sc.vessel.length - 2 * reach
-                new, inside = self._raster(c1, a0, s) if left or not axial[j] else self._shifted(old, shift)
-                if inside and not occ[new].any() and not self._covers_robot(c1, a0, s, robots):
-                    occ[new] = 1
-                    self._voxels[int(j)] = new
-                    sc.centres[j] = c1
-                    first_pose[int(j)] = (c0, a0.copy())
-                    self.reentered += int(left)
-                    placed = True
-                    break
-            if not placed:
-                occ[old] = 1
-                self._voxels[int(j)] = old
-        if first_pose:
-            moved = np.array(sorted(first_pose))
-            old_poses = [first_pose[j] for j in moved]
-            self._update_grids(moved, np.array([c for c, _ in old_poses]), np.array([a for _, a in old_poses]))
-        return len(first_pose)
-
-    def _shifted(self, voxels: np.ndarray, shift: int) -> tuple[np.ndarray, bool]:
-        """An RBC's raster moved by ``shift`` voxels along ``z`` (the grid's last axis), and
-        whether it stays in the lumen: the side wall does not change along a straight vessel, so
-        only the ends are tested, as :func:`_raster` tests them."""
-        g = self.grid
-        nz = g.occ.shape[2]
-        iz = voxels % nz + shift
-        lo, hi = int(iz.min()), int(iz.max())
-        z_lo, z_hi = g.origin[2] + (lo + 0.5) * g.voxel, g.origin[2] + (hi + 0.5) * g.voxel
-        inside = 0 <= lo and hi < nz and z_lo >= g.wall_pad and z_hi <= self.scene.vessel.length - g.wall_pad
-        return voxels + shift, bool(inside)
-
-    @staticmethod
-    def _covers_robot(centre: np.ndarray, axis: np.ndarray, scale: float, robots: np.ndarray) -> bool:
-        """Whether a robot centre lies in the RBC (only robots within its bounding sphere are tested)."""
-        near = ((robots - centre) ** 2).sum(axis=1) < bounding_radius(scale, 1.0) ** 2
-        return bool(near.any() and rbcs_contain(centre, axis, scale, robots[near]).any())
-
-
 #: How the RBCs move when ``world.rbc_motion.enabled``.
 RBC_MOTION_MODES = ("brownian", "flow")
 
@@ -403,7 +291,8 @@ class RBCMotionParams:
 
     :param enabled: move the RBCs (False: still, as in the paper's main results)
     :param mode: ``brownian`` (Monte Carlo diffusion) or ``flow`` (RBCs carried by the blood flow,
-        :class:`RBCFlowMotion`; the diffusion keys are then unused)
+        :class:`~microbot_rl.world.rbc_flow.RBCFlowMotion`, which needs ``world.flow.kind =
+        poiseuille``; the diffusion keys are then unused)
     :param diffusion: translational diffusion coefficient of an RBC (a^2/tau)
     :param rotational_diffusion: rotational diffusion coefficient of its axis (1/tau)
     :param step: standard deviation of a trial displacement per axis (a)
@@ -431,7 +320,16 @@ class RBCMotionParams:
         """Trial moves per RBC per control step of ``t_c`` (tau) that give the diffusion."""
         return 2.0 * self.diffusion * t_c / self.step**2
 
-    def start(self, scene: Scene, t_c: float, flow: VelocityField | None = None) -> tuple[Scene, RBCMotion | None]:
+    def check_flow(self, flow: FlowParams) -> None:
+        """Refuse a flow motion without a Poiseuille flow (``world.flow.kind``), before any work."""
+        if self.enabled and self.mode == "flow" and flow.kind != "poiseuille":
+            raise ConfigError(
+                "world.flow.kind", flow.kind, "poiseuille with world.rbc_motion.mode = flow (RBCs follow the vessel's flow)"
+            )
+
+    def start(
+        self, scene: Scene, t_c: float, flow: VelocityField | None = None
+    ) -> tuple[Scene, RBCMotion | RBCFlowMotion | None]:
         """The scene an episode or rollout runs in, and the motion that moves it: the placed
         ``scene`` itself and None while the RBCs are still, else a fresh copy of it (so
         nothing leaks into the next episode or rollout) with its motion. ``flow`` is the flow
@@ -440,8 +338,9 @@ class RBCMotionParams:
             return scene, None
         voxel = scene.spec.placement_voxel if scene.spec is not None else 0.4
         if self.mode == "flow":
+            flow_segments(scene.vessel, flow)  # a ConfigError before the copy
             run = fresh_copy(scene)
-            return run, RBCFlowMotion(run, flow if flow is not None else UniformFlow(), t_c, voxel=voxel)
+            return run, RBCFlowMotion(run, flow, t_c, voxel=voxel)
         rate = self.move_rate(t_c)
         if rate > 1.0:
             raise ConfigError(

@@ -127,6 +127,30 @@ def _fill_grid(rbcs, origin, cell, dims, count_only, cell_start, cell_items):
                         fill[c] += 1
 
 
+@njit(cache=True)
+def _cell_state(kind, vparams, r, rw, rh, rbcs, x, y, z, cell_start, cell_items, c, rbcs_mixed):
+    """State of the fine cell of centre ``(x, y, z)`` and half-diagonal ``r`` in coarse cell ``c``.
+
+    A fine cell is free (blocked) if its centre is free (blocked) with the padding grown (shrunk)
+    by ``r`` for the RBCs (``rh = H_PAD_FACTOR r`` on ``h``) and by ``rw = r (1 + slope)`` for the
+    wall; every point of the cell then answers the same. ``rbcs_mixed``: a cell that the wall does
+    not block is mixed, whatever RBCs come and go (the exact test answers it)."""
+    if lumen_outside(kind, vparams, x, y, z, ROBOT_RADIUS - rw, -r):
+        return CELL_BLOCKED
+    st = CELL_FREE
+    if lumen_outside(kind, vparams, x, y, z, ROBOT_RADIUS + rw, r):
+        st = CELL_MIXED
+    if rbcs_mixed:
+        return CELL_MIXED
+    for k in range(cell_start[c], cell_start[c + 1]):
+        j = cell_items[k]
+        if rbc_contains(rbcs, j, x, y, z, ROBOT_RADIUS - r, ROBOT_RADIUS - rh):
+            return CELL_BLOCKED
+        if rbc_contains(rbcs, j, x, y, z, ROBOT_RADIUS + r, ROBOT_RADIUS + rh):
+            st = CELL_MIXED
+    return st
+
+
 @njit(cache=True, parallel=True)
 def _classify(
     kind,
@@ -144,12 +168,7 @@ def _classify(
     hi,
     state,
 ):
-    """Classify the fine cells of the index box ``[lo, hi)``: free, blocked or mixed.
-
-    A fine cell of half-diagonal ``r`` is free (blocked) if its centre is free (blocked) with the
-    padding grown (shrunk) by ``r`` for the RBCs (``H_PAD_FACTOR r`` on ``h``) and by
-    ``r (1 + slope)`` for the wall; every point of the cell then answers the same.
-    """
+    """Classify the fine cells of the index box ``[lo, hi)``: free, blocked or mixed (:func:`_cell_state`)."""
     r = 0.5 * math.sqrt(3.0) * h
     rw = r * (1.0 + slope)
     rh = H_PAD_FACTOR * r
@@ -159,22 +178,58 @@ def _classify(
             y = origin[1] + (iy + 0.5) * h
             for iz in range(lo[2], hi[2]):
                 z = origin[2] + (iz + 0.5) * h
-                f = (ix * fine_dims[1] + iy) * fine_dims[2] + iz
-                if lumen_outside(kind, vparams, x, y, z, ROBOT_RADIUS - rw, -r):
-                    state[f] = CELL_BLOCKED
-                    continue
-                st = CELL_FREE
-                if lumen_outside(kind, vparams, x, y, z, ROBOT_RADIUS + rw, r):
-                    st = CELL_MIXED
                 c = ((ix // ratio) * dims[1] + iy // ratio) * dims[2] + iz // ratio
-                for k in range(cell_start[c], cell_start[c + 1]):
-                    j = cell_items[k]
-                    if rbc_contains(rbcs, j, x, y, z, ROBOT_RADIUS - r, ROBOT_RADIUS - rh):
-                        st = CELL_BLOCKED
-                        break
-                    if rbc_contains(rbcs, j, x, y, z, ROBOT_RADIUS + r, ROBOT_RADIUS + rh):
-                        st = CELL_MIXED
-                state[f] = st
+                state[(ix * fine_dims[1] + iy) * fine_dims[2] + iz] = _cell_state(
+                    kind, vparams, r, rw, rh, rbcs, x, y, z, cell_start, cell_items, c, False
+                )
+
+
+@njit(cache=True, parallel=True)
+def _classify_coarse(
+    kind, vparams, slope, rbcs, origin, h, fine_dims, ratio, dims, cell_start, cell_items, cells, rbcs_mixed, state
+):
+    """Classify the fine cells of the coarse cells ``cells`` (flat indices) by :func:`_cell_state`."""
+    r = 0.5 * math.sqrt(3.0) * h
+    rw = r * (1.0 + slope)
+    rh = H_PAD_FACTOR * r
+    for n in prange(cells.shape[0]):
+        c = cells[n]
+        cx = c // (dims[1] * dims[2])
+        cy = (c // dims[2]) % dims[1]
+        cz = c % dims[2]
+        for ix in range(cx * ratio, min((cx + 1) * ratio, fine_dims[0])):
+            x = origin[0] + (ix + 0.5) * h
+            for iy in range(cy * ratio, min((cy + 1) * ratio, fine_dims[1])):
+                y = origin[1] + (iy + 0.5) * h
+                for iz in range(cz * ratio, min((cz + 1) * ratio, fine_dims[2])):
+                    z = origin[2] + (iz + 0.5) * h
+                    state[(ix * fine_dims[1] + iy) * fine_dims[2] + iz] = _cell_state(
+                        kind, vparams, r, rw, rh, rbcs, x, y, z, cell_start, cell_items, c, rbcs_mixed
+                    )
+
+
+@njit(cache=True)
+def _newly_listed(start, banded):
+    """Coarse cells that list an RBC and are not yet in the mixed band; marks them in ``banded``."""
+    n = start.shape[0] - 1
+    out = np.empty(n, np.int64)
+    k = 0
+    for c in range(n):
+        if start[c + 1] > start[c] and not banded[c]:
+            banded[c] = True
+            out[k] = c
+            k += 1
+    return out[:k]
+
+
+def coarse_lists(rbcs: np.ndarray, origin: np.ndarray, cell: float, dims: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The coarse grid's ``(cell_start, cell_items)``: per cell, the RBCs whose padded shape may reach it."""
+    start = np.zeros(int(np.prod(dims)) + 1, dtype=np.int64)
+    _fill_grid(rbcs, origin, cell, dims, True, start, np.zeros(0, dtype=np.int32))
+    start = np.cumsum(start)
+    items = np.empty(int(start[-1]), dtype=np.int32)
+    _fill_grid(rbcs, origin, cell, dims, False, start, items)
+    return start, items
 
 
 def build_arrays(
@@ -198,11 +253,7 @@ def build_arrays(
     else:
         low, high = np.zeros(3), np.full(3, cell)
     dims = np.maximum(np.ceil((high - low) / cell).astype(np.int64), 1)
-    start = np.zeros(int(np.prod(dims)) + 1, dtype=np.int64)
-    _fill_grid(rbcs, low, cell, dims, True, start, np.zeros(0, dtype=np.int32))
-    start = np.cumsum(start)
-    items = np.empty(int(start[-1]), dtype=np.int32)
-    _fill_grid(rbcs, low, cell, dims, False, start, items)
+    start, items = coarse_lists(rbcs, low, cell, dims)
     fine_dims = dims * ratio
     state = np.empty(int(np.prod(fine_dims)), dtype=np.uint8)
     vparams = np.ascontiguousarray(vessel.params, dtype=np.float64)
@@ -288,6 +339,53 @@ class Scene:
     def refresh(self) -> None:
         """Rebuild both grids from scratch (after RBCs were added, removed or moved)."""
         self.arrays = build_arrays(self.vessel, self.centres, self.axes, self.scales, self.grid_fine, self.grid_ratio)
+        self._banded: np.ndarray | None = None  # coarse cells whose fine cells are kept mixed
+
+    def update_moved(self) -> None:
+        """Bring both grids up to date after ``centres`` and ``axes`` changed in place, without a
+        rebuild. The coarse lists are made afresh from the new poses, as :meth:`refresh` makes
+        them (``O(RBCs)``). The fine grid changes only where an RBC list reaches a coarse cell for
+        the first time: the cell joins a *mixed band* whose fine cells are mixed wherever the wall
+        does not block them (answered by the exact test), and stays in it until :meth:`refresh`,
+        so RBCs moving every step cost no fine-cell work once the band holds the lumen they
+        sweep (the first call also converts the placed RBCs' cells). Answers equal a rebuild's,
+        exactly. The RBCs must stay inside the grids (in a vessel they do: the grids hold its lumen)."""
+        sa = self.arrays
+        rbcs = pack_rbcs(self.centres, self.axes, self.scales)
+        start, items = coarse_lists(rbcs, sa.origin, self.grid_fine * sa.ratio, sa.dims)
+        if self._banded is None:
+            # the placed RBCs' cells, classified against them, join the band with the new ones
+            self._banded = np.zeros(len(start) - 1, dtype=np.bool_)
+            stale = _newly_listed(sa.cell_start, self._banded)
+        else:
+            stale = np.zeros(0, np.int64)
+        self.arrays = sa._replace(rbcs=rbcs, cell_start=start, cell_items=items)
+        self.reclassify(np.concatenate([stale, _newly_listed(start, self._banded)]), rbcs_mixed=True)
+
+    def reclassify(self, coarse_cells: np.ndarray, rbcs_mixed: bool = False) -> None:
+        """Classify anew the fine cells of the given coarse cells (flat indices) from the current
+        RBCs and lists: the one place where fine cells change after a build. ``rbcs_mixed``: a
+        cell that the wall does not block is mixed (the mixed band of :meth:`update_moved`)."""
+        sa = self.arrays
+        cells = np.ascontiguousarray(coarse_cells, dtype=np.int64)
+        if len(cells) == 0:
+            return
+        _classify_coarse(
+            sa.kind,
+            sa.vparams,
+            self.vessel.slope(),
+            sa.rbcs,
+            sa.origin,
+            self.grid_fine,
+            sa.fine_dims,
+            sa.ratio,
+            sa.dims,
+            sa.cell_start,
+            sa.cell_items,
+            cells,
+            bool(rbcs_mixed),
+            sa.fine_state,
+        )
 
     def blocked(self, points: np.ndarray) -> np.ndarray:
         """Boolean array: which robot-centre ``points`` (shape ``(..., 3)``) are inside an

@@ -12,6 +12,7 @@ import numpy as np
 
 from microbot_rl.errors import check_int
 from microbot_rl.world.flow import UniformFlow, VelocityField
+from microbot_rl.world.rbc_flow import RBCFlowMotion
 from microbot_rl.world.rbc_motion import RBCMotion
 from microbot_rl.world.robot import RobotParams, advance
 from microbot_rl.world.scene import Scene
@@ -27,7 +28,7 @@ class Simulator:
     :param n_robots: batch size N
     :param seed: seed of the ``numpy.random.Generator`` that draws all noise; the same seed and
         the same actions give the same trajectory bit for bit
-    :param motion: optional Monte Carlo motion of the RBCs, one sweep per control step
+    :param motion: optional motion of the RBCs (Monte Carlo or carried by the flow), one sweep per control step
     :param flow: the flow the robots are advected and turned by; None: the uniform
         ``params.flow``. A non-uniform field needs ``params.flow`` zero.
     """
@@ -38,7 +39,7 @@ class Simulator:
         params: RobotParams | None = None,
         n_robots: int = 1,
         seed: int | None = None,
-        motion: RBCMotion | None = None,
+        motion: RBCMotion | RBCFlowMotion | None = None,
         flow: VelocityField | None = None,
     ) -> None:
         self.scene = scene

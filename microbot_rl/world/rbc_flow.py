@@ -1,0 +1,776 @@
+"""Red blood cells carried by the blood flow (``world.rbc_motion.mode = flow``), never overlapping.
+
+**Segments.** The flow is Hagen-Poiseuille along straight *pieces*: the straight vessel is one
+piece from ``(0, 0, 0)`` to ``(0, 0, H)``; a :class:`~microbot_rl.world.network.VesselNetwork` has
+its :attr:`pieces` (consecutive pieces of an edge meet at its centreline's vertices). An RBC's state
+is its piece ``p``, its axial coordinate ``s`` along the piece's unit axis ``e`` from its start
+``A`` and its offset ``o`` perpendicular to the axis: centre ``A + s e + o``.
+
+**Advection.** Each control step an RBC is offered the move ``ds = w t_c`` along its piece, with
+``w = 2 U (1 - |o|^2 / R^2)`` the Poiseuille profile of its piece at its centre (``U = Q / (pi
+R^2)``, ``Q`` the edge flow of the Hagen-Poiseuille solve, ``R`` the local radius): the flow
+field's velocity at the centre (:class:`~microbot_rl.world.flow.PoiseuilleTube`,
+:class:`~microbot_rl.world.flow.NetworkFlow` away from junctions). Along a tapering piece the
+fractional radius ``|o| / R`` is kept (the streamlines of a slowly tapering tube); at a vertex
+of a curved centreline the offset is turned by the rotation that takes one piece's axis into the
+next. RBCs keep their axis in the lab frame: they are not turned by the vorticity (a turning RBC
+would sweep a new volume each step and jam more often; the placed orientations are isotropic and
+stay so).
+
+**Junctions** (the flux-weighted rule of discrete RBC network models: each daughter receives the
+parent's discharge hematocrit, no phase separation). When an RBC's centre passes its edge's end
+node it continues into one of the edges that carry flow away from the node, chosen with
+probability proportional to their flows. The choice is drawn once and kept until the RBC has
+crossed, so a branch that is momentarily full does not lose its share. The RBC enters the
+daughter past the node by the rest of its move, at the same fractional radius and azimuth (its
+offset turned from parent to daughter axis); if that place is taken, up to ``tries`` random
+places of that cross-section are tried (drawn as at an inlet), else it waits.
+
+**Outlets and inlets.** An RBC that would pass ``L - e`` on an outlet piece (``e``: how far its
+conservative raster reaches along the axis, plus the wall padding and a voxel, so it never pokes
+through the end plane) leaves and re-enters at an inlet chosen with probability proportional to
+its inflow, ``e`` plus the rest of its move inside the inlet's end plane, at a random place of the
+cross-section: the radius drawn with the density of the flux through it, ``(1 - r^2 / R^2) r``,
+the azimuth uniform; up to ``tries`` places, else it waits at the outlet. The number of RBCs is
+conserved.
+
+**No overlap.** A move is accepted only if the RBC's conservative raster (the placement's
+invariant, :mod:`~microbot_rl.world.rbc_placement`, voxel ``placement_voxel``) shares no voxel
+with another RBC's and lies in the lumen, and no robot centre lies in its padded shape. Cheaper
+tests decide first, each sufficient: two RBCs whose bounding spheres, or bounding cylinders
+(separating axes: the centre line, both symmetry axes and their cross product), are apart share
+no voxel; an RBC whose bounding sphere lies in the lumen shrunk by the wall padding (in a straight
+vessel: its bounding cylinder; in a network: its bounding box inside one convex piece) has its
+raster in the lumen. Only the rest is rasterised, in the overlap of the two boxes. A move that
+fails is shortened to a half, then a quarter; else the RBC waits this step (a jammed RBC waits).
+RBCs move one at a time, downstream first (by their distance along the flow from an inlet), so an
+RBC moves into the room its leader has just left. Neighbours come from a hash of the centres
+(cells of twice the largest bounding radius), kept up to date move by move.
+
+**Grids.** After the moves, :meth:`Scene.update_moved <microbot_rl.world.scene.Scene.update_moved>`
+brings the scene's query grids up to date incrementally; the robots' collisions and sensor read
+them as for still RBCs.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit
+
+from microbot_rl.errors import ConfigError, check_int, check_range
+from microbot_rl.world.flow import NetworkFlow, PoiseuilleTube, VelocityField
+from microbot_rl.world.rbc import H_PAD_FACTOR, HALF_HEIGHT, RIM_RADIUS, RIM_SLOPE, padded_extent, rbc_contains
+from microbot_rl.world.rbc_placement import OccupancyGrid, footprint_box
+from microbot_rl.world.round_cones import HEADER, PIECE, piece_contains
+from microbot_rl.world.scene import ROBOT_RADIUS, Scene
+from microbot_rl.world.vessel import NETWORK, STRAIGHT, StraightVessel, lumen_outside
+
+#: Columns of the piece table: start A (3), unit axis e (3), length, radii at both ends, flow Q
+#: (signed along e), previous and next piece of the same edge (-1: none), the node at each end
+#: (-1: an interior vertex), the edge, and the downstream key's base.
+_A, _E, _LEN, _R0, _R1, _Q, _PREV, _NEXT, _NODE_A, _NODE_B, _EDGE, _BASE = 0, 3, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15
+_WIDTH = 16
+#: Outcomes of a walk along the pieces.
+_INSIDE, _JUNCTION, _EXIT = 0, 1, 2
+
+
+class FlowSegments(NamedTuple):
+    """The pieces the RBCs are carried along, and where they go at nodes (module doc).
+
+    :ivar pieces: ``(P, 16)`` piece table (columns: the module's ``_A`` ... ``_BASE``)
+    :ivar out_start: ``(N + 1,)`` per node, its range in the ``out_*`` arrays
+    :ivar out_piece: the piece an RBC enters when it leaves the node by that edge
+    :ivar out_dir: +1: it enters at the piece's start moving along ``e``; -1: at its end, against ``e``
+    :ivar out_weight: the edge's flow away from the node (a^3/tau)
+    :ivar outlet: ``(N,)`` an RBC reaching this node leaves and re-enters at an inlet
+    :ivar in_piece, in_dir: the inlets' first pieces, as ``out_*``
+    :ivar in_weight: each inlet's inflow (a^3/tau)
+    """
+
+    pieces: np.ndarray
+    out_start: np.ndarray
+    out_piece: np.ndarray
+    out_dir: np.ndarray
+    out_weight: np.ndarray
+    outlet: np.ndarray
+    in_piece: np.ndarray
+    in_dir: np.ndarray
+    in_weight: np.ndarray
+
+
+def _refuse(vessel: Any, flow: VelocityField | None) -> None:
+    if isinstance(flow, PoiseuilleTube) and isinstance(vessel, StraightVessel):
+        return
+    if isinstance(flow, NetworkFlow) and hasattr(vessel, "pieces"):
+        return
+    if isinstance(vessel, StraightVessel) or hasattr(vessel, "pieces"):
+        raise ConfigError(
+            "world.flow.kind",
+            "uniform" if flow is None or flow.uniform else type(flow).__name__,
+            "poiseuille with world.rbc_motion.mode = flow (RBCs follow the vessel's Hagen-Poiseuille flow)",
+        )
+    raise ConfigError(
+        "world.rbc_motion.mode",
+        "flow",
+        f"still or brownian in a {type(vessel).__name__} (flow: straight vessels and networks)",
+    )
+
+
+def flow_segments(vessel: Any, flow: VelocityField | None) -> FlowSegments:
+    """The segments of ``vessel`` with the flows of ``flow``: a straight vessel in a
+    :class:`PoiseuilleTube`, or a network in its :class:`NetworkFlow`.
+
+    :raises ConfigError: naming ``world.flow.kind`` (no Poiseuille flow) or
+        ``world.rbc_motion.mode`` (a vessel the flow motion cannot handle)
+    """
+    _refuse(vessel, flow)
+    if isinstance(vessel, StraightVessel):
+        if not math.isclose(flow.radius, vessel.radius):
+            raise ValueError(f"flow_segments: the tube flow's radius {flow.radius} is not the vessel's {vessel.radius}")
+        ends = np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, vessel.length]]])
+        radius = np.array([[vessel.radius, vessel.radius]])
+        return _segments(
+            ends,
+            radius,
+            np.zeros(1, np.int64),
+            np.array([[0, 1]]),
+            np.array([flow.mean_speed * math.pi * vessel.radius**2]),
+            [0],
+            [1],
+        )
+    return _segments(
+        np.asarray(vessel.pieces, float),
+        np.asarray(vessel.piece_radius, float),
+        np.asarray(vessel.piece_edge, np.int64),
+        np.asarray(vessel.edges, np.int64),
+        np.asarray(flow.edge_flow, float),
+        vessel.inlets.tolist(),
+        vessel.outlets.tolist(),
+    )
+
+
+def _segments(ends, radius, piece_edge, edges, edge_flow, inlets, outlets) -> FlowSegments:
+    n_nodes = int(edges.max()) + 1
+    n = len(ends)
+    table = np.zeros((n, _WIDTH))
+    length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+    table[:, _A : _A + 3] = ends[:, 0]
+    table[:, _E : _E + 3] = (ends[:, 1] - ends[:, 0]) / length[:, None]
+    table[:, _LEN], table[:, _R0], table[:, _R1] = length, radius[:, 0], radius[:, 1]
+    table[:, _Q], table[:, _EDGE] = edge_flow[piece_edge], piece_edge
+    table[:, _PREV : _NODE_B + 1] = -1
+    first, last, edge_length = {}, {}, np.zeros(len(edges))
+    for p, e in enumerate(piece_edge):
+        first.setdefault(int(e), p)
+        if int(e) in last:
+            table[p, _PREV], table[last[int(e)], _NEXT] = last[int(e)], p
+        table[p, _BASE] = edge_length[e]  # arc length of the edge before the piece, for now
+        edge_length[e] += length[p]
+        last[int(e)] = p
+    for e, (i, j) in enumerate(edges):
+        table[first[e], _NODE_A], table[last[e], _NODE_B] = i, j
+    distance = _flow_distance(n_nodes, edges, edge_flow, edge_length, inlets)
+    for p, e in enumerate(piece_edge):
+        i, j = edges[e]
+        if edge_flow[e] >= 0:
+            table[p, _BASE] = distance[i] + table[p, _BASE]
+        else:
+            table[p, _BASE] = distance[j] + table[p, _BASE] + length[p]
+    outs = [[] for _ in range(n_nodes)]
+    for e, (i, j) in enumerate(edges):
+        if edge_flow[e] > 0:
+            outs[i].append((first[e], 1, edge_flow[e]))
+        elif edge_flow[e] < 0:
+            outs[j].append((last[e], -1, -edge_flow[e]))
+    out_start = np.cumsum([0] + [len(o) for o in outs]).astype(np.int64)
+    flat = [x for o in outs for x in o]
+    out_piece = np.array([x[0] for x in flat], np.int64)
+    out_dir = np.array([x[1] for x in flat], np.int64)
+    out_weight = np.array([x[2] for x in flat], float)
+    outlet = np.zeros(n_nodes, np.bool_)
+    outlet[list(outlets)] = True
+    ins = [x for i in inlets for x in outs[i]]
+    return FlowSegments(
+        table,
+        out_start,
+        out_piece,
+        out_dir,
+        out_weight,
+        outlet,
+        np.array([x[0] for x in ins], np.int64),
+        np.array([x[1] for x in ins], np.int64),
+        np.array([x[2] for x in ins], float),
+    )
+
+
+def _flow_distance(n_nodes, edges, edge_flow, edge_length, inlets) -> np.ndarray:
+    """Each node's shortest distance (a) from an inlet along edges in their flow direction
+    (Dijkstra; 0 where none reaches): the downstream order's key."""
+    follow = [[] for _ in range(n_nodes)]
+    for e, (i, j) in enumerate(edges):
+        if edge_flow[e] > 0:
+            follow[i].append((j, edge_length[e]))
+        elif edge_flow[e] < 0:
+            follow[j].append((i, edge_length[e]))
+    dist = np.full(n_nodes, np.inf)
+    heap = [(0.0, int(i)) for i in inlets]
+    for _, i in heap:
+        dist[i] = 0.0
+    while heap:
+        d, i = heapq.heappop(heap)
+        if d > dist[i]:
+            continue
+        for j, w in follow[i]:
+            if d + w < dist[j]:
+                dist[j] = d + w
+                heapq.heappush(heap, (d + w, j))
+    return np.where(np.isfinite(dist), dist, 0.0)
+
+
+# --- kernels ------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _radius_at(pt, p, s):
+    t = min(1.0, max(0.0, s / pt[p, _LEN]))
+    return pt[p, _R0] + t * (pt[p, _R1] - pt[p, _R0])
+
+
+@njit(cache=True)
+def _speed(pt, p, s, ox, oy, oz):
+    """The Poiseuille profile of piece ``p`` at ``(s, o)``, signed along its axis (a/tau)."""
+    radius = _radius_at(pt, p, s)
+    r2 = (ox * ox + oy * oy + oz * oz) / (radius * radius)
+    if r2 >= 1.0:
+        return 0.0
+    return 2.0 * pt[p, _Q] / (math.pi * radius * radius) * (1.0 - r2)
+
+
+@njit(cache=True)
+def _turn(ax, ay, az, bx, by, bz, ox, oy, oz):
+    """``o`` turned by the smallest rotation taking the unit ``a`` into the unit ``b``, then made
+    perpendicular to ``b``."""
+    vx, vy, vz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    c = ax * bx + ay * by + az * bz
+    if c > -0.999:
+        k = (vx * ox + vy * oy + vz * oz) / (1.0 + c)
+        ox, oy, oz = (
+            ox * c + (vy * oz - vz * oy) + vx * k,
+            oy * c + (vz * ox - vx * oz) + vy * k,
+            oz * c + (vx * oy - vy * ox) + vz * k,
+        )
+    h = ox * bx + oy * by + oz * bz
+    return ox - h * bx, oy - h * by, oz - h * bz
+
+
+@njit(cache=True)
+def _axial_reach(rho, half, n, pt, p, pad):
+    """How far (a) a cylinder of radius ``rho``, half-height ``half`` and axis ``n`` reaches along
+    piece ``p``'s axis, plus ``pad``."""
+    c = abs(n[0] * pt[p, _E] + n[1] * pt[p, _E + 1] + n[2] * pt[p, _E + 2])
+    return rho * math.sqrt(max(0.0, 1.0 - c * c)) + half * c + pad
+
+
+@njit(cache=True)
+def _walk(pt, outlet, p, s, ox, oy, oz, ds, rho, half, axis, end_pad):
+    """Move ``ds`` (a, signed along the piece's axis) from ``(p, s, o)`` along the pieces of one
+    edge: ``(outcome, p, s, ox, oy, oz, node, rest)``. The walk stops at a node (a junction or
+    a dead end) with the ``rest`` of the move still to make, or before an outlet's end plane: the
+    RBC's cylinder (``rho``, ``half``, ``axis``) must keep ``end_pad`` from it."""
+    while True:
+        length = pt[p, _LEN]
+        s_new = s + ds
+        forward = ds > 0.0
+        node = int(pt[p, _NODE_B] if forward else pt[p, _NODE_A])
+        if node >= 0 and outlet[node]:
+            reach = _axial_reach(rho, half, axis, pt, p, end_pad)
+            beyond = s_new - (length - reach) if forward else reach - s_new
+            if beyond > 0.0:
+                return _EXIT, p, s, ox, oy, oz, node, beyond
+        else:
+            beyond = s_new - length if forward else -s_new
+        if beyond <= 0.0 or (node >= 0 and outlet[node]):
+            scale = _radius_at(pt, p, s_new) / _radius_at(pt, p, s)
+            return _INSIDE, p, s_new, ox * scale, oy * scale, oz * scale, -1, 0.0
+        if node >= 0:
+            return _JUNCTION, p, s, ox, oy, oz, node, beyond
+        q = int(pt[p, _NEXT] if forward else pt[p, _PREV])
+        scale = (pt[q, _R0] if forward else pt[q, _R1]) / (pt[p, _R1] if forward else pt[p, _R0])
+        ox, oy, oz = _turn(pt[p, _E], pt[p, _E + 1], pt[p, _E + 2], pt[q, _E], pt[q, _E + 1], pt[q, _E + 2], ox, oy, oz)
+        ox, oy, oz = ox * scale, oy * scale, oz * scale
+        p, s, ds = q, (0.0 if forward else pt[q, _LEN]), (beyond if forward else -beyond)
+
+
+@njit(cache=True)
+def _uniform():
+    """A uniform number in [0, 1) from numba's generator, which :func:`_sweep` seeds from the
+    simulator's ``numpy.random.Generator`` every step (so runs repeat bit for bit)."""
+    return np.random.random()  # noqa: NPY002  (numba's generator: no Generator objects in kernels)
+
+
+@njit(cache=True)
+def _pick(weights, lo, hi):
+    """An index in ``[lo, hi)`` drawn with probability proportional to ``weights``."""
+    total = 0.0
+    for k in range(lo, hi):
+        total += weights[k]
+    u = _uniform() * total
+    for k in range(lo, hi):
+        u -= weights[k]
+        if u < 0.0:
+            return k
+    return hi - 1
+
+
+@njit(cache=True)
+def _random_offset(pt, p, s, margin):
+    """A random place of piece ``p``'s cross-section at ``s``, within ``R - margin`` of the axis:
+    radius with the flux density ``(1 - r^2/R^2) r``, azimuth uniform."""
+    radius = _radius_at(pt, p, s)
+    lim = max(0.0, radius - margin) / radius
+    x_lim = lim * lim
+    f_lim = x_lim - 0.5 * x_lim * x_lim
+    x = 1.0 - math.sqrt(max(0.0, 1.0 - 2.0 * _uniform() * f_lim))
+    r = radius * math.sqrt(x)
+    phi = 2.0 * math.pi * _uniform()
+    ex, ey, ez = pt[p, _E], pt[p, _E + 1], pt[p, _E + 2]
+    # a unit vector perpendicular to e, then the third of the frame
+    if abs(ex) < 0.9:
+        ux, uy, uz = 0.0, -ez, ey
+    else:
+        ux, uy, uz = ez, 0.0, -ex
+    norm = math.sqrt(ux * ux + uy * uy + uz * uz)
+    ux, uy, uz = ux / norm, uy / norm, uz / norm
+    vx, vy, vz = ey * uz - ez * uy, ez * ux - ex * uz, ex * uy - ey * ux
+    c, sn = r * math.cos(phi), r * math.sin(phi)
+    return c * ux + sn * vx, c * uy + sn * vy, c * uz + sn * vz
+
+
+@njit(cache=True)
+def _cylinders_apart(ca, na, rho_a, h_a, cb, nb, rho_b, h_b):
+    """Sufficient test that two cylinders (centre, unit axis, radius, half-height) are disjoint:
+    a separating axis among the centre line, both axes and their cross product."""
+    dx, dy, dz = cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]
+    cx, cy, cz = na[1] * nb[2] - na[2] * nb[1], na[2] * nb[0] - na[0] * nb[2], na[0] * nb[1] - na[1] * nb[0]
+    axes = ((dx, dy, dz), (na[0], na[1], na[2]), (nb[0], nb[1], nb[2]), (cx, cy, cz))
+    for k in range(4):
+        ux, uy, uz = axes[k]
+        norm = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if norm < 1e-9:
+            continue
+        ux, uy, uz = ux / norm, uy / norm, uz / norm
+        pa = abs(na[0] * ux + na[1] * uy + na[2] * uz)
+        pb = abs(nb[0] * ux + nb[1] * uy + nb[2] * uz)
+        width = h_a * pa + rho_a * math.sqrt(max(0.0, 1.0 - pa * pa)) + h_b * pb + rho_b * math.sqrt(max(0.0, 1.0 - pb * pb))
+        if abs(dx * ux + dy * uy + dz * uz) > width:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _rasters_overlap(cand, rows, k, origin, vox, shape, delta, lo_a, hi_a, lo_b, hi_b):
+    """Whether the conservative rasters of ``cand`` (a packed row) and RBC ``k`` share a voxel,
+    by the placement grid's arithmetic, in the overlap of their boxes."""
+    pad_h = H_PAD_FACTOR * delta
+    footprint_box(cand, origin, vox, shape, delta, lo_a, hi_a)
+    footprint_box(rows[k : k + 1], origin, vox, shape, delta, lo_b, hi_b)
+    for d in range(3):
+        lo_a[d] = max(lo_a[d], lo_b[d])
+        hi_a[d] = min(hi_a[d], hi_b[d])
+        if lo_a[d] > hi_a[d]:
+            return False
+    for ix in range(lo_a[0], hi_a[0] + 1):
+        x = origin[0] + (ix + 0.5) * vox
+        for iy in range(lo_a[1], hi_a[1] + 1):
+            y = origin[1] + (iy + 0.5) * vox
+            for iz in range(lo_a[2], hi_a[2] + 1):
+                z = origin[2] + (iz + 0.5) * vox
+                if rbc_contains(cand, 0, x, y, z, delta, pad_h) and rbc_contains(rows, k, x, y, z, delta, pad_h):
+                    return True
+    return False
+
+
+@njit(cache=True)
+def _support(rho, half, cos):
+    """Half-width (a) of a cylinder of radius ``rho`` and half-height ``half`` along a unit
+    direction at ``cos`` to its axis."""
+    return half * abs(cos) + rho * math.sqrt(max(0.0, 1.0 - cos * cos))
+
+
+@njit(cache=True)
+def _in_lumen(cand, rho, half, bound, same_side, kind, vp, slope, wall_pad, delta, vox, origin, shape, lo, hi):
+    """Whether the conservative raster of ``cand`` lies in the lumen (and the grid), as the
+    placement grid tests it; ``rho``, ``half``: its bounding cylinder, ``bound``: its bounding
+    sphere; ``same_side``: in a straight vessel, its ``x, y`` are those of a pose that fitted."""
+    cx, cy, cz = cand[0, 0], cand[0, 1], cand[0, 2]
+    nx, ny, nz = cand[0, 3], cand[0, 4], cand[0, 5]
+    if not lumen_outside(kind, vp, cx, cy, cz, wall_pad + bound * (1.0 + slope), wall_pad + bound):
+        return True
+    if kind == STRAIGHT and same_side:
+        # moved along the axis only: the side wall sees the same raster columns as before
+        ez = _support(rho, half, nz)
+        if cz - ez >= wall_pad and cz + ez <= vp[1] - wall_pad:
+            return True
+    if kind == STRAIGHT:
+        # |c_xy + v_xy|^2 <= (|c_xy| + support along c_xy)^2 + (support across it)^2 over the cylinder
+        radial = math.hypot(cx, cy)
+        ux, uy = (cx / radial, cy / radial) if radial > 0.0 else (1.0, 0.0)
+        along = _support(rho, half, nx * ux + ny * uy)
+        across = _support(rho, half, ny * ux - nx * uy)
+        ez = _support(rho, half, nz)
+        r_lim = vp[0] - wall_pad
+        if (radial + along) ** 2 + across**2 <= r_lim * r_lim and cz - ez >= wall_pad and cz + ez <= vp[1] - wall_pad:
+            return True
+    elif kind == NETWORK:
+        # its bounding box inside one piece shrunk by the padding (a convex set)
+        if abs(nx) < 0.9:
+            ux, uy, uz = 0.0, -nz, ny
+        else:
+            ux, uy, uz = nz, 0.0, -nx
+        norm = math.sqrt(ux * ux + uy * uy + uz * uz)
+        ux, uy, uz = ux / norm, uy / norm, uz / norm
+        vx, vy, vz = ny * uz - nz * uy, nz * ux - nx * uz, nx * uy - ny * ux
+        for i in range(int(vp[0])):
+            o = HEADER + PIECE * i
+            holds = True
+            for corner in range(8):
+                a = rho if corner & 1 else -rho
+                b = rho if corner & 2 else -rho
+                c = half if corner & 4 else -half
+                x = cx + a * ux + b * vx + c * nx
+                y = cy + a * uy + b * vy + c * ny
+                z = cz + a * uz + b * vz + c * nz
+                if not piece_contains(vp, o, x, y, z, wall_pad, wall_pad):
+                    holds = False
+                    break
+            if holds:
+                return True
+    pad_h = H_PAD_FACTOR * delta
+    if not footprint_box(cand, origin, vox, shape, delta, lo, hi):
+        return False
+    for ix in range(lo[0], hi[0] + 1):
+        x = origin[0] + (ix + 0.5) * vox
+        for iy in range(lo[1], hi[1] + 1):
+            y = origin[1] + (iy + 0.5) * vox
+            for iz in range(lo[2], hi[2] + 1):
+                z = origin[2] + (iz + 0.5) * vox
+                if rbc_contains(cand, 0, x, y, z, delta, pad_h) and lumen_outside(kind, vp, x, y, z, wall_pad, wall_pad):
+                    return False
+    return True
+
+
+@njit(cache=True)
+def _hash_cell(horigin, hcell, hdims, x, y, z):
+    ix = min(hdims[0] - 1, max(0, int((x - horigin[0]) / hcell)))
+    iy = min(hdims[1] - 1, max(0, int((y - horigin[1]) / hcell)))
+    iz = min(hdims[2] - 1, max(0, int((z - horigin[2]) / hcell)))
+    return (ix * hdims[1] + iy) * hdims[2] + iz
+
+
+@njit(cache=True)
+def _link(head, nxt, prv, cell_of, j, c):
+    prv[j] = -1
+    nxt[j] = head[c]
+    if head[c] >= 0:
+        prv[head[c]] = j
+    head[c] = j
+    cell_of[j] = c
+
+
+@njit(cache=True)
+def _unlink(head, nxt, prv, cell_of, j):
+    c = cell_of[j]
+    if prv[j] >= 0:
+        nxt[prv[j]] = nxt[j]
+    else:
+        head[c] = nxt[j]
+    if nxt[j] >= 0:
+        prv[nxt[j]] = prv[j]
+
+
+@njit(cache=True)
+def _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
+    """Whether RBC ``j`` may take the pose ``cand`` (module doc: no robot centre in its padded
+    shape, its raster in the lumen and apart from every other RBC's)."""
+    rho, half, bound, robot_bound = cyl
+    kind, vp, slope, wall_pad = geometry
+    origin, vox, shape, delta = grid
+    horigin, hcell, hdims, head, nxt = hashing
+    cx, cy, cz = cand[0, 0], cand[0, 1], cand[0, 2]
+    for r in range(robots.shape[0]):
+        dx, dy, dz = robots[r, 0] - cx, robots[r, 1] - cy, robots[r, 2] - cz
+        if dx * dx + dy * dy + dz * dz < robot_bound[j] ** 2 and rbc_contains(
+            cand, 0, robots[r, 0], robots[r, 1], robots[r, 2], ROBOT_RADIUS, ROBOT_RADIUS
+        ):
+            return False
+    same_side = cand[0, 0] == rows[j, 0] and cand[0, 1] == rows[j, 1]
+    if not _in_lumen(
+        cand, rho[j], half[j], bound[j], same_side, kind, vp, slope, wall_pad, delta, vox, origin, shape, buf[0], buf[1]
+    ):
+        return False
+    ix = min(hdims[0] - 1, max(0, int((cx - horigin[0]) / hcell)))
+    iy = min(hdims[1] - 1, max(0, int((cy - horigin[1]) / hcell)))
+    iz = min(hdims[2] - 1, max(0, int((cz - horigin[2]) / hcell)))
+    for ax in range(max(0, ix - 1), min(hdims[0], ix + 2)):
+        for ay in range(max(0, iy - 1), min(hdims[1], iy + 2)):
+            for az in range(max(0, iz - 1), min(hdims[2], iz + 2)):
+                k = head[(ax * hdims[1] + ay) * hdims[2] + az]
+                while k >= 0:
+                    if k != j:
+                        dx, dy, dz = rows[k, 0] - cx, rows[k, 1] - cy, rows[k, 2] - cz
+                        reach = bound[j] + bound[k]
+                        if dx * dx + dy * dy + dz * dz < reach * reach and not _cylinders_apart(
+                            cand[0, :3], cand[0, 3:6], rho[j], half[j], rows[k, :3], rows[k, 3:6], rho[k], half[k]
+                        ):
+                            if _rasters_overlap(cand, rows, k, origin, vox, shape, delta, buf[0], buf[1], buf[2], buf[3]):
+                                return False
+                    k = nxt[k]
+    return True
+
+
+@njit(cache=True)
+def _cross(pt, p, q, into, ox, oy, oz):
+    """The offset ``o`` at the end of piece ``p`` carried into piece ``q`` entered along ``into``
+    (+1: along its axis from its start, -1: against it from its end): turned from the direction of
+    the flow in ``p`` into that in ``q``, at the same fractional radius."""
+    sign = 1.0 if pt[p, _Q] >= 0.0 else -1.0
+    ax, ay, az = sign * pt[p, _E], sign * pt[p, _E + 1], sign * pt[p, _E + 2]
+    bx, by, bz = into * pt[q, _E], into * pt[q, _E + 1], into * pt[q, _E + 2]
+    ox, oy, oz = _turn(ax, ay, az, bx, by, bz, ox, oy, oz)
+    scale = (pt[q, _R0] if into > 0 else pt[q, _R1]) / (pt[p, _R1] if sign > 0 else pt[p, _R0])
+    return ox * scale, oy * scale, oz * scale
+
+
+@njit(cache=True)
+def _sweep(
+    rows, anchors, piece, s, off, chosen, cyl, segments, robots, geometry, grid, hashing, links, steps, tries, seed, tally
+):
+    """One control step of advection for every RBC (module doc); returns how many moved.
+
+    ``steps``: the moves tried in turn as fractions of the flow's, times ``t_c`` (tau); ``tries``:
+    random places tried at an inlet or a full junction; ``tally``: ``[re-entries, waits, entries
+    into each edge at its upstream node ...]``."""
+    np.random.seed(seed)  # noqa: NPY002  (numba's generator, see _uniform)
+    pt, out_start, out_piece, out_dir, out_weight, outlet, in_piece, in_dir, in_weight = segments
+    rho, half = cyl[0], cyl[1]
+    wall_pad = geometry[3]
+    vox = grid[1]
+    horigin, hcell, hdims, head, nxt = hashing
+    prv, cell_of = links
+    m = rows.shape[0]
+    key = np.empty(m)
+    for j in range(m):
+        key[j] = pt[piece[j], _BASE] + (s[j] if pt[piece[j], _Q] >= 0.0 else -s[j])
+    order = np.argsort(-key)
+    cand = np.empty((1, 7))
+    buf = np.empty((4, 3), np.int64)
+    moved = 0
+    for n in range(m):
+        j = order[n]
+        w = _speed(pt, piece[j], s[j], off[j, 0], off[j, 1], off[j, 2])
+        if w == 0.0:
+            continue
+        cand[0, 3:] = rows[j, 3:]
+        axis = rows[j, 3:6]
+        done = False
+        for f in range(steps.shape[0]):
+            outcome, p, sp, ox, oy, oz, node, rest = _walk(
+                pt,
+                outlet,
+                piece[j],
+                s[j],
+                off[j, 0],
+                off[j, 1],
+                off[j, 2],
+                w * steps[f],
+                rho[j],
+                half[j],
+                axis,
+                wall_pad + vox,
+            )
+            fresh = 0  # the first place tried that is drawn at random
+            places = 1
+            if outcome == _JUNCTION:
+                lo, hi = out_start[node], out_start[node + 1]
+                if lo == hi:
+                    break  # a dead end: wait
+                if chosen[j] < lo or chosen[j] >= hi:
+                    chosen[j] = _pick(out_weight, lo, hi)
+                k = chosen[j]
+                q = out_piece[k]
+                ox, oy, oz = _cross(pt, p, q, out_dir[k], ox, oy, oz)
+                rest = min(rest, 0.5 * pt[q, _LEN])
+                p, sp = q, (rest if out_dir[k] > 0 else pt[q, _LEN] - rest)
+                fresh, places = 1, 1 + tries
+            elif outcome == _EXIT:
+                if in_piece.shape[0] == 0:
+                    break
+                k = _pick(in_weight, 0, in_piece.shape[0])
+                q = in_piece[k]
+                entry = min(_axial_reach(rho[j], half[j], axis, pt, q, wall_pad + vox) + rest, 0.5 * pt[q, _LEN])
+                p, sp = q, (entry if in_dir[k] > 0 else pt[q, _LEN] - entry)
+                places = tries
+            for t in range(places):
+                if t >= fresh and outcome != _INSIDE:
+                    ox, oy, oz = _random_offset(pt, p, sp, wall_pad + half[j])
+                cand[0, 0] = pt[p, _A] + sp * pt[p, _E] + ox
+                cand[0, 1] = pt[p, _A + 1] + sp * pt[p, _E + 1] + oy
+                cand[0, 2] = pt[p, _A + 2] + sp * pt[p, _E + 2] + oz
+                for d in range(3):  # onto the RBC's lattice: its raster is its placed one shifted
+                    cand[0, d] = anchors[j, d] + vox * round((cand[0, d] - anchors[j, d]) / vox)
+                if _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
+                    done = True
+                    break
+            if done:
+                break
+        if not done:
+            tally[1] += 1
+            continue
+        rows[j, :3] = cand[0, :3]
+        piece[j], s[j] = p, sp
+        off[j, 0], off[j, 1], off[j, 2] = ox, oy, oz
+        c = _hash_cell(horigin, hcell, hdims, cand[0, 0], cand[0, 1], cand[0, 2])
+        if c != cell_of[j]:
+            _unlink(head, nxt, prv, cell_of, j)
+            _link(head, nxt, prv, cell_of, j, c)
+        if outcome == _JUNCTION:
+            chosen[j] = -1
+            tally[2 + int(pt[p, _EDGE])] += 1
+        elif outcome == _EXIT:
+            tally[0] += 1
+        moved += 1
+    return moved
+
+
+# --- the motion ---------------------------------------------------------------------------------
+
+
+def bounding_cylinder(scales: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray]:
+    """Radius and half-height (a) of the cylinder about an RBC's axis that holds its conservative
+    raster (the RBC padded by ``delta`` on ``rho`` and ``H_PAD_FACTOR delta`` on ``h``)."""
+    scales = np.asarray(scales, dtype=np.float64)
+    rho = RIM_RADIUS * scales + delta
+    return rho, HALF_HEIGHT * scales + (RIM_SLOPE + H_PAD_FACTOR) * delta + 1e-9
+
+
+class RBCFlowMotion:
+    """RBCs carried by the flow along a straight vessel or a network (module doc).
+
+    :param scene: the scene to move (modified in place)
+    :param flow: the vessel's Poiseuille flow (:class:`PoiseuilleTube`, :class:`NetworkFlow`)
+    :param t_c: control interval (tau): one move per RBC per control step
+    :param voxel: edge of the placement's occupancy grid (a), whose rasters define "no overlap"
+    :param tries: random places tried at an inlet or a full junction before the RBC waits
+    :raises ConfigError: before any work, without a Poiseuille flow or in another vessel
+    """
+
+    #: The fractions of the flow's move tried in turn before an RBC waits.
+    SHORTEN = (1.0, 0.5, 0.25)
+
+    def __init__(self, scene: Scene, flow: VelocityField | None, t_c: float, voxel: float = 0.4, tries: int = 8) -> None:
+        self.segments = flow_segments(scene.vessel, flow)
+        self.scene = scene
+        self.flow = flow
+        self.t_c = check_range("RBCFlowMotion: t_c", t_c, 0.0, low_inclusive=False, argument=True)
+        self.tries = check_int("RBCFlowMotion: tries", tries, 1, argument=True)
+        grid = OccupancyGrid(scene.vessel, voxel)  # only its frame: no voxel is ever stored
+        self.voxel, self.delta, self.wall_pad = grid.voxel, grid.delta, grid.wall_pad
+        self._grid = (grid.origin, grid.voxel, np.array(grid.occ.shape, np.int64), grid.delta)
+        del grid
+        vessel = scene.vessel
+        self._geometry = (vessel.kind, np.ascontiguousarray(vessel.params, dtype=np.float64), vessel.slope(), self.wall_pad)
+        rho, half = bounding_cylinder(scene.scales, self.delta)
+        self._cyl = (rho, half, np.hypot(rho, half), np.hypot(*padded_extent(scene.scales, ROBOT_RADIUS)))
+        self.rows = np.ascontiguousarray(np.column_stack([scene.centres, scene.axes, scene.scales]), dtype=np.float64)
+        self.anchors = self.rows[:, :3].copy()
+        self.piece, self.s, self.offset = self._locate(self.rows[:, :3])
+        self.chosen = np.full(scene.n_rbc, -1, np.int64)
+        self.tally = np.zeros(2 + int(self.segments.pieces[:, _EDGE].max()) + 1, np.int64)
+        self._build_hash()
+
+    # --- set-up ---
+
+    def _locate(self, centres: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each RBC's piece (the network's junction rule), axial coordinate and offset."""
+        pt = self.segments.pieces
+        if len(pt) == 1:
+            piece = np.zeros(len(centres), np.int64)
+        else:
+            piece = self.scene.vessel.locate(centres)[0].astype(np.int64)
+            if np.any(piece < 0):
+                raise ValueError(f"RBCFlowMotion: RBC {int(np.flatnonzero(piece < 0)[0])} lies outside the lumen")
+        rel = centres - pt[piece, _A : _A + 3]
+        e = pt[piece, _E : _E + 3]
+        s = np.einsum("ij,ij->i", rel, e)
+        return piece, s, np.ascontiguousarray(rel - s[:, None] * e)
+
+    def _build_hash(self) -> None:
+        low, high = self.scene.vessel.bounds()
+        cell = 2.0 * float(self._cyl[2].max(initial=1.0))
+        self._horigin = low - cell
+        self._hcell = cell
+        self._hdims = np.ceil((high - low) / cell).astype(np.int64) + 3
+        self._head = np.full(int(np.prod(self._hdims)), -1, np.int64)
+        m = self.scene.n_rbc
+        self._nxt, self._prv, self._cell_of = np.full(m, -1, np.int64), np.full(m, -1, np.int64), np.zeros(m, np.int64)
+        _fill_hash(self.rows, self._horigin, self._hcell, self._hdims, self._head, self._nxt, self._prv, self._cell_of)
+
+    # --- counters ---
+
+    @property
+    def reentered(self) -> int:
+        """RBCs that left through an outlet and came back at an inlet."""
+        return int(self.tally[0])
+
+    @property
+    def waited(self) -> int:
+        """RBC moves that found no room (the RBC waited a step)."""
+        return int(self.tally[1])
+
+    @property
+    def entered(self) -> np.ndarray:
+        """Per edge, RBCs that entered it at a junction."""
+        return self.tally[2:].copy()
+
+    # --- stepping ---
+
+    def sweep(self, rng: np.random.Generator, robot_positions: np.ndarray) -> int:
+        """One control step of advection; returns how many RBCs moved. The scene's grids follow
+        (:meth:`Scene.update_moved`)."""
+        sc = self.scene
+        if sc.n_rbc == 0:
+            return 0
+        robots = np.ascontiguousarray(np.asarray(robot_positions, dtype=np.float64).reshape(-1, 3))
+        moved = _sweep(
+            self.rows,
+            self.anchors,
+            self.piece,
+            self.s,
+            self.offset,
+            self.chosen,
+            self._cyl,
+            tuple(self.segments),
+            robots,
+            self._geometry,
+            self._grid,
+            (self._horigin, self._hcell, self._hdims, self._head, self._nxt),
+            (self._prv, self._cell_of),
+            np.array(self.SHORTEN) * self.t_c,
+            self.tries,
+            int(rng.integers(0, 2**31 - 1)),
+            self.tally,
+        )
+        if moved:
+            sc.centres[:] = self.rows[:, :3]
+            sc.update_moved()
+        return int(moved)
+
+
+@njit(cache=True)
+def _fill_hash(rows, horigin, hcell, hdims, head, nxt, prv, cell_of):
+    for j in range(rows.shape[0]):
+        _link(head, nxt, prv, cell_of, j, _hash_cell(horigin, hcell, hdims, rows[j, 0], rows[j, 1], rows[j, 2]))
