@@ -42,7 +42,10 @@ tests decide first, each sufficient: two RBCs whose bounding spheres, or boundin
 no voxel; an RBC whose bounding sphere lies in the lumen shrunk by the wall padding (in a straight
 vessel: its bounding cylinder; in a network: its bounding box inside one convex piece) has its
 raster in the lumen. Only the rest is rasterised, in the overlap of the two boxes. A move that
-fails is shortened to a half, then a quarter; else the RBC waits this step (a jammed RBC waits).
+fails is shortened to a half, then a quarter; one whose full move met the wall is then tried
+again lifted ``0.5 a`` towards the axis (the three moves, then the lift alone: the wall lift
+that keeps a cell-free layer in real vessels; without it an RBC entering a narrower daughter
+near its wall can jam for good); else the RBC waits this step (a jammed RBC waits).
 RBCs move one at a time, downstream first (by their distance along the flow from an inlet), so an
 RBC moves into the room its leader has just left. Neighbours come from a hash of the centres
 (cells of twice the largest bounding radius), kept up to date move by move.
@@ -76,6 +79,8 @@ _A, _E, _LEN, _R0, _R1, _Q, _PREV, _NEXT, _NODE_A, _NODE_B, _EDGE, _BASE = 0, 3,
 _WIDTH = 16
 #: Outcomes of a walk along the pieces.
 _INSIDE, _JUNCTION, _EXIT = 0, 1, 2
+#: What a trial pose meets.
+_FITS, _ROBOT, _WALL, _RBC = 0, 1, 2, 3
 
 
 class FlowSegments(NamedTuple):
@@ -87,7 +92,8 @@ class FlowSegments(NamedTuple):
     :ivar out_dir: +1: it enters at the piece's start moving along ``e``; -1: at its end, against ``e``
     :ivar out_weight: the edge's flow away from the node (a^3/tau)
     :ivar outlet: ``(N,)`` an RBC reaching this node leaves and re-enters at an inlet
-    :ivar in_piece, in_dir: the inlets' first pieces, as ``out_*``
+    :ivar in_piece: the first piece of each inlet, as ``out_piece``
+    :ivar in_dir: how it is entered, as ``out_dir``
     :ivar in_weight: each inlet's inflow (a^3/tau)
     """
 
@@ -495,7 +501,8 @@ def _unlink(head, nxt, prv, cell_of, j):
 @njit(cache=True)
 def _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
     """Whether RBC ``j`` may take the pose ``cand`` (module doc: no robot centre in its padded
-    shape, its raster in the lumen and apart from every other RBC's)."""
+    shape, its raster in the lumen and apart from every other RBC's): ``_FITS``, or what stops
+    it, ``_ROBOT``, ``_WALL`` or ``_RBC``."""
     rho, half, bound, robot_bound = cyl
     kind, vp, slope, wall_pad = geometry
     origin, vox, shape, delta = grid
@@ -506,12 +513,12 @@ def _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
         if dx * dx + dy * dy + dz * dz < robot_bound[j] ** 2 and rbc_contains(
             cand, 0, robots[r, 0], robots[r, 1], robots[r, 2], ROBOT_RADIUS, ROBOT_RADIUS
         ):
-            return False
+            return _ROBOT
     same_side = cand[0, 0] == rows[j, 0] and cand[0, 1] == rows[j, 1]
     if not _in_lumen(
         cand, rho[j], half[j], bound[j], same_side, kind, vp, slope, wall_pad, delta, vox, origin, shape, buf[0], buf[1]
     ):
-        return False
+        return _WALL
     ix = min(hdims[0] - 1, max(0, int((cx - horigin[0]) / hcell)))
     iy = min(hdims[1] - 1, max(0, int((cy - horigin[1]) / hcell)))
     iz = min(hdims[2] - 1, max(0, int((cz - horigin[2]) / hcell)))
@@ -527,9 +534,9 @@ def _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
                             cand[0, :3], cand[0, 3:6], rho[j], half[j], rows[k, :3], rows[k, 3:6], rho[k], half[k]
                         ):
                             if _rasters_overlap(cand, rows, k, origin, vox, shape, delta, buf[0], buf[1], buf[2], buf[3]):
-                                return False
+                                return _RBC
                     k = nxt[k]
-    return True
+    return _FITS
 
 
 @njit(cache=True)
@@ -547,11 +554,29 @@ def _cross(pt, p, q, into, ox, oy, oz):
 
 @njit(cache=True)
 def _sweep(
-    rows, anchors, piece, s, off, chosen, cyl, segments, robots, geometry, grid, hashing, links, steps, tries, seed, tally
+    rows,
+    anchors,
+    piece,
+    s,
+    off,
+    chosen,
+    cyl,
+    segments,
+    robots,
+    geometry,
+    grid,
+    hashing,
+    links,
+    steps,
+    lift,
+    tries,
+    seed,
+    tally,
 ):
     """One control step of advection for every RBC (module doc); returns how many moved.
 
-    ``steps``: the moves tried in turn as fractions of the flow's, times ``t_c`` (tau); ``tries``:
+    ``steps``: the moves tried in turn as fractions of the flow's, times ``t_c`` (tau), then again
+    lifted by ``lift`` (a) towards the axis if the full move met the wall; ``tries``:
     random places tried at an inlet or a full junction; ``tally``: ``[re-entries, waits, entries
     into each edge at its upstream node ...]``."""
     np.random.seed(seed)  # noqa: NPY002  (numba's generator, see _uniform)
@@ -577,21 +602,32 @@ def _sweep(
         cand[0, 3:] = rows[j, 3:]
         axis = rows[j, 3:6]
         done = False
-        for f in range(steps.shape[0]):
-            outcome, p, sp, ox, oy, oz, node, rest = _walk(
-                pt,
-                outlet,
-                piece[j],
-                s[j],
-                off[j, 0],
-                off[j, 1],
-                off[j, 2],
-                w * steps[f],
-                rho[j],
-                half[j],
-                axis,
-                wall_pad + vox,
-            )
+        walled = False
+        for f in range(2 * steps.shape[0] + 1):
+            ox, oy, oz = off[j, 0], off[j, 1], off[j, 2]
+            if f >= steps.shape[0]:
+                if not walled:
+                    break
+                r = math.sqrt(ox * ox + oy * oy + oz * oz)
+                lifted = max(0.0, r - lift) / r if r > 0.0 else 0.0
+                ox, oy, oz = ox * lifted, oy * lifted, oz * lifted
+            if f == 2 * steps.shape[0]:  # the lift alone
+                outcome, p, sp, node, rest = _INSIDE, piece[j], s[j], -1, 0.0
+            else:
+                outcome, p, sp, ox, oy, oz, node, rest = _walk(
+                    pt,
+                    outlet,
+                    piece[j],
+                    s[j],
+                    ox,
+                    oy,
+                    oz,
+                    w * steps[f % steps.shape[0]],
+                    rho[j],
+                    half[j],
+                    axis,
+                    wall_pad + vox,
+                )
             fresh = 0  # the first place tried that is drawn at random
             places = 1
             if outcome == _JUNCTION:
@@ -622,9 +658,11 @@ def _sweep(
                 cand[0, 2] = pt[p, _A + 2] + sp * pt[p, _E + 2] + oz
                 for d in range(3):  # onto the RBC's lattice: its raster is its placed one shifted
                     cand[0, d] = anchors[j, d] + vox * round((cand[0, d] - anchors[j, d]) / vox)
-                if _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
+                met = _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf)
+                if met == _FITS:
                     done = True
                     break
+                walled |= f == 0 and t == 0 and met == _WALL
             if done:
                 break
         if not done:
@@ -670,6 +708,8 @@ class RBCFlowMotion:
 
     #: The fractions of the flow's move tried in turn before an RBC waits.
     SHORTEN = (1.0, 0.5, 0.25)
+    #: How far (a) an RBC whose move meets the wall is lifted towards the axis for a second try.
+    LIFT = 0.5
 
     def __init__(self, scene: Scene, flow: VelocityField | None, t_c: float, voxel: float = 0.4, tries: int = 8) -> None:
         self.segments = flow_segments(scene.vessel, flow)
@@ -760,6 +800,7 @@ class RBCFlowMotion:
             (self._horigin, self._hcell, self._hdims, self._head, self._nxt),
             (self._prv, self._cell_of),
             np.array(self.SHORTEN) * self.t_c,
+            self.LIFT,
             self.tries,
             int(rng.integers(0, 2**31 - 1)),
             self.tally,
