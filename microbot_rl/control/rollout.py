@@ -28,6 +28,7 @@ def rollout(
     done: Callable[[np.ndarray], np.ndarray] | None = None,
     record_targets: list | None = None,
     record_orientations: list | None = None,
+    record_actions: list | None = None,
     rbc_motion: RBCMotionParams = STILL,
     flow: FlowParams = UNIFORM_FLOW,
 ) -> np.ndarray:
@@ -39,6 +40,8 @@ def rollout(
     :param record_targets: if a list, each step's targets are appended to it
     :param record_orientations: if a list, each step's orientations ``(N, 3)`` (before the
         step, as the policy saw them) are appended to it
+    :param record_actions: if a list, each step's actions ``(N, 2)``, as the controller returned
+        them, are appended to it (a policy with memory reads them back: its history)
     :param rbc_motion: whether and how the RBCs move (``world.rbc_motion``); moving ones move a
         fresh copy of ``scene``, which stays the placed map
     :param flow: the flow the robots (and RBCs carried by the flow) are in (``world.flow``;
@@ -58,7 +61,10 @@ def rollout(
         if record_orientations is not None:
             record_orientations.append(sim.ori.copy())
         voxels = sensor.sense(sim.scene.arrays, sim.pos, sim.ori) if controller.needs_voxels else None
-        sim.step(controller.act(sim.pos, sim.ori, voxels, tgt))
+        actions = controller.act(sim.pos, sim.ori, voxels, tgt)
+        if record_actions is not None:
+            record_actions.append(np.array(actions, copy=True))
+        sim.step(actions)
         traj.append(sim.pos.copy())
         if done is not None and np.all(done(sim.pos)):
             break

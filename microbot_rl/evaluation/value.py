@@ -3,6 +3,11 @@
 - :func:`state_values`: ``V(s) = Q(s, mu(s))`` of a trained policy's critic and the critic's
   last hidden layer, for states ``(r, p)`` observed exactly as the env observes them
   (:meth:`VoxelSensor.sense` then :func:`~microbot_rl.nav.observation.build_observation`).
+  A policy with memory (``env.history = k > 0``) also reads the robot's recent motion:
+  :func:`trajectory_history` replays a rollout's positions and actions through the env's own
+  :class:`~microbot_rl.nav.observation.MotionHistory`; a state with no past (sampled, not
+  reached) reads what the env's robot reads at an episode's start, nothing remembered
+  (:func:`start_history`: zeros).
 - :class:`PathLengthField`: ``l_s``, the Dijkstra shortest free-path length to the target on
   the voxelised free space with the robot's clearance (:mod:`microbot_rl.control.planning`,
   the oracle's grid and :func:`~microbot_rl.control.planning.cost_to_go`).
@@ -29,7 +34,7 @@ from scipy import stats
 
 from microbot_rl.control.planning import PlanningGrid, cost_to_go
 from microbot_rl.errors import CheckpointError
-from microbot_rl.nav.observation import build_observation
+from microbot_rl.nav.observation import HISTORY_STEP, MotionHistory, build_observation, history_length
 from microbot_rl.nav.policy import LoadedPolicy
 from microbot_rl.world.scene import Scene
 
@@ -48,8 +53,66 @@ def discount_factor(policy_dir: str | Path) -> float:
     return float(gamma)
 
 
+def policy_memory(policy: LoadedPolicy) -> int:
+    """Control steps of motion a policy remembers (``k`` of its ``history`` key; 0: none)."""
+    return history_length(policy.model.observation_space)
+
+
+def start_history(policy: LoadedPolicy, pos: np.ndarray, ori: np.ndarray) -> np.ndarray | None:
+    """The ``history`` key of robots with no past, as the env's robot reads it on an episode's
+    first step (a fresh :class:`MotionHistory`: all zeros), ``(N, 5 k)``; None for a policy
+    without memory."""
+    k = policy_memory(policy)
+    if k == 0:
+        return None
+    history = MotionHistory(k, policy.physics.step_length)
+    history.reset(np.asarray(pos, dtype=np.float64).reshape(-1, 3))
+    return history.features(np.asarray(ori, dtype=np.float64).reshape(-1, 3))
+
+
+def trajectory_history(policy: LoadedPolicy, traj: np.ndarray, actions: np.ndarray, ori: np.ndarray) -> np.ndarray | None:
+    """The ``history`` key a policy with memory read at each step of a rollout before it acted,
+    ``(T, N, 5 k)``; None for a policy without memory.
+
+    Replays the rollout through a :class:`MotionHistory` exactly as the env and
+    :class:`~microbot_rl.control.learned.LearnedController` build it: fresh at step 0, then
+    before step ``t`` the displacement ``traj[t] - traj[t - 1]`` (in free steps ``v_sp t_c`` of
+    the policy's training physics) and the action that made it, clipped to ``[-1, 1]``, read
+    in the steering frame of the orientation at step ``t``.
+
+    :param traj: positions ``(T + 1, N, 3)`` (a), as :func:`~microbot_rl.control.rollout.rollout`
+        returns them
+    :param actions: the actions ``(T, N, 2)`` applied at each step (its ``record_actions``)
+    :param ori: the orientations ``(T, N, 3)`` the policy saw at each step (its
+        ``record_orientations``)
+    """
+    k = policy_memory(policy)
+    if k == 0:
+        return None
+    traj, actions, ori = (np.asarray(x, dtype=np.float64) for x in (traj, actions, ori))
+    n_steps, n = traj.shape[0] - 1, traj.shape[1]
+    if actions.shape != (n_steps, n, 2) or ori.shape != (n_steps, n, 3):
+        raise ValueError(
+            f"trajectory_history: positions {traj.shape}, actions {actions.shape} and orientations {ori.shape}"
+            " are not one rollout's (T + 1, N, 3), (T, N, 2) and (T, N, 3)"
+        )
+    history = MotionHistory(k, policy.physics.step_length)
+    history.reset(traj[0])
+    out = np.empty((n_steps, n, HISTORY_STEP * k), dtype=np.float32)
+    for t in range(n_steps):
+        if t > 0:
+            history.record(traj[t], np.clip(actions[t - 1], -1.0, 1.0))
+        out[t] = history.features(ori[t])
+    return out
+
+
 def state_values(
-    policy: LoadedPolicy, scene: Scene, pos: np.ndarray, ori: np.ndarray, target: np.ndarray
+    policy: LoadedPolicy,
+    scene: Scene,
+    pos: np.ndarray,
+    ori: np.ndarray,
+    target: np.ndarray,
+    history: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(V, hidden)`` of the states ``(pos, ori)`` with the target ``target``.
 
@@ -58,10 +121,22 @@ def state_values(
     critic's last hidden layer (the output of the ReLU before its final linear layer, fed with
     the features of ``s`` and ``mu(s)``): ``V`` is a linear readout of it, so it is the
     representation to embed when asking what the value is computed from.
+
+    :param history: for a policy with memory, each state's ``history`` key ``(N, 5 k)`` (a
+        rollout's: :func:`trajectory_history`); None: states with no past, which read what an
+        episode's first step reads (:func:`start_history`). A policy without memory takes none.
     """
     pos = np.asarray(pos, dtype=np.float64).reshape(-1, 3)
     ori = np.asarray(ori, dtype=np.float64).reshape(-1, 3)
     targets = np.broadcast_to(np.asarray(target, dtype=np.float64), pos.shape)
+    k = policy_memory(policy)
+    if history is None:
+        history = start_history(policy, pos, ori)
+    elif k == 0 or np.shape(history) != (len(pos), HISTORY_STEP * k):
+        raise ValueError(
+            f"state_values: a history of shape {np.shape(history)} for {len(pos)} states of a policy that "
+            f"remembers {k} steps (expected {'none' if k == 0 else (len(pos), HISTORY_STEP * k)})"
+        )
     model = policy.model
     critic = model.critic
     q_net = critic.q_networks[0]
@@ -70,6 +145,8 @@ def state_values(
         sl = slice(lo, lo + BATCH)
         voxels = policy.sensor.sense(scene.arrays, pos[sl], ori[sl])
         obs = build_observation(pos[sl], ori[sl], voxels, targets[sl])
+        if history is not None:
+            obs["history"] = np.asarray(history[sl], dtype=np.float32)
         # The action space is [-1, 1]^2, so predict's actions are the critic's scaled inputs.
         actions, _ = model.predict(obs, deterministic=True)
         obs_t, _ = model.obs_to_tensor(obs)

@@ -5,8 +5,10 @@ of steps. This study asks whether the policy's own critic knows. Each case runs 
 the low-level table's episodes (:func:`~microbot_rl.evaluation.lowlevel.lowlevel_episodes`
 with the same seeds as ``make eval-lowlevel``: map ``k`` with seed ``seed + k``, noise on) and
 records, every ``stride`` control steps from the start until arrival, the state's learned value
-``V = Q(s, mu(s))`` (:func:`~microbot_rl.evaluation.value.state_values`) and the discounted
-return the same policy then collected, ``G = -(1 - gamma^k) / (1 - gamma)`` with ``k`` the
+``V = Q(s, mu(s))`` (:func:`~microbot_rl.evaluation.value.state_values`; a policy with motion
+memory on the history it read in that state, the rollout's positions and actions replayed by
+:func:`~microbot_rl.evaluation.value.trajectory_history`) and the discounted return the same
+policy then collected, ``G = -(1 - gamma^k) / (1 - gamma)`` with ``k`` the
 penalised steps before its first arrival within the training reward's threshold (``env.task.
 arrival_threshold`` of the policy's config). A state is **held** if the robot came less than
 ``min_progress`` a closer to its target in the last ``window`` steps; every other state
@@ -40,7 +42,7 @@ from microbot_rl.errors import CheckpointError, ConfigError, check_int, check_ra
 from microbot_rl.evaluation.lowlevel import lowlevel_episodes
 from microbot_rl.evaluation.metrics import first_arrival
 from microbot_rl.evaluation.stats import mean_ci
-from microbot_rl.evaluation.value import discount_factor, state_values
+from microbot_rl.evaluation.value import discount_factor, state_values, trajectory_history
 from microbot_rl.experiments.cases import (
     case_record,
     case_records,
@@ -158,7 +160,7 @@ def compute_case(case: str, spec: HeldCase, cfg: DictConfig) -> bool:
                 scene = placed_map(w, cfg.paths.scene_dir)
                 seed = int(p.seed) + k  # the low-level table's seed of map k
                 starts, targets, start_ori = lowlevel_episodes(scene, int(p.n_episodes), tuple(p.distance), seed)
-                oris = []
+                oris, actions = [], []
                 traj = rollout(
                     LearnedController(policy),
                     scene,
@@ -170,11 +172,14 @@ def compute_case(case: str, spec: HeldCase, cfg: DictConfig) -> bool:
                     int(p.max_steps),
                     seed=seed,
                     record_orientations=oris,
+                    record_actions=actions,
                 )
                 arrival = first_arrival(traj, targets, threshold)
                 states = held_states(traj, targets, arrival, int(p.window), float(p.min_progress), int(p.stride))
                 r, t = states.robot.to_numpy(), states.step.to_numpy()
-                v, _ = state_values(policy, scene, traj[t, r], np.array(oris)[t, r], targets[r])
+                history = trajectory_history(policy, traj, actions, oris)
+                read = None if history is None else history[t, r]  # what a policy with memory read there
+                v, _ = state_values(policy, scene, traj[t, r], np.array(oris)[t, r], targets[r], read)
                 tables.append(states.assign(map_seed=w.seed, V=v, G=discounted_return(states.penalised_steps, gamma)))
             return {"states": pd.concat(tables, ignore_index=True)}
 
