@@ -151,12 +151,15 @@ figS5: $(STAMP) ## Fig. S5 (free-space lattice in a uniform flow, remapped and p
 figS6: $(STAMP) ## Fig. S6 (R50 vessel with RBCs in a uniform flow, remapped and plain, 5 maps) -> results/figS6/
 	$(call figure,figS6)
 
-.PHONY: fig5 held
+.PHONY: fig5 held fig5-candidates
 fig5: $(STAMP) ## Fig. 5 (t-SNE of the critic, V against the shortest-path V_est; toy and R50 10 %) -> results/fig5/
 	$(call figure,fig5)
 
 held: $(STAMP) ## the critic where robots are held behind cells (V against the return that followed) -> results/held/ (ablation rows: kept unless trained)
 	$(call figure,held)
+
+fig5-candidates: $(STAMP) ## Fig. 5's V against V_est for candidate policies, all states and behind RBCs -> results/fig5_candidates/ (ablation rows: kept unless trained)
+	$(call figure,fig5_candidates)
 
 .PHONY: network-example
 network-example: $(STAMP) ## the example vessel network file and its figure -> microbot_rl/data/networks/, results/networks/

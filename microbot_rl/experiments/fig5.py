@@ -18,7 +18,11 @@ Cases (:class:`Fig5Case`):
 For every state, ``V(s) = Q(s, mu(s))`` and the critic's last hidden layer come from
 :func:`~microbot_rl.evaluation.value.state_values` (observations built as the env builds them);
 ``l_s`` is the Dijkstra shortest free-path length on the robot-clearance planning grid, and
-``V_est = gamma^(l_s / (v_sp t_c))`` (:mod:`microbot_rl.evaluation.value`).
+``V_est = gamma^(l_s / (v_sp t_c))`` (:mod:`microbot_rl.evaluation.value`). The states are
+sampled, not reached: they have no past, so a policy with motion memory (``env.history > 0``)
+reads what the env's robot reads on an episode's first step, nothing remembered
+(:func:`~microbot_rl.evaluation.value.start_history`). A case may name its own ``policy``
+(default: the figure's ``policy_dir``); ``fig5_candidates`` does.
 
 **Orientation.** ``V`` depends on the heading, ``V_est`` does not (it counts the steps of a
 robot already pointing along the path). Both are reported: ``sampled`` (each state's own random
@@ -99,6 +103,7 @@ class Fig5Case:
     length: float = 100.0  # vessel length (a), kind: vessel
     rbc_fraction: float = 0.10  # kind: vessel
     map_seeds: list[int] = dataclasses.field(default_factory=list)  # kind: vessel
+    policy: str | None = None  # policy directory; None: the figure's policy_dir
 
 
 CASE = Fig5Case
@@ -142,8 +147,9 @@ def _check_params(p: DictConfig) -> None:
     check_range("params.grid.resolution", p.grid.resolution, 0.1, 5.0)
     check_range("params.grid.margin", p.grid.margin, 0.0, 50.0)
     check_range("params.grid.hard_margin", p.grid.hard_margin, 0.0, 5.0)
-    check_range("params.tsne.perplexity", p.tsne.perplexity, 2.0, 100.0)
-    check_int("params.tsne.max_iter", p.tsne.max_iter, 250)
+    if p.tsne is not None:
+        check_range("params.tsne.perplexity", p.tsne.perplexity, 2.0, 100.0)
+        check_int("params.tsne.max_iter", p.tsne.max_iter, 250)
 
 
 def _check_configurations(toy: DictConfig, scene: Scene, radius: float) -> np.ndarray:
@@ -164,6 +170,7 @@ def _check_configurations(toy: DictConfig, scene: Scene, radius: float) -> np.nd
 
 def compute_case(case: str, spec: Fig5Case, cfg: DictConfig) -> bool:
     p = cfg.params
+    policy_dir = spec.policy or cfg.policy_dir
 
     def prepare():
         _check_params(p)
@@ -176,13 +183,13 @@ def compute_case(case: str, spec: Fig5Case, cfg: DictConfig) -> bool:
             worlds = [WorldSpec(vessel, spec.rbc_fraction, int(s)) for s in spec.map_seeds]
         else:
             _check_configurations(p.toy, toy_scene(p.toy), float(p.sample_radius))
-        policy = load_policy(cfg.policy_dir)
-        gamma = discount_factor(cfg.policy_dir)
+        policy = load_policy(policy_dir)
+        gamma = discount_factor(policy_dir)
         record = case_record(
             spec,
             policy.physics,
             policy.sensor,
-            cfg.policy_dir,
+            policy_dir,
             worlds=[w.to_dict() for w in worlds],
             gamma=gamma,
             seed=int(p.seed),
@@ -285,6 +292,9 @@ def _toy(policy: LoadedPolicy, gamma: float, p: DictConfig) -> dict[str, pd.Data
     )
     configs.insert(0, "label", [str(c.label) for c in p.toy.configurations])
     configs.insert(0, "configuration", np.arange(1, len(configs) + 1))
+    tables = {"states": sampled, "configurations": configs, "slice": _slice(fields[0])}
+    if p.tsne is None:  # a table without the embedding (fig5_candidates)
+        return tables
     tsne = TSNE(
         n_components=2,
         perplexity=float(p.tsne.perplexity),
@@ -296,7 +306,7 @@ def _toy(policy: LoadedPolicy, gamma: float, p: DictConfig) -> dict[str, pd.Data
     emb = tsne.fit_transform(np.concatenate([hidden, conf_hidden]).astype(np.float64))
     sampled[["tsne_1", "tsne_2"]] = emb[: len(sampled)]
     configs[["tsne_1", "tsne_2"]] = emb[len(sampled) :]
-    return {"states": sampled, "configurations": configs, "slice": _slice(fields[0])}
+    return tables
 
 
 def _slice(field: PathLengthField) -> pd.DataFrame:
@@ -366,6 +376,23 @@ def _summarise(g: pd.DataFrame, rec: dict, measure: Callable[..., dict], columns
     return row
 
 
+def _n_orientations(orientation: str, rec: dict) -> int:
+    return 1 if orientation == "sampled" else int(rec["params"]["n_orientations"])
+
+
+def correlation_rows(g: pd.DataFrame, rec: dict) -> list[dict]:
+    """The correlations of the learned value with each estimate over the states ``g`` of one
+    case (its record ``rec``): a row per orientation treatment and estimate (``orientation``,
+    ``n_orientations``, ``estimate``, then :func:`value_correlations`' numbers)."""
+    rows = []
+    for orientation, value in zip(ORIENTATIONS, ("V", "V_best"), strict=True):
+        key = {"orientation": orientation, "n_orientations": _n_orientations(orientation, rec)}
+        for estimate, column in ESTIMATES.items():
+            corr = _summarise(g, rec, value_correlations, [value, column], CORRELATIONS)
+            rows.append({**key, "estimate": estimate, **corr})
+    return rows
+
+
 def _columns(names: tuple[str, ...]) -> list[str]:
     return [c for n in names for c in (n, f"{n}_ci_low", f"{n}_ci_high")]
 
@@ -388,17 +415,10 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
     rows, detours = [], []
     for case, g in states.groupby("case", sort=False) if len(states) else []:
         rec = records[case]
+        case_key = {"case": case, "kind": rec["spec"]["kind"]}
+        rows += [{**case_key, **row} for row in correlation_rows(g, rec)]
         for orientation, value in zip(ORIENTATIONS, ("V", "V_best"), strict=True):
-            n_orientations = 1 if orientation == "sampled" else rec["params"]["n_orientations"]
-            key = {
-                "case": case,
-                "kind": rec["spec"]["kind"],
-                "orientation": orientation,
-                "n_orientations": int(n_orientations),
-            }
-            for estimate, column in ESTIMATES.items():
-                corr = _summarise(g, rec, value_correlations, [value, column], CORRELATIONS)
-                rows.append({**key, "estimate": estimate, **corr})
+            key = {**case_key, "orientation": orientation, "n_orientations": _n_orientations(orientation, rec)}
             cost = _summarise(g, rec, detour_cost, [value, "l_free", "detour"], DETOUR)
             detours.append({**key, **cost})
     head = ["case", "kind", "orientation", "n_orientations"]
