@@ -28,3 +28,7 @@ cases:
   # more held replay (0.5, from vessels_robust_heldreplay) and the SAC run continued
   R50_f10_heldreplay2: {policy: "${paths.root}/results/ablation/vessels_robust_heldreplay2", radius: 50.0}
   R50_f10_sac_chain: {policy: "${paths.root}/results/ablation/vessels_robust_sac_chain", radius: 50.0}
+  # issue 20: the motion-memory runs (env.history = 4), valued on the history each state read
+  R50_f10_memory: {policy: "${paths.root}/results/ablation/vessels_robust_memory", radius: 50.0}
+  R50_f10_memory_seed1: {policy: "${paths.root}/results/ablation/vessels_robust_memory_seed1", radius: 50.0}
+  R50_f10_memory_still: {policy: "${paths.root}/results/ablation/vessels_robust_memory_still", radius: 50.0}
