@@ -32,3 +32,4 @@ cases:
   R50_f10_memory: {policy: "${paths.root}/results/ablation/vessels_robust_memory", radius: 50.0}
   R50_f10_memory_seed1: {policy: "${paths.root}/results/ablation/vessels_robust_memory_seed1", radius: 50.0}
   R50_f10_memory_still: {policy: "${paths.root}/results/ablation/vessels_robust_memory_still", radius: 50.0}
+  R50_f10_memory_still_seed1: {policy: "${paths.root}/results/ablation/vessels_robust_memory_still_seed1", radius: 50.0}
