@@ -16,14 +16,16 @@ _robust: &robust ${paths.root}/results/policies/vessels_robust
 _memory: &memory ${paths.root}/results/ablation/vessels_robust_memory
 _memory_seed1: &memory_seed1 ${paths.root}/results/ablation/vessels_robust_memory_seed1
 _memory_still: &memory_still ${paths.root}/results/ablation/vessels_robust_memory_still
+_memory_still_seed1: &memory_still_seed1 ${paths.root}/results/ablation/vessels_robust_memory_still_seed1
 candidate_cases:
   # the figure policy (its rows over all states are Fig. 5's), then the motion-memory runs
+  # (the second seeds' R50 cases are still to run: add {<<: *R50, policy: ...} for each)
   vessels_robust_toy: {kind: toy, policy: *robust}
   vessels_robust_R50_f10: {<<: *R50, policy: *robust}
   vessels_robust_memory_toy: {kind: toy, policy: *memory}
   vessels_robust_memory_R50_f10: {<<: *R50, policy: *memory}
   vessels_robust_memory_seed1_toy: {kind: toy, policy: *memory_seed1}
-  vessels_robust_memory_seed1_R50_f10: {<<: *R50, policy: *memory_seed1}
   vessels_robust_memory_still_toy: {kind: toy, policy: *memory_still}
   vessels_robust_memory_still_R50_f10: {<<: *R50, policy: *memory_still}
+  vessels_robust_memory_still_seed1_toy: {kind: toy, policy: *memory_still_seed1}
 cases: ${candidate_cases}   # replaces Fig. 5's own cases
