@@ -134,7 +134,8 @@ def test_the_full_figure_config_runs_every_network_flow_and_direction(tmp_path):
     specs = {n: parse_case(n, cfg.cases[n], fig_network.CASE) for n in cfg.cases}
     kinds = {(s.controller, s.policy_name(), s.rbc_fraction) for s in specs.values()}
     assert kinds == {(c, pol, h) for c, pol in fig_network_controllers() for h in (0.0, 0.1, 0.2)}
-    assert all(s.remap == (s.controller == "learned") for s in specs.values())
+    # the flow remap for the policies trained without flow; the network policy learnt the flow itself
+    assert all(s.remap == (s.controller == "learned" and s.learned != "network") for s in specs.values())
     worlds = {}
     for name, spec in specs.items():
         missing = fig_network.missing_policy(name, spec, cfg)

@@ -42,16 +42,16 @@ _h20: &h20 {rbc_fraction: 0.20, placement: packed}
 cases:
   oracle_h20: {<<: *h20, controller: oracle}
   learned_h20: {<<: *h20, remap: true}
-  network_h20: {<<: *h20, remap: true, learned: network}
+  network_h20: {<<: *h20, learned: network}   # trained in the flow: no remap, as trained
   nomemory_h20: {<<: *h20, remap: true, learned: no_memory}
   oracle_h10: {<<: *h10, controller: oracle}
   learned_h10: {<<: *h10, remap: true}
-  network_h10: {<<: *h10, remap: true, learned: network}
+  network_h10: {<<: *h10, learned: network}   # trained in the flow: no remap, as trained
   nomemory_h10: {<<: *h10, remap: true, learned: no_memory}
   direct_h20: {<<: *h20, controller: direct}
   oracle_h0: {<<: *h0, controller: oracle}
   learned_h0: {<<: *h0, remap: true}
-  network_h0: {<<: *h0, remap: true, learned: network}
+  network_h0: {<<: *h0, learned: network}   # trained in the flow: no remap, as trained
   nomemory_h0: {<<: *h0, remap: true, learned: no_memory}
   direct_h10: {<<: *h10, controller: direct}
   direct_h0: {<<: *h0, controller: direct}
