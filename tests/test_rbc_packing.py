@@ -197,6 +197,18 @@ def test_a_jammed_growth_names_the_fraction_it_reached():
         place_rbcs_packed(StraightVessel(12.0, 40.0), 0.3, seed=0, max_sweeps=20)
 
 
+@pytest.mark.slow
+def test_a_growth_that_jams_within_half_an_rbc_of_the_request_is_kept(rng, tmp_path):
+    """The network figure's tree of seed 3004 at 20 %: its last RBCs jam a few percent short of
+    their drawn scale, at a fraction already within half an RBC of the request."""
+    tree = dict(compose_cfg("reproduce", tmp_path, ["figure=fig_network"]).params.tree)
+    vessel = bifurcating_tree(seed=3004, **tree)
+    scene = place_rbcs_packed(vessel, 0.20, 3004)
+    assert scene.scales.min() >= SCALE_MIN
+    assert_fraction_met(vessel, scene.scales, 0.20)
+    assert_no_overlap(vessel, scene.centres, scene.axes, scene.scales, rng)
+
+
 def test_moving_rbcs_keep_a_packed_map_free_of_overlaps(rng):
     scene = place_rbcs_packed(StraightVessel(12.0, 40.0), 0.15, seed=4)
     motion = RBCMotion(scene, step=0.3, tilt=0.05, moves_per_step=40)

@@ -22,8 +22,10 @@ Lubachevsky-Stillinger compression:
 5. while ``lambda_min`` stalls, the few smallest RBCs try random poses elsewhere in the lumen
    at 2 % more than their scale (:data:`RELOCATE_AFTER`): a caged RBC may find a larger hole;
 6. it stops when every RBC has its full scale (the convergence criterion: exact, nothing is
-   left smaller), or raises :class:`PlacementError` when ``lambda_min`` grows by less than
-   1e-3 in :data:`STALL_SWEEPS` sweeps (the packing has jammed).
+   left smaller); when ``lambda_min`` grows by less than 1e-3 in :data:`STALL_SWEEPS` sweeps
+   (the packing has jammed) it stops too if the fraction is already within half a mean RBC of
+   the request (half the smallest RBC) and no RBC is below the population's smallest scale (the few jammed ones keep
+   the scale they reached), and raises :class:`PlacementError` otherwise.
 
 Why growth rather than inserting every RBC at full size and relaxing the overlaps away: a move
 is accepted only if the RBC overlaps nothing, so the state is overlap-free after every move,
@@ -67,6 +69,7 @@ from microbot_rl.world.rbc import (
     RIM_RADIUS,
     RIM_SLOPE,
     SCALE_MAX,
+    SCALE_MIN,
     bounding_radius,
     random_axes,
     rbc_contains,
@@ -342,6 +345,14 @@ def _fraction(vessel: Vessel, scales: np.ndarray) -> float:
     return float(np.sum(rbc_volume(scales)) / vessel.volume())
 
 
+def _settled(vessel: Vessel, fraction: float, scales: np.ndarray) -> bool:
+    """Whether a jammed packing already meets the request: its fraction within half the smallest
+    RBC of ``fraction`` and every RBC, the few still short of their drawn scale included, no
+    smaller than the population's smallest scale (:data:`~microbot_rl.world.rbc.SCALE_MIN`)."""
+    half_rbc = 0.5 * float(rbc_volume(SCALE_MIN)) / vessel.volume()
+    return abs(_fraction(vessel, scales) - fraction) <= half_rbc and float(scales.min()) >= SCALE_MIN
+
+
 def pack_rbc_arrays(
     vessel: Vessel,
     fraction: float,
@@ -377,6 +388,9 @@ def pack_rbc_arrays(
     while n and (lam := float(np.min(rbcs[:, 6] / full))) < 1.0:
         if sweeps >= max_sweeps or stalled >= STALL_SWEEPS:
             reached = _fraction(vessel, rbcs[:, 6])
+            if stalled >= STALL_SWEEPS and _settled(vessel, fraction, rbcs[:, 6]):
+                full = rbcs[:, 6].copy()  # the jammed few keep the scale they reached
+                break
             why = f"{max_sweeps} sweeps ran out" if sweeps >= max_sweeps else f"the growth jammed for {STALL_SWEEPS} sweeps"
             raise PlacementError(
                 f"world.rbc_fraction = {fraction} cannot be reached in {vessel!r} with seed {seed} by "
