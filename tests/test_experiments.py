@@ -138,10 +138,11 @@ def test_each_figure_uses_its_own_policy():
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
         dirs = {
             f: compose("reproduce", overrides=[f"figure={f}"])._get_node("policy_dir")._value()
-            for f in ("fig2", "fig3", "fig4")
+            for f in ("fig2", "fig3", "fig4", "fig5")
         }
     assert dirs["fig2"].endswith("results/policies/freespace")
-    assert dirs["fig3"] == dirs["fig4"] and dirs["fig3"].endswith("vessels_robust")
+    assert dirs["fig3"] == dirs["fig4"] and dirs["fig3"].endswith("vessels_robust_memory_still")
+    assert dirs["fig5"].endswith("results/policies/vessels_robust")  # the memoryless critic, as the paper's
 
 
 def test_a_failing_case_keeps_the_others_and_is_reported(tmp_path, smoke_policy):

@@ -5,6 +5,9 @@
 # correlations; the same correlations on placed figure maps.
 figure_name: fig5
 figure_module: microbot_rl.experiments.fig5
+# The memoryless critic, as the paper's: Fig. 5 samples states without a past, where the figure
+# policy's motion memory would read an empty history (its own rows: make fig5-candidates).
+policy_dir: ${paths.root}/results/policies/vessels_robust
 params:
   seed: 3000           # state positions, headings, t-SNE and bootstrap (map k of a vessel case: seed + k)
   n_states: 2000       # free states (r, p) a world
