@@ -12,7 +12,7 @@ stage: all           # compute | aggregate | plot | all
 case: null           # one case of the figure (a multirun sweeps them); null = every case
 reuse: true          # keep a finished case whose inputs, code version and files are unchanged (false: recompute)
 out_dir: ${paths.root}/results/${figure_name}
-policy_dir: ${paths.root}/results/policies/vessels_robust_memory_still   # the vessel policy of Figs. 3-5 (best on validation maps)
+policy_dir: ${paths.root}/results/policies/vessels_robust_memory_still   # the vessel policy of Figs. 3, 4, S6 and the movies (best on validation maps)
 
 physics:
   noise: true        # every evaluation runs with Brownian noise
