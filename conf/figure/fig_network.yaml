@@ -32,7 +32,7 @@ params:
   reference_dir: ${paths.scene_dir}/time_optimal   # cache of the time-optimal references
   policy_root: ${paths.root}/results/policies
   learned_policies:    # name -> directory under policy_root; the first is the phase diagram's
-    zero_shot: vessels_robust_memory_still   # the figure policy of Figs. 3-5 (motion memory), zero-shot
+    zero_shot: vessels_robust_memory_still   # the figure policy of Figs. 3, 4 (motion memory), zero-shot
     no_memory: vessels_robust    # its parent without motion memory, zero-shot: does memory help against flow?
     network: vessels_network     # vessels_robust fine-tuned in networks with flow (experiment=vessels_network)
   example: {mean_flow: 0.5, direction: downstream}   # the delivery the movie and the 3-D view replay
