@@ -121,7 +121,8 @@ def test_the_shipped_figure_policy_succeeds_in_the_registered_default_env_as_in_
     authors' mixture, 100 steps, arrival within 3 a, noise on), 80 episodes (reset seeds
     1000-1079): its arrivals are no fewer than ``results/lowlevel/metrics.csv`` predicts for the
     mixture's maps (binomial, one-sided at 0.1 %)."""
-    figure_policy = Path(OmegaConf.load(ROOT / "conf" / "reproduce.yaml").policy_dir.replace("${paths.root}", str(ROOT)))
+    policy_dir = OmegaConf.load(ROOT / "conf" / "reproduce.yaml")._get_node("policy_dir")._value()
+    figure_policy = Path(policy_dir.replace("${paths.root}", str(ROOT)))
     table = pd.read_csv(ROOT / SHIPPED_TABLE).query(f"policy == '{figure_policy.name}'").set_index("world")
     policy = load_policy(figure_policy, device="cpu")
     seeds = range(1000, 1080)

@@ -42,15 +42,23 @@ LOADERS = {"ddpg": DDPG, "td3": TD3, "sac": SAC}
 CHROMIUM = Path("/usr/bin/chromium")
 
 
-def observations(sensor, n: int = 16, seed: int = 3000) -> dict[str, np.ndarray]:
-    """``n`` observations in free space, starts and targets spread over 5-40 a."""
+def observations(sensor, n: int = 16, seed: int = 3000, policy=None) -> dict[str, np.ndarray]:
+    """``n`` observations in free space, starts and targets spread over 5-40 a; for a
+    ``policy`` with motion memory, a few random last steps in its history."""
     from microbot_rl.evaluation.lowlevel import sample_starts_targets
+    from microbot_rl.nav.observation import MotionHistory
 
     rng = np.random.default_rng(seed)
     scene = Scene(FreeSpace())
     pos, targets = sample_starts_targets(scene, n, (5.0, 40.0), rng)
     ori = random_axes(rng, n)
-    return build_observation(pos, ori, sensor.sense(scene.arrays, pos, ori), targets)
+    history = None
+    if policy is not None and policy.history:
+        history = MotionHistory(policy.history, policy.physics.step_length)
+        history.reset(pos)
+        for _ in range(policy.history):
+            history.record(pos + rng.normal(scale=0.5, size=pos.shape), rng.uniform(-1, 1, (n, 2)))
+    return build_observation(pos, ori, sensor.sense(scene.arrays, pos, ori), targets, history)
 
 
 def algo_of(policy_dir: Path) -> str:
@@ -101,7 +109,7 @@ def test_exported_model_zip_opens_with_its_algorithm_and_acts_as_the_shipped_wei
     zipped = export_model(policy_dir, tmp_path)
     model = LOADERS[algo_of(policy_dir)].load(zipped, device="cpu")
     policy = load_policy(policy_dir, device="cpu")
-    obs = observations(policy.sensor)
+    obs = observations(policy.sensor, policy=policy)
     np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], policy.predict(obs, deterministic=True)[0])
     summary = json.loads((policy_dir / "summary.json").read_text())
     assert model.num_timesteps == summary["total_timesteps"]

@@ -288,6 +288,8 @@ def test_shipped_policies_are_one_weights_format_and_nothing_pickled():
         "freespace",
         "vessels_finetune",
         "vessels_robust",
+        "vessels_robust_memory_still",
+        "vessels_network",
         "vessels_robust_td3",
         "vessels_robust_sac",
     }
@@ -301,7 +303,7 @@ def test_shipped_policies_are_one_weights_format_and_nothing_pickled():
 @pytest.mark.parametrize("policy_dir", POLICIES, ids=lambda p: p.name)
 def test_shipped_policy_gives_a_finite_deterministic_bounded_action(policy_dir: Path):
     from microbot_rl.evaluation.lowlevel import sample_starts_targets
-    from microbot_rl.nav.observation import build_observation
+    from microbot_rl.nav.observation import MotionHistory, build_observation
     from microbot_rl.nav.policy import load_policy
     from microbot_rl.world.rbc import random_axes
     from microbot_rl.world.scene import Scene
@@ -314,7 +316,13 @@ def test_shipped_policy_gives_a_finite_deterministic_bounded_action(policy_dir: 
     n = 32
     pos, targets = sample_starts_targets(scene, n, (5.0, 40.0), rng)
     ori = random_axes(rng, n)
-    obs = build_observation(pos, ori, pol.sensor.sense(scene.arrays, pos, ori), targets)
+    history = None
+    if pol.history:  # a policy with motion memory reads its last steps: a few random ones here
+        history = MotionHistory(pol.history, pol.physics.step_length)
+        history.reset(pos)
+        for _ in range(pol.history):
+            history.record(pos + rng.normal(scale=0.5, size=pos.shape), rng.uniform(-1, 1, (n, 2)))
+    obs = build_observation(pos, ori, pol.sensor.sense(scene.arrays, pos, ori), targets, history)
     action, _ = pol.predict(obs, deterministic=True)
     assert action.shape == (n, 2) and np.isfinite(action).all()
     assert np.abs(action).max() <= 1.0

@@ -56,5 +56,5 @@ def test_the_page_heads_the_low_level_rows_of_the_figure_policy():
 
     from microbot_rl.experiments.results_page import FIGURE_POLICY
 
-    policy_dir = OmegaConf.load(ROOT / "conf" / "reproduce.yaml").policy_dir
+    policy_dir = OmegaConf.load(ROOT / "conf" / "reproduce.yaml")._get_node("policy_dir")._value()
     assert policy_dir.rsplit("/", 1)[-1] == FIGURE_POLICY
