@@ -58,3 +58,33 @@ def test_the_page_heads_the_low_level_rows_of_the_figure_policy():
 
     policy_dir = OmegaConf.load(ROOT / "conf" / "reproduce.yaml")._get_node("policy_dir")._value()
     assert policy_dir.rsplit("/", 1)[-1] == FIGURE_POLICY
+
+
+def _interval(row: pd.Series, metric: str, digits: int) -> str:
+    return f"{row[metric]:.{digits}f} [{row[f'{metric}_ci_low']:.{digits}f}, {row[f'{metric}_ci_high']:.{digits}f}]"
+
+
+def test_the_critic_sections_show_the_tables_numbers_and_the_target_follows_the_table(tmp_path: Path):
+    page = results_page(ROOT / "results")
+    held = pd.read_csv(ROOT / "results/held/metrics.csv").iloc[0]
+    cells = [_interval(held, m, 2) for m in ("held_fraction", "V_held", "G_held", "optimism_held")]
+    assert f"| {held.case} | `{held.policy}` | {' | '.join(cells)} |" in page
+    fig5 = pd.read_csv(ROOT / "results/fig5_candidates/metrics.csv")
+    shown = fig5[(fig5.orientation == "sampled") & (fig5.estimate == "shortest_path") & (fig5.kind == "vessel")]
+    policy = shown.policy.iloc[-1]
+    all_states, behind = (shown[(shown.policy == policy) & (shown.states == s)].iloc[0] for s in ("all", "behind_rbcs"))
+    assert f"| `{policy}` | vessel | {_interval(all_states, 'spearman', 3)} | {_interval(behind, 'spearman', 3)} |" in page
+    meets = shown[(shown.states == "behind_rbcs") & (shown.spearman >= 0.7)]
+    assert ("no candidate meets it yet" in page) == meets.empty
+
+    # One candidate lifted over the target behind RBCs is named; a missing table names its make target.
+    shutil.copytree(
+        ROOT / "results", tmp_path, dirs_exist_ok=True, ignore=shutil.ignore_patterns("policies", "movies", "*.png")
+    )
+    lifted = (fig5.policy == policy) & (fig5.kind == "vessel") & (fig5.states == "behind_rbcs")
+    fig5.loc[lifted & (fig5.orientation == "sampled") & (fig5.estimate == "shortest_path"), "spearman"] = 0.95
+    fig5.to_csv(tmp_path / "fig5_candidates/metrics.csv", index=False)
+    (tmp_path / "held/metrics.csv").unlink()
+    page = results_page(tmp_path)
+    assert f"among the states behind RBCs: met by `{policy}` (vessel)." in page
+    assert "once `make held` has written `results/held/metrics.csv`" in page

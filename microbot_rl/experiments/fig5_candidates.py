@@ -35,6 +35,7 @@ from microbot_rl.errors import CheckpointError
 from microbot_rl.experiments import fig5
 from microbot_rl.experiments.cases import case_records, finished_cases, write_metrics
 from microbot_rl.experiments.plot_style import plt, save_figure
+from microbot_rl.experiments.results_page import CRITIC_TARGET
 from microbot_rl.nav.policy import has_weights, missing_weights
 
 CASE = fig5.Fig5Case
@@ -108,7 +109,8 @@ def aggregate(cfg: DictConfig) -> pd.DataFrame:
 
 def plot(cfg: DictConfig) -> None:
     """Spearman(V, V_est) of each candidate, all states and behind RBCs, one panel per world
-    (sampled headings, the shortest-path estimate), with the issue's 0.7 among those behind."""
+    (sampled headings, the shortest-path estimate), with the issue's target among those behind
+    (:data:`~microbot_rl.experiments.results_page.CRITIC_TARGET`)."""
     out = Path(cfg.out_dir)
     metrics = pd.read_csv(out / "metrics.csv")
     shown = metrics[(metrics.orientation == "sampled") & (metrics.estimate == "shortest_path")]
@@ -124,7 +126,7 @@ def plot(cfg: DictConfig) -> None:
             err = np.abs(np.stack([m - part.spearman_ci_low, part.spearman_ci_high - m]))
             label = "all states" if name == "all" else "behind RBCs"
             ax.bar(x + (j - 0.5) * 0.38, m, 0.38, yerr=np.nan_to_num(err), capsize=3, color=colour, label=label)
-        ax.axhline(0.7, color="C3", ls="--", lw=0.8, label="target behind RBCs (0.7)")
+        ax.axhline(CRITIC_TARGET, color="C3", ls="--", lw=0.8, label=f"target behind RBCs ({CRITIC_TARGET:g})")
         ax.set_xticks(x, [p.removeprefix("vessels_") for p in policies], fontsize=7, rotation=20)
         world = "toy environment" if kind == "toy" else "R50 10 %, mean over maps"
         ax.set(ylim=(0, 1), ylabel="Spearman(V, V_est)", title=f"{world} (95 % CI)")

@@ -311,6 +311,16 @@ HEADLINES: tuple[Headline, ...] = (
 NOT_RUN = "not run yet"
 
 
+def _make_target(table: str) -> str:
+    """The make target that writes ``table`` (a path under the results root): its folder, dashed."""
+    return f"make {table.split('/')[0].replace('_', '-')}"
+
+
+def _missing(table: str, what: str) -> list[str]:
+    """What an optional section says before its table exists: the target that writes it."""
+    return [f"{what} appears here once `{_make_target(table)}` has written `results/{table}`.", ""]
+
+
 def _select(table: pd.DataFrame, where: str, name: str) -> pd.DataFrame:
     rows = table
     for pair in filter(None, where.split(";")):
@@ -329,7 +339,7 @@ def measured(h: Headline, root: Path) -> tuple[str, str]:
     """``(ours, replicates)`` of headline ``h`` from its table under ``root``: the mean with its
     95 % interval, and what the interval is over (maps x robots, repeats, states)."""
     if h.optional and not (root / h.table).is_file():
-        return NOT_RUN, f"`make {h.table.split('/')[0].replace('_', '-')}`"
+        return NOT_RUN, f"`{_make_target(h.table)}`"
     table = pd.read_csv(root / h.table)
     rows = _select(table, h.where, h.table)
     if h.count:
@@ -478,6 +488,8 @@ def results_page(root: Path, headlines: tuple[Headline, ...] = HEADLINES) -> str
         if section == NETWORK_SECTION:
             lines += _phase_diagram(root)
     lines += _selection(root)
+    lines += _held(root)
+    lines += _fig5_candidates(root)
     lines += _timings(root)
     return "\n".join(lines) + "\n"
 
@@ -496,7 +508,7 @@ def _phase_diagram(root: Path) -> list[str]:
     networks) over mean flow and hematocrit, one table per direction; nothing before the run."""
     path = root / NET
     if not path.is_file():
-        return ["The phase diagram appears here once `make fig-network` has written `results/fig_network/metrics.csv`.", ""]
+        return _missing(NET, "The phase diagram")
     table = pd.read_csv(path)
     learned = table[(table.controller == "learned") & (table.policy == NETWORK_POLICY)]
     lines = [
@@ -527,14 +539,8 @@ def _selection(root: Path) -> list[str]:
     table = pd.read_csv(path)
     rows = []
     for _, r in table.iterrows():
-        cells = [f"`{r.policy}`", str(r.world)]
-        for metric in ("success_fraction", "steps_over_optimal", "median_steps_over_optimal", "slow_fraction"):
-            value = _number(r[metric], 3)
-            if f"{metric}_ci_low" in r and not pd.isna(r[f"{metric}_ci_low"]):
-                value += f" [{_number(r[f'{metric}_ci_low'], 3)}, {_number(r[f'{metric}_ci_high'], 3)}]"
-            cells.append(value)
-        cells.append(_replicates(r))
-        rows.append(cells)
+        metrics = ("success_fraction", "steps_over_optimal", "median_steps_over_optimal", "slow_fraction")
+        rows.append([f"`{r.policy}`", str(r.world), *(_with_ci(r, m, 3) for m in metrics), _replicates(r)])
     header = ["policy", "world", "success", "steps / optimal", "median steps / optimal", "slow share", "over"]
     intro = (
         "Model selection reads these rows only (`make validate`, validation maps 2001-2004, Brownian noise on "
@@ -551,6 +557,71 @@ def _selection(root: Path) -> list[str]:
         f"Source: `{VALIDATION}`.",
         "",
     ]
+
+
+#: The critic where robots are held behind RBCs (``make held``): V against the return that followed.
+HELD = "held/metrics.csv"
+
+
+def _held(root: Path) -> list[str]:
+    """Every row of the held-critic table: per case and policy, the share of states in which the
+    robot is held behind RBCs, the critic's value there, the return that followed, and the optimism."""
+    lines = ["## The critic where robots are held (make held)", ""]
+    path = root / HELD
+    if not path.is_file():
+        return lines + _missing(HELD, "This table")
+    table = pd.read_csv(path)
+    metrics = ("held_fraction", "V_held", "G_held", "optimism_held")
+    rows = [[str(r.case), f"`{r.policy}`", *(_with_ci(r, m, 2) for m in metrics), _replicates(r)] for _, r in table.iterrows()]
+    intro = (
+        "A state is *held* when the robot came almost no closer to its target over the last steps (pressed against "
+        "RBCs). V is the policy's critic, Q(s, mu(s)), in the held states; G the discounted return the policy then "
+        "collected (an upper bound for a robot that never arrived); V − G > 0 is optimism: the critic expects more "
+        "than the robot gets. Low-level test maps, noise on."
+    )
+    header = ["case", "policy", "held share", "V held", "G held", "optimism V − G", "over"]
+    return [*lines, intro, "", *_md_table(header, rows), "", f"Source: `{HELD}`.", ""]
+
+
+#: Fig. 5's measure for candidate policies (``make fig5-candidates``): Spearman(V, V_est).
+FIG5_CANDIDATES = "fig5_candidates/metrics.csv"
+#: Issue 20's target for the critic: Spearman(V, V_est) at least this among states behind RBCs (also
+#: the line of ``fig5_candidates.png``).
+CRITIC_TARGET = 0.7
+
+
+def _fig5_candidates(root: Path) -> list[str]:
+    """Fig. 5's Spearman(V, V_est) per candidate policy and kind of world (sampled headings, the
+    shortest-path estimate), over all states and over the states behind RBCs, with the issue's target."""
+    lines = ["## Fig. 5's measure per candidate (make fig5-candidates)", ""]
+    path = root / FIG5_CANDIDATES
+    if not path.is_file():
+        return lines + _missing(FIG5_CANDIDATES, "This table")
+    table = _select(pd.read_csv(path), "orientation=sampled;estimate=shortest_path", FIG5_CANDIDATES)
+    rows, meet = [], []
+    for (policy, kind), group in table.groupby(["policy", "kind"], sort=False):
+        by_states = {str(r.states): r for _, r in group.iterrows()}
+        behind = by_states.get("behind_rbcs")
+        rows.append(
+            [
+                f"`{policy}`",
+                str(kind),
+                *(_with_ci(by_states[s], "spearman", 3) if s in by_states else "—" for s in ("all", "behind_rbcs")),
+                "—" if behind is None else f"{_replicates(behind)}; {behind.interval}",
+            ]
+        )
+        if behind is not None and behind.spearman >= CRITIC_TARGET:
+            meet.append(f"`{policy}` ({kind})")
+    intro = (
+        "Spearman rank correlation between the critic's value V and the estimate V_est from the shortest path "
+        "around RBCs (headings sampled), with its 95 % interval; *behind RBCs* keeps the states where the RBCs force "
+        "a detour (Fig. 5C). The toy's interval is a bootstrap over its states, a vessel's a t-interval over maps."
+    )
+    target = f"The issue's target is Spearman ≥ {CRITIC_TARGET:g} among the states behind RBCs: " + (
+        f"met by {', '.join(meet)}." if meet else "no candidate meets it yet."
+    )
+    header = ["policy", "kind", "Spearman, all states", "Spearman, behind RBCs", "behind RBCs: over"]
+    return [*lines, intro, "", *_md_table(header, rows), "", target, "", f"Source: `{FIG5_CANDIDATES}`.", ""]
 
 
 def readme_summary(root: Path, headlines: tuple[Headline, ...] = HEADLINES) -> str:
