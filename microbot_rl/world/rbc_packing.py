@@ -42,7 +42,7 @@ lumen, so two RBCs with disjoint voxels cannot overlap, exactly. Here the grid h
 owner (``uint16``: 0 free, ``j + 1`` RBC ``j``, :data:`WALL` outside the lumen), so a trial needs
 no clearing; a trial reads each voxel column once, branch-free, and runs the shape test only in
 columns that meet another owner; the shape test is ``rbc_contains``'s without its square root,
-widened by :data:`_SHAPE_MARGIN` (1e-9 a) so that rounding can only add voxels. The wall is
+widened by ``_SHAPE_MARGIN`` (1e-9 a) so that rounding can only add voxels. The wall is
 read once through :meth:`Vessel.outside` (:func:`wall_labels`: voxel by voxel only near the
 wall), so any :class:`Vessel` (a network included) works through its generic API (``outside``,
 ``sample_inside``, ``volume``, ``bounds``, ``slope``). The final RBCs are disjoint on a fresh
