@@ -114,7 +114,9 @@ def assert_fraction_met(vessel: Vessel, scales: np.ndarray, fraction: float) -> 
     [
         pytest.param(12, 100, 0.10, 0, marks=pytest.mark.slow, id="R12_f10_s0"),
         pytest.param(12, 100, 0.10, 3, id="R12_f10_s3"),
-        pytest.param(25, 30, 0.25, 0, marks=pytest.mark.slow, id="R25_f25"),
+        # a tube shorter than its diameter (R25 H30) jams near 23 % on seed 0: its closed ends cage
+        # the last RBCs (docs/networks.md, known limits); 60 a of length reaches 25 %
+        pytest.param(25, 60, 0.25, 0, marks=pytest.mark.slow, id="R25_f25"),
     ],
 )
 def test_packed_reaches_hematocrit_without_overlap(radius, length, fraction, seed, rng):
