@@ -40,6 +40,19 @@ def relative_to_repo(path: str | os.PathLike) -> str:
         return str(path)
 
 
+def repo_relative_paths(node: Any) -> Any:
+    """``node`` (nested dicts and lists of a record) with every absolute path inside the
+    repository written relative to its root (:func:`relative_to_repo`), so a record names no
+    machine path; any other value is unchanged."""
+    if isinstance(node, dict):
+        return {k: repo_relative_paths(v) for k, v in node.items()}
+    if isinstance(node, list | tuple):
+        return [repo_relative_paths(v) for v in node]
+    if isinstance(node, str) and os.path.isabs(node):
+        return relative_to_repo(node)
+    return node
+
+
 def resolve_repo_path(path: str | os.PathLike) -> Path:
     """Inverse of :func:`relative_to_repo`: a relative path is taken from the repository root."""
     p = Path(path)

@@ -91,3 +91,23 @@ def test_a_case_is_reused_only_while_its_inputs_code_and_files_are_unchanged(tmp
     assert not (tmp_path / "cases" / "c.failed").exists()
     done = json.loads((tmp_path / "cases" / "c.done").read_text())
     assert done["tables"] == ["traj"] and set(done["files"]) == {"c.json", "c.traj.csv"}
+
+
+def test_a_case_record_names_paths_inside_the_repository_relative_to_its_root(tmp_path):
+    """A figure's params may hold resolved paths (``${paths.root}/...``): its record, which
+    sits beside committed results, names no machine path, and is still reused."""
+    import pandas as pd
+
+    from microbot_rl.experiments import cases
+
+    inside, outside = str(ROOT / "results" / "policies"), "/elsewhere/data"
+    record = {"params": {"policy_root": inside, "dirs": [inside, outside], "n": 2}, "provenance": {}}
+    runs = []
+
+    def prepare():
+        return dict(record), lambda: runs.append(1) or {"traj": pd.DataFrame({"x": [0]})}
+
+    assert cases.run_case(tmp_path, "c", prepare)
+    saved = json.loads((tmp_path / "cases" / "c.json").read_text())["params"]
+    assert saved == {"policy_root": "results/policies", "dirs": ["results/policies", outside], "n": 2}
+    assert cases.run_case(tmp_path, "c", prepare) and runs == [1]  # the relative record is reused

@@ -36,7 +36,7 @@ from microbot_rl.errors import ConfigError
 from microbot_rl.evaluation.stats import mean_ci
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.policy import LoadedPolicy, load_policy, weights_file
-from microbot_rl.provenance import file_hash, library_versions, provenance, relative_to_repo, source_hash
+from microbot_rl.provenance import file_hash, library_versions, provenance, relative_to_repo, repo_relative_paths, source_hash
 from microbot_rl.world.paths import PolylinePath
 from microbot_rl.world.rbc_motion import STILL, RBCMotionParams
 from microbot_rl.world.robot import RobotParams
@@ -222,6 +222,8 @@ def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callabl
 
     :param reuse: keep a finished case whose record equals this one (inputs, code and library
         versions; not its provenance) and whose files all have their recorded hashes
+
+    Paths inside the repository are recorded relative to its root (no machine path).
     """
     cases = Path(out_dir) / "cases"
     cases.mkdir(parents=True, exist_ok=True)
@@ -229,7 +231,7 @@ def run_case(out_dir: Path, case: str, prepare: Callable[[], tuple[dict, Callabl
         record, compute = prepare()
     except Exception as e:
         return _failed(cases, case, e)
-    record = {**record, "code_version": source_hash(), "library_versions": library_versions()}
+    record = repo_relative_paths({**record, "code_version": source_hash(), "library_versions": library_versions()})
     if reuse and _reusable(cases, case, record):
         print(f"case {case}: reused (same inputs, code and files as {cases / case}.json)")
         return True

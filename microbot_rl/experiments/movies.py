@@ -71,7 +71,7 @@ from microbot_rl.nav.render import (
     move_points,
     style_panel,
 )
-from microbot_rl.provenance import file_hash, provenance, relative_to_repo
+from microbot_rl.provenance import file_hash, provenance
 from microbot_rl.world.maps import make_scene
 from microbot_rl.world.rbc import rbcs_contain
 from microbot_rl.world.scene import ROBOT_RADIUS, Scene
@@ -430,8 +430,6 @@ def compute_case(case: str, spec: MovieCase, cfg: DictConfig) -> bool:
             "params": OmegaConf.to_container(p, resolve=True),
             "provenance": provenance(),
         }
-        for k in ("data_dir", "figure_dir"):
-            record["params"][k] = relative_to_repo(record["params"][k])
         # the saved trajectories it replays, so a rerun of their figure is never reused past
         record["sources"] = {spec.source: file_hash(Path(p.data_dir) / spec.source / "plot_data" / "trajectories.csv")}
 
