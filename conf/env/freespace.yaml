@@ -12,4 +12,5 @@ task:
   blocked_fraction: 0.0    # share of targets behind a cell (the straight line passes through one)
 max_episode_steps: 100
 history: 0               # control steps of motion memory in the observation (0: none, the paper's)
+critic_sensor: null      # an asymmetric critic's own, larger sensor (conf/sensor keys); the actor never reads it
 render_mode: null        # rgb_array: env.render() returns a frame (RecordVideo)

@@ -22,6 +22,7 @@ max_episode_steps: 100
 render_mode: null        # rgb_array: env.render() returns a frame (RecordVideo)
 scene_dir: ${paths.scene_dir}
 history: 0               # control steps of motion memory in the observation (0: none, the paper's)
+critic_sensor: null      # an asymmetric critic's own, larger sensor (conf/sensor keys); the actor never reads it
 rbc_motion: ${world.rbc_motion}   # still unless world/rbc_motion=brownian
 flow: ${world.flow}      # the flow of every map without its own (env.maps.<name>.flow: world.flow's keys)
 flow_scale: [1.0, 1.0]   # each episode's flow is its map's times a factor uniform in this range

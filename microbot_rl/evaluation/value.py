@@ -120,7 +120,8 @@ def state_values(
     has one; TD3's actor follows the first of its two). ``hidden`` ``(N, width)`` is that
     critic's last hidden layer (the output of the ReLU before its final linear layer, fed with
     the features of ``s`` and ``mu(s)``): ``V`` is a linear readout of it, so it is the
-    representation to embed when asking what the value is computed from.
+    representation to embed when asking what the value is computed from. An asymmetric
+    critic reads its own cube of each state too (``policy.critic_sensor``).
 
     :param history: for a policy with memory, each state's ``history`` key ``(N, 5 k)`` (a
         rollout's: :func:`trajectory_history`); None: states with no past, which read what an
@@ -144,7 +145,8 @@ def state_values(
     for lo in range(0, len(pos), BATCH):
         sl = slice(lo, lo + BATCH)
         voxels = policy.sensor.sense(scene.arrays, pos[sl], ori[sl])
-        obs = build_observation(pos[sl], ori[sl], voxels, targets[sl])
+        cube = None if policy.critic_sensor is None else policy.critic_sensor.sense(scene.arrays, pos[sl], ori[sl])
+        obs = build_observation(pos[sl], ori[sl], voxels, targets[sl], critic_voxels=cube)
         if history is not None:
             obs["history"] = np.asarray(history[sl], dtype=np.float32)
         # The action space is [-1, 1]^2, so predict's actions are the critic's scaled inputs.

@@ -16,13 +16,14 @@ from stable_baselines3.common.noise import VectorizedActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from microbot_rl.errors import CheckpointError
-from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, uses_action_noise
+from microbot_rl.nav.algorithms import algorithm_class, algorithm_kwargs, policy_class, uses_action_noise
 from microbot_rl.nav.policy import WEIGHTS, check_weights, policy_kwargs, weights_file
 from microbot_rl.nav.replay import NStepHerReplayBuffer
 
 
 def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
-    """A fresh agent (``algo.name``: DDPG, TD3 or SAC) with HER, as configured."""
+    """A fresh agent (``algo.name``: DDPG, TD3 or SAC) with HER, as configured (an
+    asymmetric critic with ``env.critic_sensor``)."""
     a = OmegaConf.to_container(cfg.algo, resolve=True)
     name = a.get("name", "ddpg")
     noise = None
@@ -30,13 +31,15 @@ def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
         noise = instantiate(cfg.algo.noise, seed=cfg.seed)
         if env.num_envs > 1:
             noise = VectorizedActionNoise(noise, env.num_envs)
+    kwargs = policy_kwargs(cfg)
+    asymmetric = kwargs["features_extractor_kwargs"]["critic_sensor_size"] > 0
     return algorithm_class(name)(
-        "MultiInputPolicy",
+        policy_class(name, asymmetric) if asymmetric else "MultiInputPolicy",
         env,
         action_noise=noise,
         replay_buffer_class=NStepHerReplayBuffer,
         replay_buffer_kwargs={**a["her"], "gamma": a.get("gamma", 0.99)},
-        policy_kwargs=policy_kwargs(cfg),
+        policy_kwargs=kwargs,
         seed=cfg.seed,
         device=cfg.get("device", "auto"),
         **algorithm_kwargs(a),
@@ -70,10 +73,11 @@ def init_weights(model: OffPolicyAlgorithm, policy_path: Path, algo_name: str) -
 def widened_state(target: dict[str, torch.Tensor], parent: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
     """``parent``'s weights for a network that reads more inputs: a dense branch's weight
     matrix that is wider than the parent's (``env.history`` adds inputs after ``[p, target]``)
-    gets the parent's columns first and zeros for the new inputs, so the warm-started policy
-    and critic act exactly as the parent's until training uses the new inputs. Every other
-    tensor must match in shape."""
-    out = {}
+    gets the parent's columns first and zeros for the new inputs, and an asymmetric critic's
+    ``privileged`` branch, which no parent without one has, keeps its own initialisation (its
+    readout starts at zero), so the warm-started policy and critic act exactly as the parent's
+    until training uses the new inputs. Every other tensor must match in shape."""
+    out = {key: value for key, value in target.items() if ".privileged." in key and key not in parent}
     for key, value in parent.items():
         want = target.get(key)
         if want is not None and want.ndim == 2 and value.ndim == 2 and key.endswith("vector.0.weight"):

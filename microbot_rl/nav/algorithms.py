@@ -11,7 +11,9 @@ from typing import Any
 
 from stable_baselines3 import DDPG, SAC, TD3
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
-from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.policies import BasePolicy, ContinuousCritic
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from stable_baselines3.td3.policies import MultiInputPolicy as TD3MultiInputPolicy
 
 from microbot_rl.errors import ConfigError
 
@@ -25,9 +27,32 @@ def algorithm_class(name: str) -> type[OffPolicyAlgorithm]:
     return ALGORITHMS[name]
 
 
-def policy_class(name: str) -> type[BasePolicy]:
-    """The SB3 policy class of algorithm ``name`` (:func:`microbot_rl.nav.policy.build_policy` builds it)."""
-    return algorithm_class(name).policy_aliases["MultiInputPolicy"]
+class AsymmetricCriticPolicy(TD3MultiInputPolicy):
+    """DDPG's and TD3's policy with an asymmetric critic: the critics' (and their targets')
+    features extractors are built with ``privileged=True`` and so also read the critic's own
+    sensor cube (``critic_voxels``), while the actor reads only the robot's sensor, as a
+    deployed policy does (Pinto et al., "Asymmetric actor critic for image-based robot
+    learning", RSS 2018). Needs ``share_features_extractor=False``."""
+
+    def make_critic(self, features_extractor: BaseFeaturesExtractor | None = None) -> ContinuousCritic:
+        if features_extractor is not None:
+            raise ValueError("policy.share_features_extractor must be false for an asymmetric critic (env.critic_sensor)")
+        own = self.features_extractor_class(self.observation_space, **self.features_extractor_kwargs, privileged=True)
+        return super().make_critic(own)
+
+
+def policy_class(name: str, asymmetric: bool = False) -> type[BasePolicy]:
+    """The SB3 policy class of algorithm ``name`` (:func:`microbot_rl.nav.policy.build_policy`
+    builds it); ``asymmetric``: :class:`AsymmetricCriticPolicy` (DDPG and TD3 only).
+
+    :raises ConfigError: naming ``env.critic_sensor`` for an asymmetric SAC
+    """
+    cls = algorithm_class(name)
+    if asymmetric:
+        if cls is SAC:
+            raise ConfigError("env.critic_sensor", "a sensor", "null with algo.name = sac (asymmetric critics: ddpg, td3)")
+        return AsymmetricCriticPolicy
+    return cls.policy_aliases["MultiInputPolicy"]
 
 
 def uses_action_noise(name: str) -> bool:

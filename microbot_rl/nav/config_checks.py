@@ -360,6 +360,17 @@ def check_training_config(cfg: DictConfig) -> None:
             _build(node)
     if motion is not None and flow is not None:
         instantiate(motion).check_flow(instantiate(flow))  # RBCs carried by the flow need one
+    critic_sensor = cfg.env.get("critic_sensor")
+    if critic_sensor is not None:
+        _build(critic_sensor)
+        if name == "sac":
+            raise ConfigError("env.critic_sensor", "a sensor", "null with algo.name = sac (asymmetric critics: ddpg, td3)")
+        if cfg.policy.share_features_extractor:
+            raise ConfigError(
+                "policy.share_features_extractor",
+                True,
+                "false with env.critic_sensor (the critic reads what the actor may not)",
+            )
 
 
 def _build(node: DictConfig) -> None:

@@ -40,7 +40,9 @@ class MicrobotNavEnv(gym.Env):
     - ``desired_goal``: target position (a, lab frame);
     - ``history`` (with ``history = k > 0``): the last ``k`` displacements (in free steps
       ``v_sp t_c``, current steering frame) and actions, most recent first
-      (:class:`~microbot_rl.nav.observation.MotionHistory`).
+      (:class:`~microbot_rl.nav.observation.MotionHistory`);
+    - ``critic_voxels`` (with a ``critic_sensor``): the critic's own, larger cube, bit-packed
+      (an asymmetric critic's privileged input; the actor never reads it).
 
     **Reward** ``-1`` per control step (``t_c = 0.02 tau``) while the inf-norm distance to the
     target is ``>= arrival_threshold`` (3 a in training), ``0`` when within it. Computed by the
@@ -75,6 +77,8 @@ class MicrobotNavEnv(gym.Env):
         each episode moves a fresh copy of its placed map
     :param render_mode: None or ``"rgb_array"`` (see Render)
     :param history: control steps of motion memory in the observation (0: none, the paper's)
+    :param critic_sensor: an asymmetric critic's own sensor (``env.critic_sensor``; None: the
+        critic reads what the actor reads, the paper's)
     :param flow: the flow the robot is in (``world.flow``; default: the uniform ``physics.flow``),
         one for every map or one per map; a Poiseuille flow is solved once per map
     :param flow_scale: ``(low, high)``: each episode scales its map's flow by a factor uniform
@@ -100,6 +104,7 @@ class MicrobotNavEnv(gym.Env):
         history: int = 0,
         flow: FlowParams | Sequence[FlowParams] = UNIFORM_FLOW,
         flow_scale: Sequence[float] = (1.0, 1.0),
+        critic_sensor: VoxelSensor | None = None,
     ) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -122,7 +127,10 @@ class MicrobotNavEnv(gym.Env):
         self.max_episode_steps = max_episode_steps
         if max_episode_steps is not None:
             self.max_episode_steps = check_int("env.max_episode_steps", max_episode_steps, 1)
-        self.observation_space = observation_space(self.sensor, history=history)
+        if critic_sensor is not None and not isinstance(critic_sensor, VoxelSensor):
+            raise ConfigError("env.critic_sensor", critic_sensor, "null or a sensor's keys (conf/sensor/)")
+        self.critic_sensor = critic_sensor
+        self.observation_space = observation_space(self.sensor, history=history, critic_sensor=critic_sensor)
         self._history = MotionHistory(history, self.physics.step_length) if history else None
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.flows = [flow] * len(self.scenes) if isinstance(flow, FlowParams) else list(flow)
@@ -159,7 +167,8 @@ class MicrobotNavEnv(gym.Env):
     def _obs(self) -> dict[str, np.ndarray]:
         sim = self._sim
         voxels = self.sensor.sense(sim.scene.arrays, sim.pos, sim.ori)
-        obs = build_observation(sim.pos, sim.ori, voxels, self._target, self._history)
+        critic = None if self.critic_sensor is None else self.critic_sensor.sense(sim.scene.arrays, sim.pos, sim.ori)
+        obs = build_observation(sim.pos, sim.ori, voxels, self._target, self._history, critic)
         return {k: v[0] for k, v in obs.items()}
 
     def _info(self, collided: bool = False) -> dict[str, Any]:

@@ -22,6 +22,7 @@ from microbot_rl.nav.policy import (
     check_weights,
     config_node,
     load_weights,
+    policy_critic_sensor,
     policy_history,
     policy_physics,
     policy_sensor,
@@ -66,9 +67,12 @@ def export_model_zip(path: str | Path, out: str | Path | None = None) -> Path:
     buffer_size = algo.get("buffer_size", 1_000_000)
     algo["buffer_size"] = 1_000
     train_cfg = {"algo": algo, "seed": seed, "device": "cpu", **{k: config_node(cfg, k, config) for k in ("sensor", "policy")}}
-    # Any env with the policy's sensor and memory has its observation and action spaces.
+    critic_sensor = policy_critic_sensor(cfg, config)
+    if critic_sensor is not None:
+        train_cfg["env"] = {"critic_sensor": {"size": critic_sensor.size, "voxel_width": critic_sensor.voxel_width}}
+    # Any env with the policy's sensors and memory has its observation and action spaces.
     history = policy_history(cfg, config)
-    env = DummyVecEnv([lambda: freespace_env(sensor=sensor, history=history)])
+    env = DummyVecEnv([lambda: freespace_env(sensor=sensor, history=history, critic_sensor=critic_sensor)])
     try:
         model = build_model(OmegaConf.create(train_cfg), env)
     except Exception as e:

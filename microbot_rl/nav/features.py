@@ -76,15 +76,27 @@ def conv_trunk(arch: str, size: int) -> nn.Sequential:
     raise ValueError(f"policy.arch = {arch!r}; allowed: {', '.join(map(repr, ARCHS))}")
 
 
+def _n_out(trunk: nn.Sequential, size: int) -> int:
+    with torch.no_grad():
+        return int(trunk(torch.zeros(1, 1, size, size, size)).shape[1])
+
+
 class VoxelTargetExtractor(BaseFeaturesExtractor):
     """Voxel cube -> conv trunk; ``[p, target in robot frame, history]`` -> dense branch;
     concatenated.
+
+    An asymmetric critic's extractor (``privileged=True``) also reads the critic's own cube
+    (``critic_voxels``): its own conv trunk and a linear map add to the dense branch before
+    its ReLU. That map starts at zero, so a critic widened from a parent without it computes
+    exactly the parent's values until training moves it; the features' width is unchanged.
 
     :param observation_space: the env's Dict space (keys ``observation``, ``voxels``,
         ``achieved_goal``, ``desired_goal`` and, for a policy with memory, ``history``)
     :param sensor_size: voxels per cube edge
     :param arch: conv trunk, ``cpu`` (default) or ``paper``
     :param vector_dim: width of the dense branch (authors: 256)
+    :param critic_sensor_size: voxels per edge of the critic's own cube (0: none)
+    :param privileged: whether this extractor reads that cube (the critic's, never the actor's)
     """
 
     def __init__(
@@ -93,20 +105,33 @@ class VoxelTargetExtractor(BaseFeaturesExtractor):
         sensor_size: int = 11,
         arch: str = "cpu",
         vector_dim: int = 64,
+        critic_sensor_size: int = 0,
+        privileged: bool = False,
     ) -> None:
         trunk = conv_trunk(arch, sensor_size)
-        with torch.no_grad():
-            n_conv = trunk(torch.zeros(1, 1, sensor_size, sensor_size, sensor_size)).shape[1]
-        super().__init__(observation_space, features_dim=n_conv + vector_dim)
+        super().__init__(observation_space, features_dim=_n_out(trunk, sensor_size) + vector_dim)
         self.sensor_size = sensor_size
         self.conv = trunk
         history = observation_space.spaces.get("history")
         self.history_dim = 0 if history is None else int(history.shape[0])
         self.vector = nn.Sequential(nn.Linear(6 + self.history_dim, vector_dim), nn.ReLU())
+        self.critic_sensor_size = int(critic_sensor_size) if privileged else 0
+        if privileged and not self.critic_sensor_size:
+            raise ValueError("VoxelTargetExtractor: privileged=True needs critic_sensor_size > 0")
+        if self.critic_sensor_size:
+            size = self.critic_sensor_size
+            trunk = conv_trunk(arch, size)
+            readout = nn.Linear(_n_out(trunk, size), vector_dim)
+            nn.init.zeros_(readout.weight)
+            nn.init.zeros_(readout.bias)
+            self.privileged = nn.Sequential(trunk, readout)
 
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
         p = obs["observation"]
         local = robot_frame_target(obs["achieved_goal"], obs["desired_goal"], p)
         grid = unpack_bits(obs["voxels"], self.sensor_size)
         vector = [p, local, obs["history"]] if self.history_dim else [p, local]
-        return torch.cat([self.conv(grid), self.vector(torch.cat(vector, -1))], -1)
+        dense = self.vector[0](torch.cat(vector, -1))
+        if self.critic_sensor_size:
+            dense = dense + self.privileged(unpack_bits(obs["critic_voxels"], self.critic_sensor_size))
+        return torch.cat([self.conv(grid), self.vector[1](dense)], -1)

@@ -13,6 +13,11 @@ Keys of the dict observation (all lab frame, float32 unless noted):
   robot pressed against an RBC reads the same whatever its heading), ``(5 k,)``; zeros before
   the episode's first steps. It depends on the robot's motion only, never on the goal, so HER's
   relabelling of ``desired_goal`` leaves it correct.
+- ``critic_voxels`` (only with ``env.critic_sensor``, an asymmetric critic): a second, larger
+  cube about the robot, bit-packed like ``voxels``, read by the critic alone (privileged
+  information during training; the actor never reads it, so a deployed policy is given none).
+  It depends on the robot's state only, never on the goal, so HER's relabelling leaves it
+  correct.
 
 The target in the robot frame is *not* stored: HER relabels ``desired_goal`` only, so the
 features extractor computes it from ``achieved_goal``, ``desired_goal`` and ``p``.
@@ -33,18 +38,27 @@ HISTORY_STEP = 5
 HISTORY_CLIP = 4.0
 
 
-def observation_space(sensor: VoxelSensor, bound: float = 1e4, history: int = 0) -> spaces.Dict:
-    """The env's Dict space; ``history`` remembered control steps add the ``history`` key."""
-    n_bytes = (sensor.size**3 + 7) // 8
+def packed_size(sensor: VoxelSensor) -> int:
+    """Bytes of one bit-packed cube of ``sensor``."""
+    return (sensor.size**3 + 7) // 8
+
+
+def observation_space(
+    sensor: VoxelSensor, bound: float = 1e4, history: int = 0, critic_sensor: VoxelSensor | None = None
+) -> spaces.Dict:
+    """The env's Dict space; ``history`` remembered control steps add the ``history`` key, a
+    ``critic_sensor`` the ``critic_voxels`` key."""
     goal = spaces.Box(-bound, bound, (3,), np.float32)
     keys = {
         "observation": spaces.Box(-1.0, 1.0, (3,), np.float32),
-        "voxels": spaces.Box(0, 255, (n_bytes,), np.uint8),
+        "voxels": spaces.Box(0, 255, (packed_size(sensor),), np.uint8),
         "achieved_goal": goal,
         "desired_goal": goal,
     }
     if check_int("env.history", history, 0) > 0:
         keys["history"] = spaces.Box(-HISTORY_CLIP, HISTORY_CLIP, (HISTORY_STEP * history,), np.float32)
+    if critic_sensor is not None:
+        keys["critic_voxels"] = spaces.Box(0, 255, (packed_size(critic_sensor),), np.uint8)
     return spaces.Dict(keys)
 
 
@@ -114,9 +128,11 @@ def build_observation(
     voxels: np.ndarray,
     targets: np.ndarray,
     history: MotionHistory | None = None,
+    critic_voxels: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Batched observation dict from simulator state, sensed voxels, targets and, for a policy
-    with memory, the robots' :class:`MotionHistory`."""
+    with memory, the robots' :class:`MotionHistory`; for an asymmetric critic, the cubes of its
+    own sensor."""
     obs = {
         "observation": ori.astype(np.float32),
         "voxels": pack_voxels(voxels),
@@ -125,4 +141,6 @@ def build_observation(
     }
     if history is not None:
         obs["history"] = history.features(ori)
+    if critic_voxels is not None:
+        obs["critic_voxels"] = pack_voxels(critic_voxels)
     return obs

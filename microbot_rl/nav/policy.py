@@ -37,6 +37,7 @@ TARGETS = {
     "physics": ("microbot_rl.world.robot.RobotParams", "microbot_rl.robot.RobotParams"),
     "sensor": ("microbot_rl.world.voxel_sensor.VoxelSensor", "microbot_rl.voxel_sensor.VoxelSensor"),
     "algo.noise": ("microbot_rl.nav.noise.DecayingOUNoise",),
+    "env.critic_sensor": ("microbot_rl.world.voxel_sensor.VoxelSensor",),
 }
 
 
@@ -48,6 +49,7 @@ class LoadedPolicy:
     sensor: VoxelSensor
     physics: RobotParams  # training physics (noise as trained; evaluations turn it on)
     history: int = 0  # control steps of motion memory its observation carries (the env's ``history``)
+    critic_sensor: VoxelSensor | None = None  # an asymmetric critic's own sensor (its ``critic_voxels``)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         return self.model.predict(observation, state, episode_start, deterministic)
@@ -172,11 +174,7 @@ def algo_name(cfg: Mapping[str, Any], path: str | Path) -> str:
 
 def policy_sensor(cfg: Mapping[str, Any], path: str | Path) -> VoxelSensor:
     """The sensor a policy was trained with, from its config's ``sensor`` values."""
-    node = config_node(cfg, "sensor", path)
-    try:
-        return VoxelSensor(int(node["size"]), float(node["voxel_width"]))
-    except (KeyError, TypeError, ValueError) as e:
-        raise CheckpointError(f"policy config {path}: sensor = {node!r} is not a voxel sensor ({e})") from e
+    return _sensor(config_node(cfg, "sensor", path), "sensor", path)
 
 
 def policy_physics(cfg: Mapping[str, Any], path: str | Path) -> RobotParams:
@@ -188,8 +186,31 @@ def policy_physics(cfg: Mapping[str, Any], path: str | Path) -> RobotParams:
         raise CheckpointError(f"policy config {path}: physics = {node!r} is not a RobotParams ({e})") from e
 
 
+def _sensor(node: Mapping[str, Any], key: str, path: str | Path) -> VoxelSensor:
+    try:
+        return VoxelSensor(int(node["size"]), float(node["voxel_width"]))
+    except (KeyError, TypeError, ValueError) as e:
+        raise CheckpointError(f"policy config {path}: {key} = {node!r} is not a voxel sensor ({e})") from e
+
+
+def policy_critic_sensor(cfg: Mapping[str, Any], path: str | Path) -> VoxelSensor | None:
+    """An asymmetric critic's own sensor (its config's ``env.critic_sensor``), or None."""
+    env = cfg.get("env") or {}
+    if not isinstance(env, Mapping) or env.get("critic_sensor") is None:
+        return None
+    return _sensor(config_node(cfg, "env.critic_sensor", path), "env.critic_sensor", path)
+
+
+def critic_sensor_size(cfg: Mapping[str, Any]) -> int:
+    """Voxels per edge of an asymmetric critic's cube in a training config (0: none)."""
+    env = cfg.get("env") or {}
+    node = env.get("critic_sensor") if isinstance(env, Mapping) else None
+    return 0 if node is None else int(node["size"])
+
+
 def policy_kwargs(cfg: Mapping[str, Any]) -> dict[str, Any]:
-    """SB3's ``policy_kwargs`` of a training config (its ``sensor`` and ``policy`` nodes)."""
+    """SB3's ``policy_kwargs`` of a training config (its ``sensor``, ``policy`` and
+    ``env.critic_sensor`` nodes)."""
     from microbot_rl.nav.features import VoxelTargetExtractor
 
     sensor, policy = cfg["sensor"], cfg["policy"]
@@ -199,6 +220,7 @@ def policy_kwargs(cfg: Mapping[str, Any]) -> dict[str, Any]:
             "sensor_size": int(sensor["size"]),
             "arch": policy["arch"],
             "vector_dim": int(policy["vector_dim"]),
+            "critic_sensor_size": critic_sensor_size(cfg),
         },
         "net_arch": list(policy["net_arch"]),
         "share_features_extractor": bool(policy["share_features_extractor"]),
@@ -224,7 +246,10 @@ def build_policy(cfg: Mapping[str, Any], path: str | Path):
     from microbot_rl.nav.observation import observation_space
 
     name, sensor = algo_name(cfg, path), policy_sensor(cfg, path)
-    data = {key: config_node(cfg, key, path) for key in ("sensor", "policy")}
+    critic_sensor = policy_critic_sensor(cfg, path)
+    data: dict[str, Any] = {key: config_node(cfg, key, path) for key in ("sensor", "policy")}
+    if critic_sensor is not None:
+        data["env"] = {"critic_sensor": {"size": critic_sensor.size}}
     try:
         kwargs = policy_kwargs(data)
         if name == "ddpg":
@@ -232,8 +257,9 @@ def build_policy(cfg: Mapping[str, Any], path: str | Path):
         if name == "sac":
             kwargs["use_sde"] = bool(config_node(cfg, "algo", path).get("use_sde", False))
         action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        space = observation_space(sensor, history=policy_history(cfg, path))
-        return policy_class(name)(space, action_space, BasePolicy._dummy_schedule, **kwargs)
+        space = observation_space(sensor, history=policy_history(cfg, path), critic_sensor=critic_sensor)
+        cls = policy_class(name, asymmetric=critic_sensor is not None)
+        return cls(space, action_space, BasePolicy._dummy_schedule, **kwargs)
     except CheckpointError:
         raise
     except Exception as e:
@@ -306,7 +332,7 @@ def load_policy(path: str | Path, device: str = "auto") -> LoadedPolicy:
     model = build_policy(cfg, config).to(get_device(device))
     load_weights(model, weights, algo_name(cfg, config))
     model.set_training_mode(False)
-    return LoadedPolicy(model, sensor, physics, policy_history(cfg, config))
+    return LoadedPolicy(model, sensor, physics, policy_history(cfg, config), policy_critic_sensor(cfg, config))
 
 
 __all__ = [

@@ -55,6 +55,7 @@ def freespace_env(
     max_episode_steps: int | None = 100,
     render_mode: str | None = None,
     history: int = 0,
+    critic_sensor: VoxelSensor | None = None,
 ) -> MicrobotNavEnv:
     """Free space, targets up to 45 a (inf-norm) once the curriculum is complete.
 
@@ -73,6 +74,7 @@ def freespace_env(
         (left to gymnasium's ``TimeLimit``)
     :param render_mode: None or ``"rgb_array"`` (:class:`MicrobotNavEnv`, Render)
     :param history: control steps of motion memory in the observation (0: none)
+    :param critic_sensor: an asymmetric critic's own sensor (None: none)
     """
     return MicrobotNavEnv(
         [placed_map(WorldSpec(FreeSpace(100.0)))],
@@ -82,6 +84,7 @@ def freespace_env(
         max_episode_steps=max_episode_steps,
         render_mode=render_mode,
         history=history,
+        critic_sensor=critic_sensor,
     )
 
 
@@ -162,6 +165,7 @@ def vessel_env(
     history: int = 0,
     flow: FlowParams = UNIFORM_FLOW,
     flow_scale: Sequence[float] = (1.0, 1.0),
+    critic_sensor: VoxelSensor | None = None,
 ) -> MicrobotNavEnv:
     """Vessels with RBCs, one map per episode drawn from ``maps`` (world specs; default
     :data:`AUTHORS_MIXTURE`) with relative frequencies ``weights``, or from a named mixture
@@ -191,6 +195,7 @@ def vessel_env(
         ``physics.flow``)
     :param flow_scale: ``(low, high)``: each episode's flow is its map's times a factor uniform
         in it (``env.flow_scale``; ``(1, 1)``: as given)
+    :param critic_sensor: an asymmetric critic's own sensor (``env.critic_sensor``; None: none)
     """
     specs, weights = mixture(maps, weights)
     if not specs:
@@ -212,6 +217,7 @@ def vessel_env(
         history=history,
         flow=map_flows(maps, flow),
         flow_scale=flow_scale,
+        critic_sensor=critic_sensor,
     )
 
 
