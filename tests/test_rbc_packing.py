@@ -9,7 +9,17 @@ from microbot_rl import ConfigError, CurvedVessel, PlacementError, Scene, Straig
 from microbot_rl.world.network import bifurcating_tree, network_world
 from microbot_rl.world.rbc import SCALE_MIN, random_axes, rbc_volume
 from microbot_rl.world.rbc_motion import RBCMotion
-from microbot_rl.world.rbc_packing import WALL, _visit, overlapping_pairs, pack_rbc_arrays, place_rbcs_packed, wall_labels
+from microbot_rl.world.rbc_packing import (
+    WALL,
+    Z_RUN,
+    _visit,
+    blocked_labels,
+    overlapping_pairs,
+    pack_rbc_arrays,
+    place_rbcs_packed,
+    unblocked_labels,
+    wall_labels,
+)
 from microbot_rl.world.rbc_placement import OccupancyGrid, draw_scales
 from microbot_rl.world.vessel import Vessel
 from tests.helpers import compose_cfg
@@ -288,19 +298,24 @@ def test_the_packing_raster_is_the_occupancy_grids(rng):
     its rasters never miss one (disjoint labels mean disjoint occupancy rasters)."""
     vessel = StraightVessel(25.0, 40.0)
     grid = OccupancyGrid(vessel, 0.4)
-    empty = wall_labels(vessel, grid)
+    shape = np.array(grid.occ.shape)
+    assert shape[2] % Z_RUN and shape[2] > Z_RUN  # the rasters cross runs and reach the padded last one
+    empty = blocked_labels(wall_labels(vessel, grid))
+    np.testing.assert_array_equal(unblocked_labels(empty, shape[2]), wall_labels(vessel, grid))
     for k in range(40):
         row = np.empty((1, 7))
         row[0, :3] = rng.uniform([-12, -12, 12], [12, 12, 28])
         row[0, 3:6] = random_axes(rng, 1)[0] if k else (0.0, 0.0, 1.0)
         row[0, 6] = rng.uniform(0.6, 2.0)
         labels = empty.copy()
-        _visit(labels, grid.origin, grid.voxel, grid.delta, row, 7, 1)
+        _visit(labels, shape, grid.origin, grid.voxel, grid.delta, row, 7, 1)
         fresh = OccupancyGrid(vessel, 0.4)
         fresh.mark(row[0, :3], row[0, 3:6], row[0, 6])
-        np.testing.assert_array_equal(labels == 7, fresh.occ.astype(bool))
-        assert _visit(labels, grid.origin, grid.voxel, grid.delta, row, 7, 0)  # its own raster is free for it
-        assert not _visit(labels, grid.origin, grid.voxel, grid.delta, row, 8, 0)  # and taken for another
+        np.testing.assert_array_equal(unblocked_labels(labels, shape[2]) == 7, fresh.occ.astype(bool))
+        assert _visit(labels, shape, grid.origin, grid.voxel, grid.delta, row, 7, 0)  # its own raster is free for it
+        assert not _visit(labels, shape, grid.origin, grid.voxel, grid.delta, row, 8, 0)  # and taken for another
+        _visit(labels, shape, grid.origin, grid.voxel, grid.delta, row, 7, 2)
+        np.testing.assert_array_equal(labels, empty)  # clearing it leaves the empty grid
 
 
 def built_world(tmp_path, overrides: list[str]) -> WorldSpec:

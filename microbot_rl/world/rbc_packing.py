@@ -42,7 +42,14 @@ lumen, so two RBCs with disjoint voxels cannot overlap, exactly. Here the grid h
 owner (``uint16``: 0 free, ``j + 1`` RBC ``j``, :data:`WALL` outside the lumen), so a trial needs
 no clearing; a trial reads each voxel column once, branch-free, and runs the shape test only in
 columns that meet another owner; the shape test is ``rbc_contains``'s without its square root,
-widened by ``_SHAPE_MARGIN`` (1e-9 a) so that rounding can only add voxels. The wall is
+widened by ``_SHAPE_MARGIN`` (1e-9 a) so that rounding can only add voxels. The sweeps' time is
+almost all in these column scans, and most of it was waiting for memory: a trial touches about
+a thousand short columns of a grid far larger than the cache. So the grid is stored in runs of
+:data:`Z_RUN` voxels along z, the runs at one height side by side in ``(x, y)``
+(:func:`blocked_labels`): the columns an RBC covers then lie in a few contiguous stretches the
+cache's prefetcher streams in, and each run is scanned by a branch-free loop on unsigned indices
+that the compiler vectorises. Neither changes a decision: the voxels visited and the tests made
+are the same, so a seed gives the same RBCs to the bit as the column-by-column scan did. The wall is
 read once through :meth:`Vessel.outside` (:func:`wall_labels`: voxel by voxel only near the
 wall), so any :class:`Vessel` (a network included) works through its generic API (``outside``,
 ``sample_inside``, ``volume``, ``bounds``, ``slope``). The final RBCs are disjoint on a fresh
@@ -82,6 +89,10 @@ from microbot_rl.world.vessel import Vessel
 
 #: Label of a voxel outside the padded lumen; RBC ``j`` is ``j + 1``, a free voxel 0.
 WALL = 65535
+#: Voxels per run of the label grid's layout (:func:`blocked_labels`): a column is stored in
+#: runs of this many voxels (128 bytes), the runs at one height side by side in ``(x, y)``, so
+#: that the columns an RBC covers lie close together in memory.
+Z_RUN = 64
 #: Edge (voxels) of the blocks :func:`wall_labels` decides at once where the wall is far.
 WALL_BLOCK = 8
 #: RBC volume fraction at which the reduced RBCs are inserted (random sequential addition of
@@ -139,21 +150,32 @@ def _column_range(dx, dy, nx, ny, nz, inv_nz, inv_quad, r_lim, h_lim):
     return t_lo, t_hi
 
 
+@njit(cache=True, inline="always")
+def _in_shape(dz, a, e, nz, rho_max2, h_0, slope2):
+    """Whether the voxel at ``dz`` (a) along a column, ``a`` and ``e`` the column's terms, lies
+    in the widened shape (:func:`_visit`); branch-free, so that a column's loop vectorises."""
+    h = a + nz * dz
+    rho2 = e + dz * dz - h * h
+    excess = abs(h) - h_0
+    return (rho2 < rho_max2) & ((excess <= 0.0) | (excess * excess < slope2 * rho2))
+
+
 @njit(cache=True)
-def _visit(labels, origin, vox, delta, rbc, me, mode):
-    """The raster of RBC ``rbc`` (one packed row) on the label grid: the voxels
-    :class:`OccupancyGrid` marks for it (its box, its conservative test), widened by
-    :data:`_SHAPE_MARGIN` so that it holds them whatever the rounding.
+def _visit(labels, shape, origin, vox, delta, rbc, me, mode):
+    """The raster of RBC ``rbc`` (one packed row) on the label grid (:func:`blocked_labels`'s
+    layout, ``shape`` the voxel grid's): the voxels :class:`OccupancyGrid` marks for it (its
+    box, its conservative test), widened by :data:`_SHAPE_MARGIN` so that it holds them
+    whatever the rounding.
 
     mode 0: True if the raster lies in the grid and meets no label but 0 and ``me``;
     1: write ``me`` on the raster (voxels already ``me`` are kept: a grown RBC's raster holds
     its old one); 2: clear ``me`` from the voxels it may hold.
+
+    A column's voxels are visited run by run (:data:`Z_RUN`), each by a branch-free loop over
+    unsigned indices (no wraparound test) that the compiler vectorises.
     """
     lo = np.empty(3, np.int64)
     hi = np.empty(3, np.int64)
-    shape = np.empty(3, np.int64)
-    for d in range(3):
-        shape[d] = labels.shape[d]
     inside = footprint_box(rbc, origin, vox, shape, delta, lo, hi)
     if mode == 0 and not inside:
         return False
@@ -172,6 +194,8 @@ def _visit(labels, origin, vox, delta, rbc, me, mode):
     inv_quad = 1.0 / (1.0 - nz * nz) if 1.0 - nz * nz > 1e-9 else 0.0
     inv_vox = 1.0 / vox
     k_shift = (cz - origin[2]) * inv_vox - 0.5
+    label = np.uint16(me)
+    free = np.uint16(0)
     for ix in range(lo[0], hi[0] + 1):
         dx = origin[0] + (ix + 0.5) * vox - cx
         for iy in range(lo[1], hi[1] + 1):
@@ -181,40 +205,41 @@ def _visit(labels, origin, vox, delta, rbc, me, mode):
                 continue
             k0 = max(lo[2], int(math.floor(k_shift + t_lo * inv_vox)) - 1)
             k1 = min(hi[2], int(math.ceil(k_shift + t_hi * inv_vox)) + 1)
-            column = labels[ix, iy]
-            if mode == 2:
-                for iz in range(k0, k1 + 1):
-                    if column[iz] == me:
-                        column[iz] = 0
+            if k1 < k0:
                 continue
-            if mode == 0:  # most columns meet no other label: one branch-free scan decides
-                foreign = False
-                for iz in range(k0, k1 + 1):
-                    foreign |= (column[iz] != 0) & (column[iz] != me)
-                if not foreign:
-                    continue
             a = dx * nx + dy * ny
             e = dx * dx + dy * dy
-            for iz in range(k0, k1 + 1):
-                label = column[iz]
-                if label == me or (mode == 0 and label == 0):
-                    continue
-                dz = z_0 + iz * vox
-                h = a + nz * dz
-                rho2 = e + dz * dz - h * h
-                if rho2 >= rho_max2:
-                    continue
-                excess = abs(h) - h_0
-                if excess > 0.0 and excess * excess >= slope2 * rho2:
-                    continue
-                if mode == 0:
+            foreign = mode != 0  # mode 0: most columns meet no other label, one cheap scan decides
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = np.uint64(run * Z_RUN)
+                first, stop = np.uint64(max(k0 - run * Z_RUN, 0)), np.uint64(min(k1 - run * Z_RUN, Z_RUN - 1) + 1)
+                if mode == 2:
+                    for iz in range(first, stop):
+                        voxels[iz] = free if voxels[iz] == label else voxels[iz]
+                elif mode == 1:
+                    for iz in range(first, stop):
+                        marked = _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
+                        voxels[iz] = label if marked else voxels[iz]
+                else:
+                    for iz in range(first, stop):
+                        foreign |= (voxels[iz] != free) & (voxels[iz] != label)
+            if foreign and mode == 0:
+                hit = False
+                for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                    voxels = labels[run, ix, iy]
+                    base = np.uint64(run * Z_RUN)
+                    first, stop = np.uint64(max(k0 - run * Z_RUN, 0)), np.uint64(min(k1 - run * Z_RUN, Z_RUN - 1) + 1)
+                    for iz in range(first, stop):
+                        other = (voxels[iz] != free) & (voxels[iz] != label)
+                        hit |= other & _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
+                if hit:
                     return False
-                column[iz] = me
     return True
 
 
 @njit(cache=True)
-def _insert(labels, origin, vox, delta, rbcs, j, candidates):
+def _insert(labels, shape, origin, vox, delta, rbcs, j, candidates):
     """Place RBC ``j`` (its row holds its scale) at the first candidate pose (rows centre,
     axis) where it fits; returns the number of candidates used, or -1 if none fitted."""
     row = np.empty((1, 7))
@@ -222,8 +247,8 @@ def _insert(labels, origin, vox, delta, rbcs, j, candidates):
     for k in range(candidates.shape[0]):
         for d in range(6):
             row[0, d] = candidates[k, d]
-        if _visit(labels, origin, vox, delta, row, j + 1, 0):
-            _visit(labels, origin, vox, delta, row, j + 1, 1)
+        if _visit(labels, shape, origin, vox, delta, row, j + 1, 0):
+            _visit(labels, shape, origin, vox, delta, row, j + 1, 1)
             for d in range(6):
                 rbcs[j, d] = row[0, d]
             return k + 1
@@ -231,7 +256,7 @@ def _insert(labels, origin, vox, delta, rbcs, j, candidates):
 
 
 @njit(cache=True)
-def _sweep(labels, origin, vox, delta, rbcs, full, growth, order, noise, step, tilt, cap, active):
+def _sweep(labels, shape, origin, vox, delta, rbcs, full, growth, order, noise, step, tilt, cap, active):
     """One trial move and one trial growth per ``active`` RBC in ``order``; ``rbcs`` and
     ``growth`` are updated in place. Returns the accepted moves."""
     trial = np.empty((1, 7))
@@ -254,10 +279,10 @@ def _sweep(labels, origin, vox, delta, rbcs, full, growth, order, noise, step, t
             trial[0, 3 + d] /= norm
         old[0, 6] = rbcs[j, 6]
         trial[0, 6] = rbcs[j, 6]
-        if _visit(labels, origin, vox, delta, trial, me, 0):
+        if _visit(labels, shape, origin, vox, delta, trial, me, 0):
             accepted += 1
-            _visit(labels, origin, vox, delta, old, me, 2)
-            _visit(labels, origin, vox, delta, trial, me, 1)
+            _visit(labels, shape, origin, vox, delta, old, me, 2)
+            _visit(labels, shape, origin, vox, delta, trial, me, 1)
             for d in range(6):
                 rbcs[j, d] = trial[0, d]
         grown = min(full[j], rbcs[j, 6] * (1.0 + growth[j]), cap * full[j])
@@ -265,8 +290,8 @@ def _sweep(labels, origin, vox, delta, rbcs, full, growth, order, noise, step, t
             for d in range(6):
                 trial[0, d] = rbcs[j, d]
             trial[0, 6] = grown
-            if _visit(labels, origin, vox, delta, trial, me, 0):
-                _visit(labels, origin, vox, delta, trial, me, 1)  # the grown raster holds the old one
+            if _visit(labels, shape, origin, vox, delta, trial, me, 0):
+                _visit(labels, shape, origin, vox, delta, trial, me, 1)  # the grown raster holds the old one
                 rbcs[j, 6] = grown
                 growth[j] = min(MAX_GROWTH, 1.5 * growth[j])
             else:
@@ -325,6 +350,28 @@ def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
     return labels
 
 
+def blocked_labels(labels: np.ndarray) -> np.ndarray:
+    """The label grid ``(nx, ny, nz)`` in the layout the packing reads, ``(runs, nx, ny,
+    Z_RUN)``: voxel ``(ix, iy, iz)`` at ``[iz // Z_RUN, ix, iy, iz % Z_RUN]``, the last run
+    padded with :data:`WALL` (never visited: the rasters are clipped to ``nz``). A trial reads
+    a few dozen voxels of each of about a thousand columns; stored so, the columns next to each
+    other in ``y`` are next to each other in memory, and the cache's prefetcher brings them in
+    ahead of the scan."""
+    nx, ny, nz = labels.shape
+    runs = -(-nz // Z_RUN)
+    blocked = np.full((runs, nx, ny, Z_RUN), WALL, dtype=np.uint16)
+    for run in range(runs):
+        stop = min(nz, (run + 1) * Z_RUN)
+        blocked[run, :, :, : stop - run * Z_RUN] = labels[:, :, run * Z_RUN : stop]
+    return blocked
+
+
+def unblocked_labels(blocked: np.ndarray, nz: int) -> np.ndarray:
+    """The ``(nx, ny, nz)`` grid of :func:`blocked_labels`' layout (for tests)."""
+    runs, nx, ny, _ = blocked.shape
+    return np.ascontiguousarray(blocked.transpose(1, 2, 0, 3).reshape(nx, ny, runs * Z_RUN)[:, :, :nz])
+
+
 @dataclass(frozen=True)
 class PackingResult:
     """RBCs placed by :func:`pack_rbc_arrays` and how the growth went.
@@ -374,9 +421,10 @@ def pack_rbc_arrays(
     if n >= WALL:
         raise PlacementError(f"world.rbc_fraction = {fraction} asks for {n} RBCs; the packed placement holds {WALL - 1}")
     grid = OccupancyGrid(vessel, voxel)
-    labels = wall_labels(vessel, grid)
+    shape = np.array(grid.occ.shape, dtype=np.int64)
+    labels = blocked_labels(wall_labels(vessel, grid))
     del grid.occ  # the labels replace it
-    args = (labels, grid.origin, grid.voxel, grid.delta)
+    args = (labels, shape, grid.origin, grid.voxel, grid.delta)
     start = min(1.0, (START_FRACTION / fraction) ** (1 / 3)) if n else 1.0
     rbcs = np.zeros((n, 7))
     rbcs[:, 6] = start * full
