@@ -13,25 +13,41 @@ field's velocity at the centre (:class:`~microbot_rl.world.flow.PoiseuilleTube`,
 :class:`~microbot_rl.world.flow.NetworkFlow` away from junctions). Along a tapering piece the
 fractional radius ``|o| / R`` is kept (the streamlines of a slowly tapering tube); at a vertex
 of a curved centreline the offset is turned by the rotation that takes one piece's axis into the
-next. RBCs keep their axis in the lab frame: they are not turned by the vorticity (a turning RBC
-would sweep a new volume each step and jam more often; the placed orientations are isotropic and
-stay so).
+next, then brought into the next piece's *room* (below). RBCs keep their axis in the lab frame
+(they are not turned by the vorticity: a turning RBC would sweep a new volume each step and jam
+more often; the placed orientations are isotropic), except in the relief moves near a junction.
+
+**Room.** An offset is in a piece's room if the RBC's bounding cylinder, its centre anywhere
+within the lattice's ``delta`` of ``A + s e + o``, lies in the piece's tube (its radius over
+the cylinder's axial reach, less the wall padding): the largest distance of the cylinder's two
+rims from the axis (each rim projects across the axis into an ellipse; sampled at
+``_RIM_SAMPLES`` points and raised by the sampling's error bound). An offset out of the room is
+scaled towards the axis just into it (bisection: that distance is convex in the scale). In the
+room, an RBC carried along a piece of constant radius never meets the wall.
 
 **Junctions** (the flux-weighted rule of discrete RBC network models: each daughter receives the
 parent's discharge hematocrit, no phase separation). When an RBC's centre passes its edge's end
 node it continues into one of the edges that carry flow away from the node, chosen with
-probability proportional to their flows. The choice is drawn once and kept until the RBC has
-crossed, so a branch that is momentarily full does not lose its share. The RBC enters the
-daughter past the node by the rest of its move, at the same fractional radius and azimuth (its
-offset turned from parent to daughter axis); if that place is taken, up to ``tries`` random
-places of that cross-section are tried (drawn as at an inlet), else it waits.
+probability proportional to their flows among those whose tube holds the RBC on its axis (none:
+it waits). The choice is drawn once and kept until the RBC has crossed, so a branch that is
+momentarily full does not lose its share. The centre goes on without a jump: from where it meets
+the parent's end plane, by the rest of its move along the daughter's flow, in the daughter's
+coordinates (its axial coordinate may start a little behind the node), brought into the
+daughter's room; if that place is taken, up to ``tries`` random places of that cross-section
+(drawn as at an inlet, brought into the room) are tried. Near a junction (its centre within its
+bounding radius plus the piece's radius of a node where edges meet), an RBC whose moves all fail
+tries up to ``tries`` *relief moves*: the move's length in a random direction, the first half
+within ``SLIP_ANGLE`` of the streamline, the rest in any direction (one back upstream stays on
+its edge), each brought into the room and with the RBC's axis turned by up to ``TILT``: rigid
+discs interlock where three vessels meet, and deformable RBCs squeeze past each other there.
+Without these, RBCs crossing into one daughter and the other block each other's way for good.
 
 **Outlets and inlets.** An RBC that would pass ``L - e`` on an outlet piece (``e``: how far its
 conservative raster reaches along the axis, plus the wall padding and a voxel, so it never pokes
 through the end plane) leaves and re-enters at an inlet chosen with probability proportional to
 its inflow, ``e`` plus the rest of its move inside the inlet's end plane, at a random place of the
 cross-section: the radius drawn with the density of the flux through it, ``(1 - r^2 / R^2) r``,
-the azimuth uniform; up to ``tries`` places, else it waits at the outlet. The number of RBCs is
+the azimuth uniform, brought into the room; up to ``tries`` places, else it waits at the outlet. The number of RBCs is
 conserved.
 
 **No overlap.** A move is accepted only if the RBC's conservative raster (the placement's
@@ -44,8 +60,8 @@ vessel: its bounding cylinder; in a network: its bounding box inside one convex 
 raster in the lumen. Only the rest is rasterised, in the overlap of the two boxes. A move that
 fails is shortened to a half, then a quarter; one whose full move met the wall is then tried
 again lifted ``0.5 a`` towards the axis (the three moves, then the lift alone: the wall lift
-that keeps a cell-free layer in real vessels; without it an RBC entering a narrower daughter
-near its wall can jam for good); else the RBC waits this step (a jammed RBC waits).
+that keeps a cell-free layer in real vessels); near a junction the relief moves follow; else the
+RBC waits this step (a jammed RBC waits).
 RBCs move one at a time, downstream first (by their distance along the flow from an inlet), so an
 RBC moves into the room its leader has just left. Neighbours come from a hash of the centres
 (cells of twice the largest bounding radius), kept up to date move by move.
@@ -81,6 +97,8 @@ _WIDTH = 16
 _INSIDE, _JUNCTION, _EXIT = 0, 1, 2
 #: What a trial pose meets.
 _FITS, _ROBOT, _WALL, _RBC = 0, 1, 2, 3
+#: Points sampled on each rim of an RBC's bounding cylinder to find how far it reaches from an axis.
+_RIM_SAMPLES = 32
 
 
 class FlowSegments(NamedTuple):
@@ -95,6 +113,7 @@ class FlowSegments(NamedTuple):
     :ivar in_piece: the first piece of each inlet, as ``out_piece``
     :ivar in_dir: how it is entered, as ``out_dir``
     :ivar in_weight: each inlet's inflow (a^3/tau)
+    :ivar junction: ``(N,)`` the node joins two or more edges (the junction rule's relief applies near it)
     """
 
     pieces: np.ndarray
@@ -106,6 +125,7 @@ class FlowSegments(NamedTuple):
     in_piece: np.ndarray
     in_dir: np.ndarray
     in_weight: np.ndarray
+    junction: np.ndarray
 
 
 def _refuse(vessel: Any, flow: VelocityField | None) -> None:
@@ -200,6 +220,7 @@ def _segments(ends, radius, piece_edge, edges, edge_flow, inlets, outlets) -> Fl
     outlet = np.zeros(n_nodes, np.bool_)
     outlet[list(outlets)] = True
     ins = [x for i in inlets for x in outs[i]]
+    junction = np.bincount(edges.ravel(), minlength=n_nodes) >= 2
     return FlowSegments(
         table,
         out_start,
@@ -210,6 +231,7 @@ def _segments(ends, radius, piece_edge, edges, edge_flow, inlets, outlets) -> Fl
         np.array([x[0] for x in ins], np.int64),
         np.array([x[1] for x in ins], np.int64),
         np.array([x[2] for x in ins], float),
+        junction,
     )
 
 
@@ -282,11 +304,67 @@ def _axial_reach(rho, half, n, pt, p, pad):
 
 
 @njit(cache=True)
-def _walk(pt, outlet, p, s, ox, oy, oz, ds, rho, half, axis, end_pad):
+def _radial_reach(ex, ey, ez, n, rho, half, ox, oy, oz):
+    """How far (a) from the axis of a piece (unit axis ``e``) the bounding cylinder (radius ``rho``,
+    half-height ``half``, unit axis ``n``) centred at offset ``o`` from it reaches: the largest
+    distance of its two rims, each projected across the axis into an ellipse (semi-axes ``rho |n.e|``
+    and ``rho``), sampled at ``_RIM_SAMPLES`` points and raised by the sampling's bound."""
+    nx, ny, nz = n[0], n[1], n[2]
+    c = nx * ex + ny * ey + nz * ez
+    px, py, pz = nx - c * ex, ny - c * ey, nz - c * ez  # the axis' part across the piece
+    tilt = math.sqrt(px * px + py * py + pz * pz)
+    if tilt > 1e-9:
+        ux, uy, uz = px / tilt, py / tilt, pz / tilt
+    elif abs(ex) < 0.9:
+        ux, uy, uz = 0.0, -ez, ey
+        norm = math.sqrt(uy * uy + uz * uz)
+        ux, uy, uz = 0.0, uy / norm, uz / norm
+    else:
+        norm = math.sqrt(ez * ez + ex * ex)
+        ux, uy, uz = ez / norm, 0.0, -ex / norm
+    vx, vy, vz = ey * uz - ez * uy, ez * ux - ex * uz, ex * uy - ey * ux
+    best = 0.0
+    for face in (-half, half):
+        wx, wy, wz = ox + face * px, oy + face * py, oz + face * pz
+        for i in range(_RIM_SAMPLES):
+            psi = 2.0 * math.pi * i / _RIM_SAMPLES
+            a, b = rho * abs(c) * math.cos(psi), rho * math.sin(psi)
+            x, y, z = wx + a * ux + b * vx, wy + a * uy + b * vy, wz + a * uz + b * vz
+            best = max(best, x * x + y * y + z * z)
+    # the distance is within 2 rho (pi / K)^2 of its sampled maximum (its curvature near the top)
+    return math.sqrt(best) + 2.0 * rho * (math.pi / _RIM_SAMPLES) ** 2
+
+
+@njit(cache=True)
+def _into_room(pt, p, s, ox, oy, oz, rho, half, n, pad):
+    """The offset ``o`` at ``s`` in piece ``p`` brought towards the axis just enough for the RBC's
+    bounding cylinder to lie in the piece's tube (its radius over the cylinder's axial reach, less
+    ``pad``): ``(fits, ox, oy, oz)``, ``o`` unchanged where it fits; ``fits`` is False where the
+    cylinder does not fit on the axis either (``o`` is then unchanged)."""
+    ex, ey, ez = pt[p, _E], pt[p, _E + 1], pt[p, _E + 2]
+    ax = _axial_reach(rho, half, n, pt, p, 0.0)
+    room = min(_radius_at(pt, p, s - ax), _radius_at(pt, p, s + ax)) - pad
+    if _radial_reach(ex, ey, ez, n, rho, half, ox, oy, oz) <= room:
+        return True, ox, oy, oz
+    if _radial_reach(ex, ey, ez, n, rho, half, 0.0, 0.0, 0.0) > room:
+        return False, ox, oy, oz
+    lo, hi = 0.0, 1.0
+    for _ in range(20):  # the reach is convex in the scale of o: bisection
+        mid = 0.5 * (lo + hi)
+        if _radial_reach(ex, ey, ez, n, rho, half, mid * ox, mid * oy, mid * oz) <= room:
+            lo = mid
+        else:
+            hi = mid
+    return True, lo * ox, lo * oy, lo * oz
+
+
+@njit(cache=True)
+def _walk(pt, outlet, p, s, ox, oy, oz, ds, rho, half, axis, end_pad, room_pad):
     """Move ``ds`` (a, signed along the piece's axis) from ``(p, s, o)`` along the pieces of one
     edge: ``(outcome, p, s, ox, oy, oz, node, rest)``. The walk stops at a node (a junction or
     a dead end) with the ``rest`` of the move still to make, or before an outlet's end plane: the
-    RBC's cylinder (``rho``, ``half``, ``axis``) must keep ``end_pad`` from it."""
+    RBC's cylinder (``rho``, ``half``, ``axis``) must keep ``end_pad`` from it. Past a vertex the
+    offset is brought into the next piece's room (:func:`_into_room`, ``room_pad``)."""
     while True:
         length = pt[p, _LEN]
         s_new = s + ds
@@ -309,6 +387,9 @@ def _walk(pt, outlet, p, s, ox, oy, oz, ds, rho, half, axis, end_pad):
         ox, oy, oz = _turn(pt[p, _E], pt[p, _E + 1], pt[p, _E + 2], pt[q, _E], pt[q, _E + 1], pt[q, _E + 2], ox, oy, oz)
         ox, oy, oz = ox * scale, oy * scale, oz * scale
         p, s, ds = q, (0.0 if forward else pt[q, _LEN]), (beyond if forward else -beyond)
+        fits, rx, ry, rz = _into_room(pt, p, s, ox, oy, oz, rho, half, axis, room_pad)
+        if fits:
+            ox, oy, oz = rx, ry, rz
 
 
 @njit(cache=True)
@@ -333,6 +414,30 @@ def _pick(weights, lo, hi):
 
 
 @njit(cache=True)
+def _pick_entry(pt, out_piece, out_dir, out_weight, lo, hi, rho, half, axis, pad):
+    """A way out of a node among ``[lo, hi)``, drawn with probability proportional to its flow
+    among those whose tube holds the RBC's bounding cylinder on its axis (:func:`_into_room`);
+    -1 if none does."""
+    total = 0.0
+    for k in range(lo, hi):
+        q = out_piece[k]
+        if _into_room(pt, q, 0.0 if out_dir[k] > 0 else pt[q, _LEN], 0.0, 0.0, 0.0, rho, half, axis, pad)[0]:
+            total += out_weight[k]
+    if total <= 0.0:
+        return -1
+    u = _uniform() * total
+    last = -1
+    for k in range(lo, hi):
+        q = out_piece[k]
+        if _into_room(pt, q, 0.0 if out_dir[k] > 0 else pt[q, _LEN], 0.0, 0.0, 0.0, rho, half, axis, pad)[0]:
+            last = k
+            u -= out_weight[k]
+            if u < 0.0:
+                return k
+    return last
+
+
+@njit(cache=True)
 def _random_offset(pt, p, s, margin):
     """A random place of piece ``p``'s cross-section at ``s``, within ``R - margin`` of the axis:
     radius with the flux density ``(1 - r^2/R^2) r``, azimuth uniform."""
@@ -342,8 +447,20 @@ def _random_offset(pt, p, s, margin):
     f_lim = x_lim - 0.5 * x_lim * x_lim
     x = 1.0 - math.sqrt(max(0.0, 1.0 - 2.0 * _uniform() * f_lim))
     r = radius * math.sqrt(x)
+    dx, dy, dz = _random_direction_across(pt, p)
+    return r * dx, r * dy, r * dz
+
+
+@njit(cache=True)
+def _random_direction_across(pt, p):
+    """A unit vector perpendicular to piece ``p``'s axis, its azimuth uniform."""
+    return _random_direction_across_axis(pt[p, _E], pt[p, _E + 1], pt[p, _E + 2])
+
+
+@njit(cache=True)
+def _random_direction_across_axis(ex, ey, ez):
+    """A unit vector perpendicular to the unit ``e``, its azimuth uniform."""
     phi = 2.0 * math.pi * _uniform()
-    ex, ey, ez = pt[p, _E], pt[p, _E + 1], pt[p, _E + 2]
     # a unit vector perpendicular to e, then the third of the frame
     if abs(ex) < 0.9:
         ux, uy, uz = 0.0, -ez, ey
@@ -352,8 +469,42 @@ def _random_offset(pt, p, s, margin):
     norm = math.sqrt(ux * ux + uy * uy + uz * uz)
     ux, uy, uz = ux / norm, uy / norm, uz / norm
     vx, vy, vz = ey * uz - ez * uy, ez * ux - ex * uz, ex * uy - ey * ux
-    c, sn = r * math.cos(phi), r * math.sin(phi)
+    c, sn = math.cos(phi), math.sin(phi)
     return c * ux + sn * vx, c * uy + sn * vy, c * uz + sn * vz
+
+
+@njit(cache=True)
+def _near_junction(pt, junction, p, s, bound):
+    """Whether an RBC at ``s`` on piece ``p`` (bounding radius ``bound``) is within ``bound`` plus
+    the piece's radius there of a junction node at either end of the piece."""
+    node = int(pt[p, _NODE_A])
+    if node >= 0 and junction[node] and s < bound + pt[p, _R0]:
+        return True
+    node = int(pt[p, _NODE_B])
+    return node >= 0 and junction[node] and pt[p, _LEN] - s < bound + pt[p, _R1]
+
+
+@njit(cache=True)
+def _slip(pt, p, ox, oy, oz, move, slip):
+    """A relief move: ``move`` (a, signed along piece ``p``'s axis) turned in a random direction
+    within ``slip`` (radians) of the streamline, uniform over that cone's solid angle: the offset
+    moved across the axis by its lateral part, and the axial part, ``(ox, oy, oz, axial)``."""
+    c = 1.0 - _uniform() * (1.0 - math.cos(slip))
+    lateral = abs(move) * math.sqrt(max(0.0, 1.0 - c * c))
+    dx, dy, dz = _random_direction_across(pt, p)
+    return ox + lateral * dx, oy + lateral * dy, oz + lateral * dz, move * c
+
+
+@njit(cache=True)
+def _tilt(n, tilt, out):
+    """The unit axis ``n`` turned by an angle drawn uniformly in ``[0, tilt]`` (radians) about a
+    random axis perpendicular to it, into ``out``."""
+    gx, gy, gz = _random_direction_across_axis(n[0], n[1], n[2])
+    angle = tilt * _uniform()
+    c, s = math.cos(angle), math.sin(angle)
+    x, y, z = c * n[0] + s * gx, c * n[1] + s * gy, c * n[2] + s * gz
+    norm = math.sqrt(x * x + y * y + z * z)
+    out[0], out[1], out[2] = x / norm, y / norm, z / norm
 
 
 @njit(cache=True)
@@ -540,16 +691,17 @@ def _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
 
 
 @njit(cache=True)
-def _cross(pt, p, q, into, ox, oy, oz):
-    """The offset ``o`` at the end of piece ``p`` carried into piece ``q`` entered along ``into``
-    (+1: along its axis from its start, -1: against it from its end): turned from the direction of
-    the flow in ``p`` into that in ``q``, at the same fractional radius."""
-    sign = 1.0 if pt[p, _Q] >= 0.0 else -1.0
-    ax, ay, az = sign * pt[p, _E], sign * pt[p, _E + 1], sign * pt[p, _E + 2]
-    bx, by, bz = into * pt[q, _E], into * pt[q, _E + 1], into * pt[q, _E + 2]
-    ox, oy, oz = _turn(ax, ay, az, bx, by, bz, ox, oy, oz)
-    scale = (pt[q, _R0] if into > 0 else pt[q, _R1]) / (pt[p, _R1] if sign > 0 else pt[p, _R0])
-    return ox * scale, oy * scale, oz * scale
+def _across(pt, p, q, into, ox, oy, oz, rest):
+    """The centre at offset ``o`` in the end plane of piece ``p`` (its downstream end) carried on
+    by ``rest`` (a) along the flow in piece ``q`` (entered along ``into``: +1 along its axis from
+    its start, -1 against it from its end), without a jump: ``(s, ox, oy, oz)`` in ``q``'s
+    coordinates (``s`` may lie a little outside ``[0, L]`` beside the node)."""
+    end = pt[p, _LEN] if pt[p, _Q] >= 0.0 else 0.0
+    x = pt[p, _A] + end * pt[p, _E] + ox + rest * into * pt[q, _E] - pt[q, _A]
+    y = pt[p, _A + 1] + end * pt[p, _E + 1] + oy + rest * into * pt[q, _E + 1] - pt[q, _A + 1]
+    z = pt[p, _A + 2] + end * pt[p, _E + 2] + oz + rest * into * pt[q, _E + 2] - pt[q, _A + 2]
+    s = x * pt[q, _E] + y * pt[q, _E + 1] + z * pt[q, _E + 2]
+    return s, x - s * pt[q, _E], y - s * pt[q, _E + 1], z - s * pt[q, _E + 2]
 
 
 @njit(cache=True)
@@ -569,6 +721,8 @@ def _sweep(
     links,
     steps,
     lift,
+    slip,
+    tilt,
     tries,
     seed,
     tally,
@@ -577,13 +731,15 @@ def _sweep(
 
     ``steps``: the moves tried in turn as fractions of the flow's, times ``t_c`` (tau), then again
     lifted by ``lift`` (a) towards the axis if the full move met the wall; ``tries``:
-    random places tried at an inlet or a full junction; ``tally``: ``[re-entries, waits, entries
-    into each edge at its upstream node ...]``."""
+    random places tried at an inlet or a full junction, and relief moves near a junction; ``slip``:
+    the relief cone's half-angle (radians); ``tally``: ``[re-entries, waits, entries into each
+    edge at its upstream node ...]``."""
     np.random.seed(seed)  # noqa: NPY002  (numba's generator, see _uniform)
-    pt, out_start, out_piece, out_dir, out_weight, outlet, in_piece, in_dir, in_weight = segments
+    pt, out_start, out_piece, out_dir, out_weight, outlet, in_piece, in_dir, in_weight, junction = segments
     rho, half = cyl[0], cyl[1]
     wall_pad = geometry[3]
     vox = grid[1]
+    room_pad = wall_pad + grid[3]  # the lattice moves a centre by up to delta
     horigin, hcell, hdims, head, nxt = hashing
     prv, cell_of = links
     m = rows.shape[0]
@@ -600,18 +756,27 @@ def _sweep(
         if w == 0.0:
             continue
         cand[0, 3:] = rows[j, 3:]
-        axis = rows[j, 3:6]
+        axis = np.empty(3)
         done = False
         walled = False
-        for f in range(2 * steps.shape[0] + 1):
+        ns = steps.shape[0]
+        near = _near_junction(pt, junction, piece[j], s[j], cyl[2][j])
+        for f in range(2 * ns + 1 + (tries if near else 0)):
             ox, oy, oz = off[j, 0], off[j, 1], off[j, 2]
-            if f >= steps.shape[0]:
+            axis[:] = rows[j, 3:6]
+            move = w * steps[f % ns] if f < 2 * ns else w * steps[0]
+            if ns <= f <= 2 * ns:
                 if not walled:
-                    break
+                    continue
                 r = math.sqrt(ox * ox + oy * oy + oz * oz)
                 lifted = max(0.0, r - lift) / r if r > 0.0 else 0.0
                 ox, oy, oz = ox * lifted, oy * lifted, oz * lifted
-            if f == 2 * steps.shape[0]:  # the lift alone
+            elif f > 2 * ns:  # the relief: the move turned off the streamline, later ones anywhere; a tilt
+                cone = slip if f - 2 * ns <= (tries + 1) // 2 else math.pi
+                ox, oy, oz, move = _slip(pt, piece[j], ox, oy, oz, move, cone)
+                _tilt(rows[j, 3:6], tilt, axis)
+                fits, ox, oy, oz = _into_room(pt, piece[j], s[j], ox, oy, oz, rho[j], half[j], axis, room_pad)
+            if f == 2 * ns:  # the lift alone
                 outcome, p, sp, node, rest = _INSIDE, piece[j], s[j], -1, 0.0
             else:
                 outcome, p, sp, ox, oy, oz, node, rest = _walk(
@@ -622,25 +787,27 @@ def _sweep(
                     ox,
                     oy,
                     oz,
-                    w * steps[f % steps.shape[0]],
+                    move,
                     rho[j],
                     half[j],
                     axis,
                     wall_pad + vox,
+                    room_pad,
                 )
+                if outcome != _INSIDE and move * w < 0.0:
+                    continue  # a relief move back upstream stays on its edge
             fresh = 0  # the first place tried that is drawn at random
             places = 1
             if outcome == _JUNCTION:
                 lo, hi = out_start[node], out_start[node + 1]
-                if lo == hi:
-                    break  # a dead end: wait
                 if chosen[j] < lo or chosen[j] >= hi:
-                    chosen[j] = _pick(out_weight, lo, hi)
+                    chosen[j] = _pick_entry(pt, out_piece, out_dir, out_weight, lo, hi, rho[j], half[j], axis, room_pad)
+                if chosen[j] < 0:
+                    break  # a dead end, or no way out that the RBC fits: wait
                 k = chosen[j]
                 q = out_piece[k]
-                ox, oy, oz = _cross(pt, p, q, out_dir[k], ox, oy, oz)
-                rest = min(rest, 0.5 * pt[q, _LEN])
-                p, sp = q, (rest if out_dir[k] > 0 else pt[q, _LEN] - rest)
+                sp, ox, oy, oz = _across(pt, p, q, out_dir[k], ox, oy, oz, min(rest, 0.5 * pt[q, _LEN]))
+                p = q
                 fresh, places = 1, 1 + tries
             elif outcome == _EXIT:
                 if in_piece.shape[0] == 0:
@@ -653,6 +820,11 @@ def _sweep(
             for t in range(places):
                 if t >= fresh and outcome != _INSIDE:
                     ox, oy, oz = _random_offset(pt, p, sp, wall_pad + half[j])
+                if outcome != _INSIDE:
+                    fits, ox, oy, oz = _into_room(pt, p, sp, ox, oy, oz, rho[j], half[j], axis, room_pad)
+                    if not fits:
+                        continue
+                cand[0, 3:6] = axis
                 cand[0, 0] = pt[p, _A] + sp * pt[p, _E] + ox
                 cand[0, 1] = pt[p, _A + 1] + sp * pt[p, _E + 1] + oy
                 cand[0, 2] = pt[p, _A + 2] + sp * pt[p, _E + 2] + oz
@@ -668,7 +840,7 @@ def _sweep(
         if not done:
             tally[1] += 1
             continue
-        rows[j, :3] = cand[0, :3]
+        rows[j, :6] = cand[0, :6]
         piece[j], s[j] = p, sp
         off[j, 0], off[j, 1], off[j, 2] = ox, oy, oz
         c = _hash_cell(horigin, hcell, hdims, cand[0, 0], cand[0, 1], cand[0, 2])
@@ -677,9 +849,10 @@ def _sweep(
             _link(head, nxt, prv, cell_of, j, c)
         if outcome == _JUNCTION:
             chosen[j] = -1
-            tally[2 + int(pt[p, _EDGE])] += 1
         elif outcome == _EXIT:
             tally[0] += 1
+        if outcome != _INSIDE:
+            tally[2 + int(pt[p, _EDGE])] += 1
         moved += 1
     return moved
 
@@ -702,7 +875,8 @@ class RBCFlowMotion:
     :param flow: the vessel's Poiseuille flow (:class:`PoiseuilleTube`, :class:`NetworkFlow`)
     :param t_c: control interval (tau): one move per RBC per control step
     :param voxel: edge of the placement's occupancy grid (a), whose rasters define "no overlap"
-    :param tries: random places tried at an inlet or a full junction before the RBC waits
+    :param tries: random places tried at an inlet or a full junction, and relief moves near a
+        junction, before the RBC waits
     :raises ConfigError: before any work, without a Poiseuille flow or in another vessel
     """
 
@@ -710,6 +884,10 @@ class RBCFlowMotion:
     SHORTEN = (1.0, 0.5, 0.25)
     #: How far (a) an RBC whose move meets the wall is lifted towards the axis for a second try.
     LIFT = 0.5
+    #: Half-angle (degrees) of the cone about the streamline of the relief moves near a junction.
+    SLIP_ANGLE = 60.0
+    #: Largest turn (degrees) of an RBC's axis in a relief move.
+    TILT = 20.0
 
     def __init__(self, scene: Scene, flow: VelocityField | None, t_c: float, voxel: float = 0.4, tries: int = 8) -> None:
         self.segments = flow_segments(scene.vessel, flow)
@@ -773,7 +951,8 @@ class RBCFlowMotion:
 
     @property
     def entered(self) -> np.ndarray:
-        """Per edge, RBCs that entered it at a junction."""
+        """Per edge, RBCs that entered it at its upstream node: at a junction, or at an inlet
+        (re-entering)."""
         return self.tally[2:].copy()
 
     # --- stepping ---
@@ -801,12 +980,15 @@ class RBCFlowMotion:
             (self._prv, self._cell_of),
             np.array(self.SHORTEN) * self.t_c,
             self.LIFT,
+            math.radians(self.SLIP_ANGLE),
+            math.radians(self.TILT),
             self.tries,
             int(rng.integers(0, 2**31 - 1)),
             self.tally,
         )
         if moved:
             sc.centres[:] = self.rows[:, :3]
+            sc.axes[:] = self.rows[:, 3:6]
             sc.update_moved()
         return int(moved)
 
