@@ -13,6 +13,7 @@ from microbot_rl.world.network import bifurcating_tree
 from microbot_rl.world.rbc import SCALE_MAX, bounding_radius
 from microbot_rl.world.rbc_flow import RBCFlowMotion
 from microbot_rl.world.rbc_motion import RBCMotionParams, fresh_copy
+from microbot_rl.world.rbc_packing import place_rbcs_packed
 from microbot_rl.world.robot import RobotParams
 from microbot_rl.world.simulator import Simulator
 from microbot_rl.world.voxel_sensor import VoxelSensor
@@ -174,28 +175,80 @@ def test_the_same_seed_gives_the_same_motion(crowded):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    reason="known open problem: rigid RBCs jam at this narrow junction (6 crossings in 3000 steps), so too few cross",
-    strict=True,
-)
 def test_rbcs_split_at_a_bifurcation_in_proportion_to_the_flows(branching):
     """The flux-weighted rule: over a long run the fraction of RBCs entering each daughter is its
-    fraction of the parent's flow, within 4 binomial standard deviations."""
+    fraction of the parent's flow. Each crossing's daughter is drawn independently in those
+    proportions and kept until the RBC has crossed, so the count entering the smaller daughter is
+    binomial unless blocking selects among the draws; 4 standard deviations allow for the
+    correlation of crossings that wait on each other. The model leaves out the Zweifach-Fung
+    effect (plasma skimming: a daughter with a small share of the flow draws from the parent's
+    RBC-poor wall layer and receives fewer RBCs than its share), so its physical expectation is
+    the flow split itself."""
     placed, field = branching
     scene, motion = FLOW.start(placed, PHYSICS.t_c, field)
     rng = np.random.default_rng(5)
     for _ in range(3000):
         motion.sweep(rng, FAR)
-        if motion.entered.sum() >= 400:
+        if motion.entered[1:].sum() >= 400:
             break
     edges = scene.vessel.edges
     daughters = np.flatnonzero(edges[:, 0] == edges[0, 1])
     flows = field.edge_flow[daughters]
-    share = flows[0] / flows.sum()
+    small = int(np.argmin(flows))
+    share = flows[small] / flows.sum()
     entered = motion.entered[daughters]
     n = entered.sum()
-    assert n >= 200 and 0.1 < share < 0.4  # enough crossings; the daughters really differ
-    assert abs(entered[0] / n - share) < 4.0 * math.sqrt(share * (1 - share) / n), (entered, share)
+    assert n >= 400 and 0.1 < share < 0.4  # enough crossings; the daughters really differ
+    assert abs(entered[small] / n - share) < 4.0 * math.sqrt(share * (1 - share) / n), (entered, share)
+    assert_apart_and_inside(scene)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    reason="known open problem: at 10 % in this 2-generation tree the junctions still jam slowly "
+    "(27 of 31 RBCs through in 1200 steps); the bookkeeping asserts before it pass",
+    strict=True,
+)
+def test_the_rbc_flux_through_a_tree_is_conserved_and_never_jams():
+    """A 2-generation tree at 10 % (packed): over a long window the RBCs on every edge change by exactly
+    those that entered it minus those that left it (into its daughters, or through its outlet and
+    back in at the inlet), the flux through the tree stays steady (the second half's re-entries
+    equal the first half's within 4 Poisson standard deviations: no growing jam), every RBC
+    passes through the tree, and hardly any RBC is stalled (moved under 0.5 a in 20 steps)."""
+    tree = bifurcating_tree(
+        generations=2, root_radius=20.0, min_radius=12.0, lengths=(50.0, 45.0, 40.0), angle_jitter=0.0, seed=0
+    )
+    placed = place_rbcs_packed(tree, 0.10, seed=4)
+    field = FlowParams(kind="poiseuille", mean_speed=1.0).field(tree, (0.0, 0.0, 0.0), PHYSICS.v_sp)
+    scene, motion = FLOW.start(placed, PHYSICS.t_c, field)
+    edge_of_piece = motion.segments.pieces[:, 14].astype(int)  # the piece table's edge column
+    rng = np.random.default_rng(3)
+
+    def on_edges() -> np.ndarray:
+        return np.bincount(edge_of_piece[motion.piece], minlength=len(tree.edges))
+
+    for _ in range(100):
+        motion.sweep(rng, FAR)
+    start_counts, start_entered, start_exits = on_edges(), motion.entered, motion.reentered
+    exits, history, stalled = [], [scene.centres.copy()], []
+    for k in range(1200):
+        motion.sweep(rng, FAR)
+        history.append(scene.centres.copy())
+        if k % 100 == 99:
+            exits.append(motion.reentered)
+            stalled.append(int((np.linalg.norm(history[-1] - history[-21], axis=1) < 0.5).sum()))
+    entered, change = motion.entered - start_entered, on_edges() - start_counts
+    through = motion.reentered - start_exits
+    outlets = np.isin(tree.edges[:, 1], tree.outlets)
+    assert outlets.sum() == 4 and entered[0] == through  # all re-enter through the root
+    for e in np.flatnonzero(~outlets):  # left into its daughters
+        assert change[e] == entered[e] - entered[tree.edges[:, 0] == tree.edges[e, 1]].sum(), e
+    assert (entered - change)[outlets].sum() == through  # what left through the outlets came back
+    assert through >= scene.n_rbc  # every RBC passes through the tree
+    first, second = exits[5] - start_exits, exits[-1] - exits[5]
+    assert abs(second - first) < 4.0 * math.sqrt(first + second), (first, second)
+    assert max(stalled) <= max(2, scene.n_rbc // 20), stalled
+    assert_apart_and_inside(scene)
 
 
 def test_a_flow_motion_without_a_poiseuille_flow_or_vessel_is_refused(crowded):
