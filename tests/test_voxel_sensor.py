@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from microbot_rl import ConfigError, FreeSpace, Scene, StraightVessel, VoxelSensor, place_rbcs
-from microbot_rl.world.network import bifurcating_tree
+from microbot_rl.world.network import VesselNetwork, bifurcating_tree
 from microbot_rl.world.rbc import rbcs_contain
 from microbot_rl.world.rbc_packing import place_rbcs_packed
 
@@ -101,6 +101,67 @@ def test_sensor_equals_brute_force_in_a_three_generation_network(rng):
             got = sensor.sense(grid.arrays, pos, ori)
             np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
             assert 0 < got.mean() < 1
+
+
+def near_surfaces(scene: Scene, rng: np.random.Generator, n: int) -> np.ndarray:
+    """Robot centres on and around the padded surfaces of random RBCs (inside them too)."""
+    j = rng.integers(scene.n_rbc, size=n)
+    direction = rng.normal(size=(n, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    return scene.centres[j] + direction * rng.uniform(0.0, 12.0, (n, 1)) * scene.scales[j, None] / 2.0
+
+
+@pytest.mark.parametrize("vessel", [StraightVessel(12.0, 40.0), FreeSpace(extent=20.0)], ids=["straight", "free"])
+def test_object_by_object_cube_equals_the_per_point_cube(vessel, rng):
+    """The lattice rasteriser against the per-point path and brute force: robots next to and
+    past the wall, on and inside RBC surfaces, at the pole, with random lattices."""
+    if vessel.name == "free":
+        centres = rng.uniform(-15.0, 15.0, (30, 3))
+        scene = Scene(vessel, centres, rng.normal(size=(30, 3)), rng.uniform(1.5, 2.0, 30))  # overlaps allowed
+        pos = np.concatenate([rng.uniform(-25.0, 25.0, (12, 3)), near_surfaces(scene, rng, 12)])
+    else:
+        scene = place_rbcs_packed(vessel, 0.20, seed=int(rng.integers(1000)))
+        wall = vessel.sample_inside(rng, 12, -2.0)  # up to 2 a past the padded wall
+        pos = np.concatenate([wall, near_surfaces(scene, rng, 12), [[0.0, 0.0, 20.0]]])
+    ori = rng.normal(size=(len(pos), 3))
+    ori[0] = [0.0, 0.0, -1.0]  # the pole
+    for size, width in ((11, 2.5), (int(rng.integers(2, 16)), float(rng.uniform(0.3, 3.0)))):
+        sensor = VoxelSensor(size, width)
+        got = sensor.sense(scene.arrays, pos, ori)
+        np.testing.assert_array_equal(got, sensor.sense_points(scene.arrays, pos, ori))
+        np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
+        assert 0 < got.mean() < 1
+
+
+def test_object_by_object_cube_after_rbcs_moved(rng):
+    """Moved RBCs (the grids updated in place) are sensed where they are now."""
+    scene = place_rbcs(StraightVessel(15.0, 60.0), 0.1, seed=int(rng.integers(1000)))
+    scene.centres += rng.normal(0.0, 0.5, scene.centres.shape)
+    scene.update_moved()
+    pos = near_surfaces(scene, rng, 16)
+    ori = rng.normal(size=(len(pos), 3))
+    sensor = VoxelSensor(11, 2.5)
+    np.testing.assert_array_equal(sensor.sense(scene.arrays, pos, ori), reference(sensor, scene, pos, ori))
+
+
+def test_object_by_object_cube_at_network_junctions_and_tapers(rng):
+    """Robots at and around junctions, past the walls and inside tapering pieces (whose round
+    cone lies strictly between its bounding capsules): every voxel as the per-point path and
+    brute force say."""
+    tree = bifurcating_tree(generations=2, root_radius=16.0, min_radius=7.0, root_length=40.0, bend=0.1, bend_points=2, seed=2)
+    taper = VesselNetwork([[0.0, 0.0, 0.0], [0.0, 0.0, 40.0], [25.0, 0.0, 60.0]], [(0, 1), (1, 2)], [[14.0, 8.0], [8.0, 4.0]])
+    sensor = VoxelSensor(11, 2.5)
+    for scene in (place_rbcs(tree, 0.05, seed=int(rng.integers(1000)), grid_fine=1.0), Scene(taper)):
+        net = scene.vessel
+        junctions = net.nodes[net.degree >= 2]
+        pos = np.concatenate(
+            [junctions + rng.normal(0.0, 4.0, (8, len(junctions), 3)).reshape(-1, 3), net.sample_inside(rng, 12, -2.0)]
+        )
+        ori = rng.normal(size=(len(pos), 3))
+        got = sensor.sense(scene.arrays, pos, ori)
+        np.testing.assert_array_equal(got, sensor.sense_points(scene.arrays, pos, ori))
+        np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
+        assert 0 < got.mean() < 1
 
 
 def test_sensor_range_and_bad_config():

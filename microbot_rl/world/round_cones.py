@@ -80,6 +80,18 @@ def _cell(vp: np.ndarray, x: float, y: float, z: float) -> int:
 
 
 @njit(cache=True, _nrt=False)
+def piece_count(vp: np.ndarray) -> int:
+    """Number of pieces in the parameter vector."""
+    return int(vp[_N])
+
+
+@njit(cache=True, _nrt=False)
+def piece_offset(vp: np.ndarray, i: int) -> int:
+    """Offset of piece ``i``'s block in the parameter vector (the ``o`` of :func:`piece_contains`)."""
+    return int(vp[_PIECES]) + PIECE * i
+
+
+@njit(cache=True, _nrt=False)
 def network_outside(vp: np.ndarray, x: float, y: float, z: float, wall_pad: float, end_pad: float) -> bool:
     """True unless some piece holds the point with ``wall_pad`` and ``end_pad``
     (:func:`piece_contains`)."""

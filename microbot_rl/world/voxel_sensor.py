@@ -6,22 +6,57 @@ Voxel ``[i, j, k]`` has its centre at ``r + w ((i - c) p + (j - c) q1 + (k - c) 
 along ``q2``. A voxel reads 1 when its centre is inside a padded RBC or outside the padded wall,
 the same exact test the collision rule uses (no pre-rasterisation, so no disagreement bound).
 
+How a cube is filled (:func:`_sense`). The lattice is affine in ``(i, j, k)``, so the cube is
+rasterised object by object instead of point by point through the scene's grids:
+
+- *wall*: in free space no voxel is blocked; in a straight vessel, when the ball of the cube's
+  half-diagonal about the robot lies inside the padded lumen with a margin of
+  :data:`MARGIN`, none is, else every voxel gets the wall's exact test
+  (:func:`~microbot_rl.world.vessel.lumen_outside`); in a network only the pieces that can
+  reach the cube are tested, each through its bounding capsules first (:func:`_wall_network`);
+  curved vessels answer each voxel through :func:`~microbot_rl.world.scene.blocked_points`;
+- *RBCs*: the RBCs are bucketed by centre once per call (cubic buckets of
+  :data:`RBC_BUCKET` a). For each RBC whose centre lies in a bucket within reach of the robot,
+  the RBC's centre is written in lattice coordinates and only the voxels inside its padded
+  bounding sphere (radius :func:`~microbot_rl.world.rbc.bounding_radius` plus
+  :data:`MARGIN`; per row ``(i, j)`` the ``k``-interval solved from the sphere) get the exact
+  test :func:`~microbot_rl.world.rbc.rbc_contains`, or-ed into the cube.
+
+Every voxel centre is computed with the same floating-point operations as
+:meth:`VoxelSensor.voxel_centres` and every reported 1 comes from the exact test at that centre;
+the culling only skips voxels that lie farther than :data:`MARGIN` beyond an object's bound, a
+margin orders of magnitude above the rounding of the lattice and frame. So the cube equals the
+per-point test bit for bit (:meth:`VoxelSensor.sense_points`, kept as the reference; tests
+compare both with a brute-force test over all RBCs).
+
 Two presets (both plain configs): the authors' code and supplement, 11^3 voxels of 2.5 a
 (range 27.5 a = 13.75 µm); the paper's text, 30^3 voxels of 1 a (range 30 a = 15 µm).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
 from microbot_rl.errors import check_int, check_range
+from microbot_rl.world.rbc import padded_extent, rbc_contains
 from microbot_rl.world.robot import frames, steering_frame
-from microbot_rl.world.scene import SceneArrays, blocked_points
+from microbot_rl.world.round_cones import cone_distance, piece_count, piece_offset
+from microbot_rl.world.scene import ROBOT_RADIUS, SceneArrays, blocked_points
+from microbot_rl.world.vessel import FREE, NETWORK, STRAIGHT, lumen_outside
+
+#: Culling margin (a): a voxel is skipped only if it lies this far beyond an object's bound.
+#: Rounding of voxel centres and frames is below 1e-10 a for coordinates up to 1e5 a.
+MARGIN = 1e-6
+#: Edge (a) of the buckets the RBCs are sorted into by centre, once per :func:`_sense` call.
+RBC_BUCKET = 16.0
 
 
 @njit(cache=True, parallel=True)
-def _sense(sa: SceneArrays, pos, ori, n, width, out):
+def _sense_points(sa: SceneArrays, pos, ori, n, width, out):
+    """The per-point path: every voxel centre through :func:`blocked_points` (the reference)."""
     half = 0.5 * (n - 1)
     n3 = n * n * n
     flat = out.reshape(pos.shape[0], n3)
@@ -49,6 +84,247 @@ def _sense(sa: SceneArrays, pos, ori, n, width, out):
         blocked_points(sa, pts, flat[b])
 
 
+@njit(cache=True)
+def _rbc_buckets(rbcs, cell):
+    """RBC indices sorted into cubic buckets of edge ``cell`` by centre: ``(low, dims, start,
+    items)``, the RBCs of bucket ``c`` being ``items[start[c]:start[c + 1]]``."""
+    m = rbcs.shape[0]
+    low = np.zeros(3)
+    dims = np.ones(3, np.int64)
+    for d in range(3):
+        if m:
+            low[d], high = rbcs[:, d].min(), rbcs[:, d].max()
+            dims[d] = int((high - low[d]) / cell) + 1
+    start = np.zeros(dims[0] * dims[1] * dims[2] + 1, np.int64)
+    bucket = np.empty(m, np.int64)
+    for j in range(m):
+        c = 0
+        for d in range(3):
+            c = c * dims[d] + min(dims[d] - 1, int((rbcs[j, d] - low[d]) / cell))
+        bucket[j] = c
+        start[c + 1] += 1
+    for c in range(start.shape[0] - 1):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    items = np.empty(m, np.int64)
+    for j in range(m):
+        items[fill[bucket[j]]] = j
+        fill[bucket[j]] += 1
+    return low, dims, start, items
+
+
+@njit(cache=True)
+def _wall_straight(vp, x0, y0, z0, p, q1, q2, off, reach, flat):
+    """The straight vessel's wall into ``flat``: all free when the ball of radius ``reach``
+    about the robot lies inside the padded lumen by :data:`MARGIN`, else every voxel's exact
+    test."""
+    n = off.shape[0]
+    r = vp[0] - ROBOT_RADIUS
+    if math.sqrt(x0 * x0 + y0 * y0) + reach + MARGIN < r and z0 - reach - MARGIN > 0.0 and z0 + reach + MARGIN < vp[1]:
+        flat[:] = False
+        return
+    for i in range(n):
+        ax = x0 + off[i] * p[0]
+        ay = y0 + off[i] * p[1]
+        az = z0 + off[i] * p[2]
+        for j in range(n):
+            bx = ax + off[j] * q1[0]
+            by = ay + off[j] * q1[1]
+            bz = az + off[j] * q1[2]
+            v = (i * n + j) * n
+            for k in range(n):
+                flat[v + k] = lumen_outside(
+                    STRAIGHT, vp, bx + off[k] * q2[0], by + off[k] * q2[1], bz + off[k] * q2[2], ROBOT_RADIUS, 0.0
+                )
+
+
+@njit(cache=True, _nrt=False)
+def _segment_distance2(vp, o, x, y, z):
+    """Squared distance (a^2) from the point to the axis segment ``A``-``B`` of the piece at ``vp[o:]``."""
+    dx, dy, dz = x - vp[o], y - vp[o + 1], z - vp[o + 2]
+    t = min(max(dx * vp[o + 3] + dy * vp[o + 4] + dz * vp[o + 5], 0.0), vp[o + 6])
+    ex, ey, ez = dx - t * vp[o + 3], dy - t * vp[o + 4], dz - t * vp[o + 5]
+    return ex * ex + ey * ey + ez * ez
+
+
+@njit(cache=True, _nrt=False)
+def _plane_depth(vp, o, x, y, z):
+    """The smallest signed distance (a) of the point past the piece's end planes (inf: none)."""
+    depth = math.inf
+    for k in range(int(vp[o + 11])):
+        q = o + 12 + 4 * k
+        depth = min(depth, vp[q] * x + vp[q + 1] * y + vp[q + 2] * z - vp[q + 3])
+    return depth
+
+
+@njit(cache=True)
+def _wall_network(vp, x0, y0, z0, p, q1, q2, off, reach, flat):
+    """A network's wall into ``flat``. A piece's round cone lies between the capsules of its
+    smaller and larger radius about its axis segment, so only pieces whose larger capsule
+    (padded) comes within ``reach`` of the robot can hold a voxel; if one holds the whole ball
+    of radius ``reach`` by :data:`MARGIN`, no voxel is blocked. Else each voxel is inside iff a
+    candidate piece holds it: inside the smaller padded capsule or outside the larger by
+    :data:`MARGIN` decides the round cone, the exact :func:`cone_distance` the rest, and the end
+    planes are the exact test's own expressions."""
+    n = off.shape[0]
+    cand = np.empty(piece_count(vp), np.int64)
+    m = 0
+    for i in range(piece_count(vp)):
+        o = piece_offset(vp, i)
+        r_in = min(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS
+        r_out = max(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS
+        d = math.sqrt(_segment_distance2(vp, o, x0, y0, z0))
+        if d + reach + MARGIN < r_in and _plane_depth(vp, o, x0, y0, z0) - reach - MARGIN > 0.0:
+            flat[:] = False
+            return
+        if d < reach + r_out + MARGIN:
+            cand[m] = o
+            m += 1
+    for i in range(n):
+        ax = x0 + off[i] * p[0]
+        ay = y0 + off[i] * p[1]
+        az = z0 + off[i] * p[2]
+        for j in range(n):
+            bx = ax + off[j] * q1[0]
+            by = ay + off[j] * q1[1]
+            bz = az + off[j] * q1[2]
+            v = (i * n + j) * n
+            for k in range(n):
+                x, y, z = bx + off[k] * q2[0], by + off[k] * q2[1], bz + off[k] * q2[2]
+                blocked = True
+                for c in range(m):
+                    if _piece_holds(vp, cand[c], x, y, z):
+                        blocked = False
+                        break
+                flat[v + k] = blocked
+
+
+@njit(cache=True, _nrt=False)
+def _piece_holds(vp, o, x, y, z):
+    """:func:`~microbot_rl.world.round_cones.piece_contains` with the robot's padding (1 a on
+    the wall, 0 at the end planes), deciding the round cone by its bounding capsules first."""
+    d2 = _segment_distance2(vp, o, x, y, z)
+    r_in = min(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS - MARGIN
+    r_out = max(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS + MARGIN
+    if d2 > r_out * r_out:
+        return False
+    if not (r_in > 0.0 and d2 < r_in * r_in) and cone_distance(vp, o, x, y, z) > -ROBOT_RADIUS:
+        return False
+    for k in range(int(vp[o + 11])):
+        q = o + 12 + 4 * k
+        if vp[q] * x + vp[q + 1] * y + vp[q + 2] * z - vp[q + 3] < 0.0:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _wall_points(sa, x0, y0, z0, p, q1, q2, off, flat):
+    """Every voxel through :func:`blocked_points` (walls without a lattice path; RBCs included)."""
+    n = off.shape[0]
+    pts = np.empty((n * n * n, 3))
+    v = 0
+    for i in range(n):
+        ax = x0 + off[i] * p[0]
+        ay = y0 + off[i] * p[1]
+        az = z0 + off[i] * p[2]
+        for j in range(n):
+            bx = ax + off[j] * q1[0]
+            by = ay + off[j] * q1[1]
+            bz = az + off[j] * q1[2]
+            for k in range(n):
+                pts[v, 0] = bx + off[k] * q2[0]
+                pts[v, 1] = by + off[k] * q2[1]
+                pts[v, 2] = bz + off[k] * q2[2]
+                v += 1
+    blocked_points(sa, pts, flat)
+
+
+@njit(cache=True)
+def _rbcs_into(rbcs, low, dims, start, items, x0, y0, z0, p, q1, q2, off, width, reach, flat):
+    """Or into ``flat`` every voxel inside a padded RBC: per RBC within reach, the exact test
+    on the voxels of its bounding sphere (plus :data:`MARGIN`) only, row by row."""
+    n = off.shape[0]
+    half = 0.5 * (n - 1)
+    centre = (x0, y0, z0)
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
+    for d in range(3):
+        lo[d] = max(0, int(math.floor((centre[d] - reach - low[d]) / RBC_BUCKET)))
+        hi[d] = min(dims[d] - 1, int(math.floor((centre[d] + reach - low[d]) / RBC_BUCKET)))
+    for bx in range(lo[0], hi[0] + 1):
+        for by in range(lo[1], hi[1] + 1):
+            for bz in range(lo[2], hi[2] + 1):
+                c = (bx * dims[1] + by) * dims[2] + bz
+                for m in range(start[c], start[c + 1]):
+                    _rbc_into(rbcs, items[m], x0, y0, z0, p, q1, q2, off, width, half, flat)
+
+
+@njit(cache=True)
+def _rbc_into(rbcs, jr, x0, y0, z0, p, q1, q2, off, width, half, flat):
+    """Or RBC ``jr`` into ``flat``: exact tests on the voxels of its padded bounding sphere."""
+    n = off.shape[0]
+    dx, dy, dz = rbcs[jr, 0] - x0, rbcs[jr, 1] - y0, rbcs[jr, 2] - z0
+    rho, h = padded_extent(rbcs[jr, 6], ROBOT_RADIUS)
+    ext = (math.sqrt(rho * rho + h * h) + MARGIN) / width
+    li = (dx * p[0] + dy * p[1] + dz * p[2]) / width + half
+    lj = (dx * q1[0] + dy * q1[1] + dz * q1[2]) / width + half
+    lk = (dx * q2[0] + dy * q2[1] + dz * q2[2]) / width + half
+    i0, i1 = max(0, int(math.ceil(li - ext))), min(n - 1, int(math.floor(li + ext)))
+    j0, j1 = max(0, int(math.ceil(lj - ext))), min(n - 1, int(math.floor(lj + ext)))
+    k0, k1 = max(0, int(math.ceil(lk - ext))), min(n - 1, int(math.floor(lk + ext)))
+    if i0 > i1 or j0 > j1 or k0 > k1:
+        return
+    for i in range(i0, i1 + 1):
+        ax = x0 + off[i] * p[0]
+        ay = y0 + off[i] * p[1]
+        az = z0 + off[i] * p[2]
+        for j in range(j0, j1 + 1):
+            rest = ext * ext - (i - li) ** 2 - (j - lj) ** 2
+            if rest < 0.0:
+                continue
+            w = math.sqrt(rest)
+            bx = ax + off[j] * q1[0]
+            by = ay + off[j] * q1[1]
+            bz = az + off[j] * q1[2]
+            v = (i * n + j) * n
+            for k in range(max(k0, int(math.ceil(lk - w))), min(k1, int(math.floor(lk + w))) + 1):
+                x, y, z = bx + off[k] * q2[0], by + off[k] * q2[1], bz + off[k] * q2[2]
+                if not flat[v + k] and rbc_contains(rbcs, jr, x, y, z, ROBOT_RADIUS, ROBOT_RADIUS):
+                    flat[v + k] = True
+
+
+@njit(cache=True, parallel=True)
+def _sense(sa: SceneArrays, pos, ori, n, width, out):
+    """The cubes of a batch, object by object (module doc); equal to :func:`_sense_points`."""
+    kind, vp, rbcs = sa.kind, sa.vparams, sa.rbcs
+    half = 0.5 * (n - 1)
+    off = np.empty(n)
+    for i in range(n):
+        off[i] = (i - half) * width
+    cube = half * width * math.sqrt(3.0)  # farthest voxel centre from the robot
+    biggest = 0.0
+    for j in range(rbcs.shape[0]):
+        rho, h = padded_extent(rbcs[j, 6], ROBOT_RADIUS)
+        biggest = max(biggest, math.sqrt(rho * rho + h * h))
+    reach = cube + biggest + MARGIN  # an RBC centre farther off touches no voxel
+    low, dims, start, items = _rbc_buckets(rbcs, RBC_BUCKET)
+    flat = out.reshape(pos.shape[0], n * n * n)
+    for b in prange(pos.shape[0]):
+        q1x, q1y, q1z, q2x, q2y, q2z = steering_frame(ori[b, 0], ori[b, 1], ori[b, 2])
+        p, q1, q2 = (ori[b, 0], ori[b, 1], ori[b, 2]), (q1x, q1y, q1z), (q2x, q2y, q2z)
+        x0, y0, z0 = pos[b, 0], pos[b, 1], pos[b, 2]
+        if kind == FREE:
+            flat[b, :] = False
+        elif kind == STRAIGHT:
+            _wall_straight(vp, x0, y0, z0, p, q1, q2, off, cube, flat[b])
+        elif kind == NETWORK:
+            _wall_network(vp, x0, y0, z0, p, q1, q2, off, cube, flat[b])
+        else:
+            _wall_points(sa, x0, y0, z0, p, q1, q2, off, flat[b])
+            continue
+        _rbcs_into(rbcs, low, dims, start, items, x0, y0, z0, p, q1, q2, off, width, reach, flat[b])
+
+
 class VoxelSensor:
     """Binary voxel cube of ``size^3`` voxels of edge ``voxel_width`` (a).
 
@@ -74,12 +350,20 @@ class VoxelSensor:
 
         ``ori`` need not be normalised.
         """
+        return self._fill(_sense, arrays, pos, ori, out)
+
+    def sense_points(self, arrays: SceneArrays, pos: np.ndarray, ori: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """The same cubes voxel by voxel through :func:`~microbot_rl.world.scene.blocked_points`:
+        the reference :meth:`sense` equals bit for bit (slower)."""
+        return self._fill(_sense_points, arrays, pos, ori, out)
+
+    def _fill(self, kernel, arrays: SceneArrays, pos: np.ndarray, ori: np.ndarray, out: np.ndarray | None) -> np.ndarray:
         pos = np.ascontiguousarray(pos, dtype=np.float64).reshape(-1, 3)
         ori = np.asarray(ori, dtype=np.float64).reshape(-1, 3)
         ori = np.ascontiguousarray(ori / np.linalg.norm(ori, axis=1, keepdims=True))
         if out is None:
             out = np.empty((pos.shape[0], *self.shape), dtype=np.uint8)
-        _sense(arrays, pos, ori, self.size, self.voxel_width, out.view(np.bool_))
+        kernel(arrays, pos, ori, self.size, self.voxel_width, out.view(np.bool_))
         return out
 
     def voxel_centres(self, pos: np.ndarray, ori: np.ndarray) -> np.ndarray:
