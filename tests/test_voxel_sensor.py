@@ -155,7 +155,7 @@ def test_object_by_object_cube_at_network_junctions_and_tapers(rng):
         net = scene.vessel
         junctions = net.nodes[net.degree >= 2]
         pos = np.concatenate(
-            [junctions + rng.normal(0.0, 4.0, (8, len(junctions), 3)).reshape(-1, 3), net.sample_inside(rng, 12, -2.0)]
+            [(junctions + rng.normal(0.0, 4.0, (8, len(junctions), 3))).reshape(-1, 3), net.sample_inside(rng, 12, -2.0)]
         )
         ori = rng.normal(size=(len(pos), 3))
         got = sensor.sense(scene.arrays, pos, ori)
