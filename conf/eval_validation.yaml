@@ -14,6 +14,12 @@ policies:              # the memory runs of issue 20 (ablation runs: their weigh
   vessels_robust_memory_still: ${paths.root}/results/policies/vessels_robust_memory_still
   vessels_robust_memory_still_seed1: ${paths.root}/results/ablation/vessels_robust_memory_still_seed1
   vessels_robust_still: ${paths.root}/results/ablation/vessels_robust_still
+  vessels_robust_memory_still_critic: ${paths.root}/results/ablation/vessels_robust_memory_still_critic
+  vessels_robust_memory_still_more: ${paths.root}/results/ablation/vessels_robust_memory_still_more
+  vessels_robust_memory_still_critic_coarse: ${paths.root}/results/ablation/vessels_robust_memory_still_critic_coarse
+  vessels_sensor_authors: ${paths.root}/results/ablation/vessels_sensor_authors
+  vessels_sensor_mid: ${paths.root}/results/ablation/vessels_sensor_mid
+  vessels_sensor_paper: ${paths.root}/results/ablation/vessels_sensor_paper
 cases:
   - {policy: vessels_robust, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_chain, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
@@ -80,3 +86,36 @@ cases:
   - {policy: vessels_robust_still, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_memory_still_seed1, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
   - {policy: vessels_robust_still, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+# issue 20: the asymmetric critic, and its control at equal wall clock
+  - {policy: vessels_robust_memory_still_critic, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_memory_still_more, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_memory_still_critic, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_memory_still_more, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_memory_still_critic, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_memory_still_more, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_memory_still_critic, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_memory_still_more, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_memory_still_critic, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+  - {policy: vessels_robust_memory_still_more, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+# issue 20: the asymmetric critic with a coarse cube (the actor's voxel count)
+  - {policy: vessels_robust_memory_still_critic_coarse, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_memory_still_critic_coarse, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_memory_still_critic_coarse, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_memory_still_critic_coarse, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_memory_still_critic_coarse, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+# issue 20: the sensor study, each from scratch for 40 min
+  - {policy: vessels_sensor_authors, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_sensor_mid, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_sensor_paper, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_sensor_authors, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_sensor_mid, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_sensor_paper, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_sensor_authors, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_sensor_mid, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_sensor_paper, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_sensor_authors, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_sensor_mid, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_sensor_paper, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_sensor_authors, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+  - {policy: vessels_sensor_mid, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+  - {policy: vessels_sensor_paper, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}

@@ -17,6 +17,8 @@ _memory: &memory ${paths.root}/results/ablation/vessels_robust_memory
 _memory_seed1: &memory_seed1 ${paths.root}/results/ablation/vessels_robust_memory_seed1
 _memory_still: &memory_still ${paths.root}/results/policies/vessels_robust_memory_still
 _memory_still_seed1: &memory_still_seed1 ${paths.root}/results/ablation/vessels_robust_memory_still_seed1
+_critic: &critic ${paths.root}/results/ablation/vessels_robust_memory_still_critic
+_more: &more ${paths.root}/results/ablation/vessels_robust_memory_still_more
 candidate_cases:
   # the figure policy (its rows over all states are Fig. 5's), then the motion-memory runs
   # (the second seeds' R50 cases are still to run: add {<<: *R50, policy: ...} for each)
@@ -28,4 +30,9 @@ candidate_cases:
   vessels_robust_memory_still_toy: {kind: toy, policy: *memory_still}
   vessels_robust_memory_still_R50_f10: {<<: *R50, policy: *memory_still}
   vessels_robust_memory_still_seed1_toy: {kind: toy, policy: *memory_still_seed1}
+  # the asymmetric critic (it also reads a 21^3 cube) and its control at equal wall clock
+  vessels_robust_memory_still_critic_toy: {kind: toy, policy: *critic}
+  vessels_robust_memory_still_critic_R50_f10: {<<: *R50, policy: *critic}
+  vessels_robust_memory_still_more_toy: {kind: toy, policy: *more}
+  vessels_robust_memory_still_more_R50_f10: {<<: *R50, policy: *more}
 cases: ${candidate_cases}   # replaces Fig. 5's own cases
