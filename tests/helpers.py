@@ -43,3 +43,24 @@ class SmokeTraining(NamedTuple):
     run: Path
     ship: Path
     summary: dict
+
+
+def her_buffer(env, size: int, steps: int, seed: int = 0):
+    """An ``NStepHerReplayBuffer`` (4 relabelled goals per transition) filled with ``steps``
+    random-action steps of the vec env ``env``, each stored with its real next observation."""
+    import numpy as np
+
+    from microbot_rl.nav.replay import NStepHerReplayBuffer
+
+    buf = NStepHerReplayBuffer(size, env.observation_space, env.action_space, env=env, device="cpu", n_sampled_goal=4)
+    obs = env.reset()
+    rng = np.random.default_rng(seed)
+    for _ in range(steps):
+        action = rng.uniform(-1, 1, size=(1, 2)).astype(np.float32)
+        next_obs, reward, done, info = env.step(action)
+        real_next = {k: v.copy() for k, v in next_obs.items()}
+        if done[0]:
+            real_next = {k: info[0]["terminal_observation"][k][None] for k in real_next}
+        buf.add(obs, real_next, action, reward, done, info)
+        obs = next_obs
+    return buf

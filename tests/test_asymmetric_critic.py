@@ -19,11 +19,10 @@ from microbot_rl.nav.config_checks import check_training_config
 from microbot_rl.nav.observation import unpack_voxels
 from microbot_rl.nav.policy import load_policy, save_weights
 from microbot_rl.nav.registration import vessel_env
-from microbot_rl.nav.replay import NStepHerReplayBuffer
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import StraightVessel
 from microbot_rl.world.voxel_sensor import VoxelSensor
-from tests.helpers import smoke_cfg
+from tests.helpers import her_buffer, smoke_cfg
 
 CRITIC = "env.critic_sensor={_target_: microbot_rl.world.voxel_sensor.VoxelSensor, size: 15, voxel_width: 2.5}"
 #: A tube narrower than the critic's cube, so the cube reads wall and RBCs.
@@ -48,17 +47,7 @@ def test_her_samples_keep_the_critic_cube_of_their_own_state():
     """HER relabels the goal only: a sampled observation's critic cube is the one stored with
     its own position and orientation, relabelled or not."""
     env = make_vec_env(_env, n_envs=1, seed=0)
-    buf = NStepHerReplayBuffer(200, env.observation_space, env.action_space, env=env, device="cpu", n_sampled_goal=4)
-    obs = env.reset()
-    rng = np.random.default_rng(0)
-    for _ in range(40):
-        action = rng.uniform(-1, 1, size=(1, 2)).astype(np.float32)
-        next_obs, reward, done, info = env.step(action)
-        real_next = {k: v.copy() for k, v in next_obs.items()}
-        if done[0]:
-            real_next = {k: info[0]["terminal_observation"][k][None] for k in real_next}
-        buf.add(obs, real_next, action, reward, done, info)
-        obs = next_obs
+    buf = her_buffer(env, 200, 40)
     s = buf.sample(128)
     stored = {k: buf.observations[k][:40, 0] for k in ("achieved_goal", "observation", "critic_voxels")}
     sampled = {k: s.observations[k].numpy() for k in ("achieved_goal", "observation", "critic_voxels", "desired_goal")}

@@ -15,13 +15,12 @@ from microbot_rl.errors import ConfigError
 from microbot_rl.nav.agent import build_model, widened_state
 from microbot_rl.nav.observation import HISTORY_STEP, MotionHistory, observation_space
 from microbot_rl.nav.registration import freespace_env, vessel_env
-from microbot_rl.nav.replay import NStepHerReplayBuffer
 from microbot_rl.world.rbc import random_axes
 from microbot_rl.world.robot import RobotParams, frames
 from microbot_rl.world.spec import WorldSpec
 from microbot_rl.world.vessel import StraightVessel
 from microbot_rl.world.voxel_sensor import VoxelSensor
-from tests.helpers import smoke_cfg
+from tests.helpers import her_buffer, smoke_cfg
 
 K = 3
 
@@ -108,17 +107,7 @@ def test_her_samples_keep_the_history_of_their_own_transition(tmp_path):
     transition's displacement and action: HER changes the goal only."""
     cfg = smoke_cfg(tmp_path, "env.max_episode_steps=10", f"env.history={K}", "physics.noise=true")
     env = make_vec_env(lambda: instantiate(cfg.env), n_envs=1, seed=0)
-    buf = NStepHerReplayBuffer(300, env.observation_space, env.action_space, env=env, device="cpu", n_sampled_goal=4)
-    obs = env.reset()
-    rng = np.random.default_rng(0)
-    for _ in range(60):
-        action = rng.uniform(-1, 1, size=(1, 2)).astype(np.float32)
-        next_obs, reward, done, info = env.step(action)
-        real_next = {k: v.copy() for k, v in next_obs.items()}
-        if done[0]:
-            real_next = {k: info[0]["terminal_observation"][k][None] for k in real_next}
-        buf.add(obs, real_next, action, reward, done, info)
-        obs = next_obs
+    buf = her_buffer(env, 300, 60)
     s = buf.sample(256)
     o = {k: v.numpy().astype(np.float64) for k, v in s.observations.items()}
     n = {k: v.numpy().astype(np.float64) for k, v in s.next_observations.items()}
