@@ -6,14 +6,14 @@ Voxel ``[i, j, k]`` has its centre at ``r + w ((i - c) p + (j - c) q1 + (k - c) 
 along ``q2``. A voxel reads 1 when its centre is inside a padded RBC or outside the padded wall,
 the same exact test the collision rule uses (no pre-rasterisation, so no disagreement bound).
 
-How a cube is filled (:func:`_sense`). The lattice is affine in ``(i, j, k)``, so the cube is
+How a cube is filled (``_sense``). The lattice is affine in ``(i, j, k)``, so the cube is
 rasterised object by object instead of point by point through the scene's grids:
 
 - *wall*: in free space no voxel is blocked; in a straight vessel, when the ball of the cube's
   half-diagonal about the robot lies inside the padded lumen with a margin of
   :data:`MARGIN`, none is, else every voxel gets the wall's exact test
   (:func:`~microbot_rl.world.vessel.lumen_outside`); in a network only the pieces that can
-  reach the cube are tested, each through its bounding capsules first (:func:`_wall_network`);
+  reach the cube are tested, each through its bounding capsules first (``_wall_network``);
   curved vessels answer each voxel through :func:`~microbot_rl.world.scene.blocked_points`;
 - *RBCs*: the RBCs are bucketed by centre once per call (cubic buckets of
   :data:`RBC_BUCKET` a). For each RBC whose centre lies in a bucket within reach of the robot,
@@ -50,7 +50,7 @@ from microbot_rl.world.vessel import FREE, NETWORK, STRAIGHT, lumen_outside
 #: Culling margin (a): a voxel is skipped only if it lies this far beyond an object's bound.
 #: Rounding of voxel centres and frames is below 1e-10 a for coordinates up to 1e5 a.
 MARGIN = 1e-6
-#: Edge (a) of the buckets the RBCs are sorted into by centre, once per :func:`_sense` call.
+#: Edge (a) of the buckets the RBCs are sorted into by centre, once per ``_sense`` call.
 RBC_BUCKET = 16.0
 
 
