@@ -31,7 +31,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from microbot_rl.errors import ConfigError
-from microbot_rl.nav.algorithms import ALGORITHMS, uses_action_noise
+from microbot_rl.nav.algorithms import ALGORITHMS, policy_class, uses_action_noise
 from microbot_rl.nav.devices import DEVICES, is_device
 from microbot_rl.nav.features import ARCHS
 from microbot_rl.nav.noise import DecayingOUNoise
@@ -363,8 +363,7 @@ def check_training_config(cfg: DictConfig) -> None:
     critic_sensor = cfg.env.get("critic_sensor")
     if critic_sensor is not None:
         _build(critic_sensor)
-        if name == "sac":
-            raise ConfigError("env.critic_sensor", "a sensor", "null with algo.name = sac (asymmetric critics: ddpg, td3)")
+        policy_class(name, asymmetric=True)  # refuses an algorithm without one (SAC), naming env.critic_sensor
         if cfg.policy.share_features_extractor:
             raise ConfigError(
                 "policy.share_features_extractor",
