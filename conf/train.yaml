@@ -9,6 +9,7 @@ defaults:
   - algo: ddpg_her
   - curriculum: default
   - callbacks: default
+  - guide: null              # guided exploration in training (sensed: conf/guide/sensed.yaml)
   - paths: default
   - hydra: default
   - _self_

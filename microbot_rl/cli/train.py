@@ -6,6 +6,7 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from microbot_rl.cli._checkout import exit_unless_checkout_files
@@ -16,7 +17,8 @@ from microbot_rl.nav.training import train
 @hydra.main(config_path=str(CONFIG_DIR), config_name="train", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     exit_unless_checkout_files(cfg, ["init_from"])  # a warm start from a shipped policy
-    train(cfg, Path(HydraConfig.get().runtime.output_dir))
+    guide = instantiate(cfg.guide) if cfg.get("guide") else None  # guided exploration (conf/guide/)
+    train(cfg, Path(HydraConfig.get().runtime.output_dir), guide)
 
 
 if __name__ == "__main__":

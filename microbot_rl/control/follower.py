@@ -11,9 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from skimage.graph import MCP_Geometric
 
-from microbot_rl.control.planning import PlanningGrid
+from microbot_rl.control.planning import carrot_index, sensed_route
 from microbot_rl.errors import ConfigError, check_int, check_range
 from microbot_rl.world.paths import Path
 
@@ -154,10 +153,7 @@ class PathFollower:
             route = self._route[b]
             if route is None:
                 continue
-            i = self._route_index[b]
-            while i < len(route) - 1 and np.linalg.norm(route[i] - pos[b]) < r.carrot:
-                i += 1
-            self._route_index[b] = i
+            i = self._route_index[b] = carrot_index(route, self._route_index[b], pos[b], r.carrot)
             if i == len(route) - 1 and np.linalg.norm(route[i] - pos[b]) < 0.5 * r.carrot:
                 self._detour_left[b] = 0  # at the route's end: Algorithm 1 resumes
             self._detour[b] = route[i]
@@ -166,23 +162,8 @@ class PathFollower:
         return np.where(active[:, None], self._detour, targets)
 
     def _sensed_route(self, p: np.ndarray, target: np.ndarray) -> np.ndarray | None:
-        """A route ``(k, 3)`` through the free space within sensing range to the reachable
-        point nearest ``target``, or None where none is nearer it than the robot."""
         r = self.recovery
-        grid = PlanningGrid.build(self.scene, p - r.sensed_range, p + r.sensed_range, r.resolution, clearance=1.0)
-        points = grid.centres()
-        cost = np.where(np.linalg.norm(points - p, axis=-1) > r.sensed_range, np.inf, grid.cost)
-        start = grid.nearest_free(p, radius=2.0)
-        if start is None:
-            return None
-        mcp = MCP_Geometric(cost, fully_connected=True)
-        costs, _ = mcp.find_costs([tuple(start)])
-        reachable = np.isfinite(costs)
-        gap = np.where(reachable, np.linalg.norm(points - target, axis=-1), np.inf)
-        best = np.unravel_index(np.argmin(gap), gap.shape)
-        if gap[best] > np.linalg.norm(p - target) - r.min_progress:
-            return None
-        return grid.point(np.array(mcp.traceback(best)))
+        return sensed_route(self.scene, p, target, r.sensed_range, r.resolution, r.min_progress)
 
     def _free_point_near(self, p: np.ndarray, distance: float) -> np.ndarray:
         for _ in range(64):

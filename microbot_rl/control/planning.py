@@ -119,6 +119,38 @@ def cost_to_go(grid: PlanningGrid, goal: np.ndarray, clearance_free: bool = True
     return costs * grid.resolution
 
 
+def sensed_route(
+    scene: Scene, p: np.ndarray, target: np.ndarray, sensed_range: float, resolution: float, min_progress: float
+) -> np.ndarray | None:
+    """A route ``(k, 3)`` from ``p`` through the free space within ``sensed_range`` (a) of it, on
+    a grid of ``resolution`` (a), to the reachable point nearest ``target``; None where no
+    reachable point is ``min_progress`` (a) nearer ``target`` than ``p`` is. What a robot that
+    senses that sphere could plan (the sensed recovery rule, and guided exploration in training).
+    """
+    grid = PlanningGrid.build(scene, p - sensed_range, p + sensed_range, resolution, clearance=1.0)
+    points = grid.centres()
+    cost = np.where(np.linalg.norm(points - p, axis=-1) > sensed_range, np.inf, grid.cost)
+    start = grid.nearest_free(p, radius=2.0)
+    if start is None:
+        return None
+    mcp = MCP_Geometric(cost, fully_connected=True)
+    costs, _ = mcp.find_costs([tuple(start)])
+    reachable = np.isfinite(costs)
+    gap = np.where(reachable, np.linalg.norm(points - target, axis=-1), np.inf)
+    best = np.unravel_index(np.argmin(gap), gap.shape)
+    if gap[best] > np.linalg.norm(p - target) - min_progress:
+        return None
+    return grid.point(np.array(mcp.traceback(best)))
+
+
+def carrot_index(route: np.ndarray, index: int, pos: np.ndarray, carrot: float) -> int:
+    """The route point a robot at ``pos`` steers to: from ``index`` (never back), the first one
+    at least ``carrot`` (a) away, or the route's end."""
+    while index < len(route) - 1 and np.linalg.norm(route[index] - pos) < carrot:
+        index += 1
+    return index
+
+
 def plan_route(
     scene: Scene,
     waypoints: np.ndarray,

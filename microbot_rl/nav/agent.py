@@ -21,9 +21,10 @@ from microbot_rl.nav.policy import WEIGHTS, check_weights, policy_kwargs, weight
 from microbot_rl.nav.replay import NStepHerReplayBuffer
 
 
-def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
+def build_model(cfg: DictConfig, env, guided: bool = False) -> OffPolicyAlgorithm:
     """A fresh agent (``algo.name``: DDPG, TD3 or SAC) with HER, as configured (an
-    asymmetric critic with ``env.critic_sensor``)."""
+    asymmetric critic with ``env.critic_sensor``; ``guided``: the algorithm's
+    :class:`~microbot_rl.nav.algorithms.GuidedExploration` form, its guide attached by training)."""
     a = OmegaConf.to_container(cfg.algo, resolve=True)
     name = a.get("name", "ddpg")
     noise = None
@@ -33,7 +34,7 @@ def build_model(cfg: DictConfig, env) -> OffPolicyAlgorithm:
             noise = VectorizedActionNoise(noise, env.num_envs)
     kwargs = policy_kwargs(cfg)
     asymmetric = kwargs["features_extractor_kwargs"]["critic_sensor_size"] > 0
-    return algorithm_class(name)(
+    return algorithm_class(name, guided)(
         policy_class(name, asymmetric) if asymmetric else "MultiInputPolicy",
         env,
         action_noise=noise,

@@ -147,6 +147,11 @@ class MicrobotNavEnv(gym.Env):
         self._target = np.zeros((1, 3))
         self._steps = 0
 
+    @property
+    def scene(self) -> Scene:
+        """The scene of the current episode (its RBCs where they are now)."""
+        return self._sim.scene
+
     def set_curriculum(self, fraction: float) -> None:
         """Called by :class:`~microbot_rl.nav.callbacks.CurriculumCallback`."""
         self.task.set_curriculum(fraction)

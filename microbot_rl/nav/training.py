@@ -7,7 +7,8 @@ evaluations, noise on, validation maps), ``checkpoint/step_*`` (model, replay bu
 state; see :mod:`microbot_rl.nav.checkpoint`) every ``callbacks.checkpoint.save_freq`` steps and
 on Ctrl-C/SIGTERM, and at the end ``policy.safetensors`` (the weights, no pickle:
 :mod:`microbot_rl.nav.policy`) and ``summary.json``; ``make export-policies`` writes SB3's
-``model.zip`` from them on request. ``resume=<run>/checkpoint`` continues a run (its own
+``model.zip`` from them on request. With a ``guide`` (``guide=sensed``) exploration is guided
+(:class:`~microbot_rl.nav.algorithms.GuidedExploration`). ``resume=<run>/checkpoint`` continues a run (its own
 checkpoint's pickles); ``init_from=<policy.safetensors or policy dir>`` warm-starts a new one
 from a trained policy; with ``ship=true`` the final policy is copied to ``ship_dir``.
 """
@@ -37,7 +38,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from microbot_rl.errors import CheckpointError
 from microbot_rl.io import atomic_write, atomic_write_csv
 from microbot_rl.nav.agent import build_model, init_weights
-from microbot_rl.nav.algorithms import algorithm_class
+from microbot_rl.nav.algorithms import ExplorationGuide, algorithm_class
 from microbot_rl.nav.callbacks import (
     CurriculumCallback,
     LowLevelEvalCallback,
@@ -68,12 +69,12 @@ SHIPPED_FILES = (
 )
 
 
-def load_checkpoint(path: Path, env, cfg: DictConfig) -> tuple[OffPolicyAlgorithm, dict, Path]:
+def load_checkpoint(path: Path, env, cfg: DictConfig, guided: bool = False) -> tuple[OffPolicyAlgorithm, dict, Path]:
     """Model, replay buffer and schedule state of the newest checkpoint at ``path``."""
     directory = latest_checkpoint(path)
     state = read_state(directory)
     try:
-        model = algorithm_class(cfg.algo.get("name", "ddpg")).load(
+        model = algorithm_class(cfg.algo.get("name", "ddpg"), guided).load(
             directory / "model.zip", env=env, device=cfg.get("device", "auto")
         )
         model.load_replay_buffer(directory / "replay_buffer.pkl")
@@ -148,8 +149,11 @@ def _relative_paths(node: Any) -> Any:
     return node
 
 
-def train(cfg: DictConfig, run_dir: Path) -> dict:
+def train(cfg: DictConfig, run_dir: Path, guide: ExplorationGuide | None = None) -> dict:
     """Train as configured, writing everything under ``run_dir``; returns the summary.
+
+    :param guide: guided exploration (the config's ``guide``, built by the caller: a guide is a
+        controller's, :mod:`microbot_rl.control.guide`); None: the algorithm's own exploration
 
     :raises ConfigError: before anything is built or written, for a bad config value
         (:func:`~microbot_rl.nav.config_checks.check_training_config`)
@@ -165,7 +169,9 @@ def train(cfg: DictConfig, run_dir: Path) -> dict:
         vec_env_cls=DummyVecEnv,
     )
     curriculum = CurriculumCallback(**cfg.curriculum)
-    model, wall_before, resumed_from = _restore_or_build(cfg, env, run_dir, curriculum)
+    model, wall_before, resumed_from = _restore_or_build(cfg, env, run_dir, curriculum, guide is not None)
+    if guide is not None:
+        model.guide = guide
     prov["parent"] = _parent(cfg, resumed_from)
     atomic_write(run_dir / "provenance.json", lambda t: t.write_text(json.dumps(prov, indent=2)))
     model.set_logger(configure(str(run_dir), ["stdout", "csv", "tensorboard"]))
@@ -187,17 +193,17 @@ def _write_run_header(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
 
 
 def _restore_or_build(
-    cfg: DictConfig, env, run_dir: Path, curriculum: CurriculumCallback
+    cfg: DictConfig, env, run_dir: Path, curriculum: CurriculumCallback, guided: bool
 ) -> tuple[OffPolicyAlgorithm, float, Path | None]:
     """The agent, the seconds it has trained already and the checkpoint it resumes (None for a
     new run): the newest checkpoint of ``resume`` with its learning curve, curriculum and noise
     schedule, else a fresh agent (warm-started from ``init_from`` if given)."""
     if not cfg.resume:
-        model = build_model(cfg, env)
+        model = build_model(cfg, env, guided)
         if cfg.init_from:
             init_weights(model, resolve_repo_path(cfg.init_from), cfg.algo.get("name", "ddpg"))
         return model, 0.0, None
-    model, state, resumed_from = load_checkpoint(resolve_repo_path(cfg.resume), env, cfg)
+    model, state, resumed_from = load_checkpoint(resolve_repo_path(cfg.resume), env, cfg, guided)
     # Continue the learning curve and the wall clock of the run that wrote the checkpoint.
     old_curve = resumed_from.parent.parent / "learning_curve.csv"
     if old_curve.is_file() and not (run_dir / "learning_curve.csv").exists():
@@ -292,6 +298,9 @@ def _finish(
         "final_eval": {k: (None if isinstance(v, float) and np.isnan(v) else v) for k, v in final.items()},
         "torch": torch.__version__,
     }
+    guide = getattr(model, "guide", None)
+    if guide is not None:  # this run's guided control steps and detours (a resume counts anew)
+        summary["guide"] = {"guided_steps": int(guide.guided_steps), "detours": int(getattr(guide, "detours", 0))}
     atomic_write(run_dir / "summary.json", lambda t: t.write_text(json.dumps(summary, indent=2)))
     plot_learning_curve(run_dir / "learning_curve.csv", run_dir / "learning_curve.png")
     where = run_dir
