@@ -322,6 +322,25 @@ def test_a_cached_file_holding_another_spec_is_rebuilt(tmp_path):
     assert Scene.load(tmp_path / f"{spec.name}.npz").spec == spec
 
 
+def test_a_cached_map_placed_by_other_placement_code_is_placed_again(tmp_path, monkeypatch):
+    """A placement change that moves any seed's RBCs bumps its version, and maps cached by the
+    old code are then placed again: the cache never keeps what a fresh machine would not build."""
+    from microbot_rl.world import maps
+
+    spec = WorldSpec(StraightVessel(25, 100), 0.05, 3)
+    fresh = make_scene(spec, tmp_path)
+    assert Scene.load(tmp_path / f"{spec.name}.npz").placed_by == maps.placement_tag(spec) == "sequential-v1"
+    shifted = fresh.centres + np.array([0.0, 0.0, 0.01])  # what older code placed
+    old = Scene(spec.vessel, shifted, fresh.axes, fresh.scales, fresh.seed, spec.grid_fine, spec=spec)
+    old.placed_by = maps.placement_tag(spec)
+    old.save(tmp_path)
+    assert not np.array_equal(make_scene(spec, tmp_path).centres, fresh.centres)  # same code: kept
+    monkeypatch.setitem(maps.PLACEMENT_VERSIONS, "sequential", 2)
+    again = make_scene(spec, tmp_path)
+    np.testing.assert_array_equal(again.centres, fresh.centres)
+    assert Scene.load(tmp_path / f"{spec.name}.npz").placed_by == "sequential-v2"
+
+
 def test_world_spec_is_immutable_and_validated():
     spec = WorldSpec(StraightVessel(25, 100), 0.05, 3)
     with pytest.raises(AttributeError):

@@ -11,6 +11,15 @@ from microbot_rl.world.rbc_placement import place_rbcs
 from microbot_rl.world.scene import Scene
 from microbot_rl.world.spec import WorldSpec
 
+#: The version of each placement's code (``world.placement``). Bump one whenever a change to it
+#: places any seed's RBCs differently: cached maps placed by another version are placed again.
+PLACEMENT_VERSIONS = {"sequential": 1, "packed": 1}
+
+
+def placement_tag(spec: WorldSpec) -> str:
+    """What a cached map of ``spec`` must have been placed by (stored in its file)."""
+    return f"{spec.placement}-v{PLACEMENT_VERSIONS[spec.placement]}"
+
 
 def make_scene(spec: WorldSpec, scene_dir: str | Path | None = None) -> Scene:
     """The scene ``spec`` asks for: RBCs placed at ``spec.rbc_fraction`` by ``spec.seed``, by
@@ -18,8 +27,9 @@ def make_scene(spec: WorldSpec, scene_dir: str | Path | None = None) -> Scene:
 
     With ``scene_dir`` set, the map is cached as ``<scene_dir>/<spec.name>.npz``. The name is
     derived from every field of the spec and a cached file is used only if the spec stored in
-    it equals ``spec``; otherwise (or if it is unreadable) the scene is placed again and the
-    file rewritten, so the cache always returns exactly the scene asked for.
+    it equals ``spec`` and it was placed by today's placement code (:func:`placement_tag`);
+    otherwise (or if it is unreadable) the scene is placed again and the file rewritten, so the
+    cache always returns exactly the scene a fresh machine would place.
     """
     if not isinstance(spec, WorldSpec):
         raise TypeError(f"make_scene takes a WorldSpec, not {type(spec).__name__}")
@@ -30,10 +40,11 @@ def make_scene(spec: WorldSpec, scene_dir: str | Path | None = None) -> Scene:
                 scene = Scene.load(path)
             except CheckpointError:
                 scene = None
-            if scene is not None and scene.spec == spec:
+            if scene is not None and scene.spec == spec and scene.placed_by == placement_tag(spec):
                 return scene
     place = place_rbcs_packed if spec.placement == "packed" else place_rbcs
     scene = place(spec.vessel, spec.rbc_fraction, spec.seed, voxel=spec.placement_voxel, grid_fine=spec.grid_fine)
+    scene.placed_by = placement_tag(spec)
     if scene_dir is not None:
         scene.save(scene_dir)
     return scene

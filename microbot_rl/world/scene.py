@@ -326,6 +326,8 @@ class Scene:
         self.seed = seed
         self.grid_fine = check_range("world.grid_fine", grid_fine, 0.1, 10.0)
         self.grid_ratio = check_int("Scene: grid_ratio", grid_ratio, 1, 64, argument=True)
+        #: which placement code placed the RBCs (``world.maps.placement_tag``), kept in the file
+        self.placed_by: str | None = None
         self.refresh()
 
     @property
@@ -414,6 +416,7 @@ class Scene:
             "grid_fine": self.grid_fine,
             "grid_ratio": self.grid_ratio,
             "spec": None if self.spec is None else self.spec.to_dict(),
+            "placed_by": self.placed_by,
         }
 
         def write(tmp: Path) -> None:
@@ -442,4 +445,6 @@ class Scene:
             spec = WorldSpec.from_dict(meta["spec"]) if meta.get("spec") else None
         except Exception as e:
             raise CheckpointError(f"scene file {path} is corrupt or not a scene: {e}") from e
-        return cls(vessel, centres, axes, scales, meta["seed"], meta["grid_fine"], meta["grid_ratio"], spec=spec)
+        scene = cls(vessel, centres, axes, scales, meta["seed"], meta["grid_fine"], meta["grid_ratio"], spec=spec)
+        scene.placed_by = meta.get("placed_by")
+        return scene
