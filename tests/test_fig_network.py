@@ -226,3 +226,27 @@ def test_movie_s5_replays_a_network_delivery_with_its_lumen(tiny_run):
     frames = movies.read_movie(tmp_path / "movie" / "S5.mp4")
     assert frames.shape == (4, 192, 320, 3)
     assert np.abs(frames[-1].astype(int) - frames[0].astype(int)).max() > 60
+
+
+def test_a_cached_reference_is_recomputed_for_other_rbcs_on_the_same_spec(tmp_path, monkeypatch):
+    """The reference cache keys on the map's RBCs as well as its spec: a map placed anew (other
+    placement code, same spec) never reuses a reference computed around other RBCs."""
+    from microbot_rl.world.flow import UNIFORM_FLOW
+    from microbot_rl.world.scene import Scene
+    from microbot_rl.world.spec import WorldSpec
+    from microbot_rl.world.vessel import StraightVessel
+
+    calls = []
+    monkeypatch.setattr(fig_network, "reference_time", lambda *args: calls.append(args) or 1.0 + len(calls))
+    spec = WorldSpec(StraightVessel(12.0, 40.0), 0.0, 3000)
+    here = Scene(spec.vessel, [[0.0, 0.0, 20.0]], [[0.0, 0.0, 1.0]], [1.5], spec=spec)
+    moved = Scene(spec.vessel, [[0.0, 3.0, 20.0]], [[0.0, 0.0, 1.0]], [1.5], spec=spec)
+    start, goal = np.array([0.0, 0.0, 2.0]), np.array([0.0, 0.0, 38.0])
+    delivery = fig_network.Delivery("downstream", np.stack([start, goal]), start, goal, (start - 12.0, goal + 12.0))
+    kwargs = {"delivery": delivery, "tolerance": 3.0, "resolution": 1.0, "reach": 1}
+
+    def ask(scene):
+        return fig_network.cached_reference(tmp_path, spec, UNIFORM_FLOW, None, scene, 1.0, **dict(kwargs))
+
+    assert ask(here) == ask(here) == 2.0 and len(calls) == 1  # the second read is the cache's
+    assert ask(moved) == 3.0 and len(calls) == 2

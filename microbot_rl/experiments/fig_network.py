@@ -218,11 +218,13 @@ def reference_time(
 def cached_reference(
     cache: Path | None, world: WorldSpec, flow: FlowParams, field: VelocityField, scene: Scene, v_sp: float, **what: Any
 ) -> float:
-    """:func:`reference_time`, read from ``cache/<key>.json`` if computed before for the same map,
-    flow, robot speed, delivery, tolerance and grid (the key hashes all of them)."""
+    """:func:`reference_time`, read from ``cache/<key>.json`` if computed before for the same map
+    (its spec and its RBCs), flow, robot speed, delivery, tolerance and grid (the key hashes all
+    of them)."""
     delivery: Delivery = what.pop("delivery")
     key_fields = {
         "world": world.digest,
+        "rbcs": scene.rbc_digest(),
         "flow": dataclasses.asdict(flow),
         "v_sp": v_sp,
         "start": delivery.start.round(6).tolist(),

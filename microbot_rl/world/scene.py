@@ -402,10 +402,13 @@ class Scene:
         scene without a spec is named by its vessel and a hash of its RBCs."""
         if self.spec is not None:
             return self.spec.name
-        digest = hashlib.sha256(np.concatenate([self.centres.ravel(), self.axes.ravel(), self.scales]).tobytes()).hexdigest()[
-            :8
-        ]
-        return f"{self.vessel.label()}_cells{self.n_rbc}_{digest}"
+        return f"{self.vessel.label()}_cells{self.n_rbc}_{self.rbc_digest()[:8]}"
+
+    def rbc_digest(self) -> str:
+        """A hash of the RBCs (centres, axes, scales, to 1e-9 a: a saved and reloaded scene has
+        the same), for caches of results computed on this map."""
+        values = np.concatenate([self.centres.ravel(), self.axes.ravel(), self.scales])
+        return hashlib.sha256(np.round(values, 9).tobytes()).hexdigest()[:16]
 
     def save(self, directory: str | os.PathLike) -> Path:
         """Write the scene atomically to ``<directory>/<name>.npz`` and return that path."""
