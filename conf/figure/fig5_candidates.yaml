@@ -19,6 +19,7 @@ _memory_still: &memory_still ${paths.root}/results/policies/vessels_robust_memor
 _memory_still_seed1: &memory_still_seed1 ${paths.root}/results/ablation/vessels_robust_memory_still_seed1
 _critic: &critic ${paths.root}/results/ablation/vessels_robust_memory_still_critic
 _more: &more ${paths.root}/results/ablation/vessels_robust_memory_still_more
+_guided: &guided ${paths.root}/results/ablation/vessels_robust_memory_still_guided
 candidate_cases:
   # the figure policy (its rows over all states are Fig. 5's), then the motion-memory runs
   # (the second seeds' R50 cases are still to run: add {<<: *R50, policy: ...} for each)
@@ -35,4 +36,7 @@ candidate_cases:
   vessels_robust_memory_still_critic_R50_f10: {<<: *R50, policy: *critic}
   vessels_robust_memory_still_more_toy: {kind: toy, policy: *more}
   vessels_robust_memory_still_more_R50_f10: {<<: *R50, policy: *more}
+  # guided exploration (the sensed recovery rule as a teacher in training), at equal wall clock
+  vessels_robust_memory_still_guided_toy: {kind: toy, policy: *guided}
+  vessels_robust_memory_still_guided_R50_f10: {<<: *R50, policy: *guided}
 cases: ${candidate_cases}   # replaces Fig. 5's own cases

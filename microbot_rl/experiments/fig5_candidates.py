@@ -128,7 +128,9 @@ def plot(cfg: DictConfig) -> None:
             ax.bar(x + (j - 0.5) * 0.38, m, 0.38, yerr=np.nan_to_num(err), capsize=3, color=colour, label=label)
         ax.axhline(CRITIC_TARGET, color="C3", ls="--", lw=0.8, label=f"target behind RBCs ({CRITIC_TARGET:g})")
         ax.axhline(0.0, color="0.3", lw=0.6)
-        ax.set_xticks(x, [p.removeprefix("vessels_") for p in policies], fontsize=7, rotation=20)
+        ax.set_xticks(
+            x, [p.removeprefix("vessels_") for p in policies], fontsize=7, rotation=35, ha="right", rotation_mode="anchor"
+        )
         world = "toy environment" if kind == "toy" else "R50 10 %, mean over maps"
         low = min(0.0, np.floor(np.nanmin(rows.spearman_ci_low) * 10) / 10)  # negative ranks stay visible
         ax.set(ylim=(low, 1), ylabel="Spearman(V, V_est)", title=f"{world} (95 % CI)")
