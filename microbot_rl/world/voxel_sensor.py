@@ -11,16 +11,22 @@ rasterised object by object instead of point by point through the scene's grids:
 
 - *wall*: in free space no voxel is blocked; in a straight vessel, when the ball of the cube's
   half-diagonal about the robot lies inside the padded lumen with a margin of
-  :data:`MARGIN`, none is, else every voxel gets the wall's exact test
+  :data:`MARGIN`, none is, else a lattice plane whose four corner voxels lie inside it by the
+  margin is free (the lumen is convex) and the other planes' voxels get the wall's exact test
   (:func:`~microbot_rl.world.vessel.lumen_outside`); in a network only the pieces that can
   reach the cube are tested, each through its bounding capsules first (``_wall_network``);
   curved vessels answer each voxel through :func:`~microbot_rl.world.scene.blocked_points`;
 - *RBCs*: the RBCs are bucketed by centre once per call (cubic buckets of
-  :data:`RBC_BUCKET` a). For each RBC whose centre lies in a bucket within reach of the robot,
-  the RBC's centre is written in lattice coordinates and only the voxels inside its padded
-  bounding sphere (radius :func:`~microbot_rl.world.rbc.bounding_radius` plus
-  :data:`MARGIN`; per row ``(i, j)`` the ``k``-interval solved from the sphere) get the exact
-  test :func:`~microbot_rl.world.rbc.rbc_contains`, or-ed into the cube.
+  :data:`RBC_BUCKET` a; nothing is kept between calls, so RBCs moved in place are sensed where
+  they are). For each RBC in a bucket within reach whose padded bounding sphere
+  (:func:`~microbot_rl.world.rbc.bounding_radius` plus :data:`MARGIN`) comes within the cube's
+  half-diagonal of the robot, the RBC's centre and axis are written in lattice coordinates and
+  only the voxels inside the cylinder that holds the padded RBC
+  (:func:`~microbot_rl.world.rbc.padded_extent` plus :data:`MARGIN`) get the exact test
+  :func:`~microbot_rl.world.rbc.rbc_contains`, or-ed into the cube. Per lattice row the
+  cylinder is an interval solved in closed form (a linear slab and a quadratic in the row
+  coordinate, :func:`_row_span`); rows run along the lattice axis that leaves the fewest of
+  them (:func:`_rbc_into`).
 
 Every voxel centre is computed with the same floating-point operations as
 :meth:`VoxelSensor.voxel_centres` and every reported 1 comes from the exact test at that centre;
@@ -52,6 +58,11 @@ from microbot_rl.world.vessel import FREE, NETWORK, STRAIGHT, lumen_outside
 MARGIN = 1e-6
 #: Edge (a) of the buckets the RBCs are sorted into by centre, once per ``_sense`` call.
 RBC_BUCKET = 16.0
+#: Slack (voxels) by which :func:`_rbc_into` widens its boxes and row intervals: above their
+#: rounding, as :data:`MARGIN` is above the lattice's.
+_SLACK = 1e-9
+#: Below this, a row's ``h`` or ``rho`` is taken constant along it (:func:`_row_span`).
+_FLAT = 1e-24
 
 
 @njit(cache=True, parallel=True)
@@ -114,28 +125,47 @@ def _rbc_buckets(rbcs, cell):
 
 
 @njit(cache=True)
-def _wall_straight(vp, x0, y0, z0, p, q1, q2, off, reach, flat):
-    """The straight vessel's wall into ``flat``: all free when the ball of radius ``reach``
-    about the robot lies inside the padded lumen by :data:`MARGIN`, else every voxel's exact
-    test."""
+def _wall_straight(vp, x0, y0, z0, p, q1, q2, off, plane_j, plane_k, reach, flat):
+    """The straight vessel's wall into ``flat``. The padded lumen is convex, so the cube is all
+    free when the ball of radius ``reach`` about the robot lies inside it by :data:`MARGIN`, and
+    a plane ``i`` of the lattice is when its four corner voxels do; the other planes get every
+    voxel's exact test, in one loop over the plane (``plane_j[v], plane_k[v]``: the offsets
+    ``off[j], off[k]`` of its voxel ``v = j n + k``)."""
     n = off.shape[0]
     r = vp[0] - ROBOT_RADIUS
     if math.sqrt(x0 * x0 + y0 * y0) + reach + MARGIN < r and z0 - reach - MARGIN > 0.0 and z0 + reach + MARGIN < vp[1]:
         flat[:] = False
         return
+    lo, hi = off[0], off[n - 1]
     for i in range(n):
         ax = x0 + off[i] * p[0]
         ay = y0 + off[i] * p[1]
         az = z0 + off[i] * p[2]
-        for j in range(n):
-            bx = ax + off[j] * q1[0]
-            by = ay + off[j] * q1[1]
-            bz = az + off[j] * q1[2]
-            v = (i * n + j) * n
-            for k in range(n):
-                flat[v + k] = lumen_outside(
-                    STRAIGHT, vp, bx + off[k] * q2[0], by + off[k] * q2[1], bz + off[k] * q2[2], ROBOT_RADIUS, 0.0
-                )
+        plane = flat[i * n * n : (i + 1) * n * n]
+        if (
+            _straight_inside(vp, ax + lo * q1[0] + lo * q2[0], ay + lo * q1[1] + lo * q2[1], az + lo * q1[2] + lo * q2[2])
+            and _straight_inside(vp, ax + lo * q1[0] + hi * q2[0], ay + lo * q1[1] + hi * q2[1], az + lo * q1[2] + hi * q2[2])
+            and _straight_inside(vp, ax + hi * q1[0] + lo * q2[0], ay + hi * q1[1] + lo * q2[1], az + hi * q1[2] + lo * q2[2])
+            and _straight_inside(vp, ax + hi * q1[0] + hi * q2[0], ay + hi * q1[1] + hi * q2[1], az + hi * q1[2] + hi * q2[2])
+        ):
+            plane[:] = False
+            continue
+        for v in range(n * n):
+            plane[v] = lumen_outside(
+                STRAIGHT,
+                vp,
+                ax + plane_j[v] * q1[0] + plane_k[v] * q2[0],
+                ay + plane_j[v] * q1[1] + plane_k[v] * q2[1],
+                az + plane_j[v] * q1[2] + plane_k[v] * q2[2],
+                ROBOT_RADIUS,
+                0.0,
+            )
+
+
+@njit(cache=True, _nrt=False)
+def _straight_inside(vp, x, y, z):
+    """Is the point inside the straight vessel's padded lumen by :data:`MARGIN`?"""
+    return not lumen_outside(STRAIGHT, vp, x, y, z, ROBOT_RADIUS + MARGIN, MARGIN)
 
 
 @njit(cache=True, _nrt=False)
@@ -239,58 +269,142 @@ def _wall_points(sa, x0, y0, z0, p, q1, q2, off, flat):
     blocked_points(sa, pts, flat)
 
 
-@njit(cache=True)
-def _rbcs_into(rbcs, low, dims, start, items, x0, y0, z0, p, q1, q2, off, width, reach, flat):
-    """Or into ``flat`` every voxel inside a padded RBC: per RBC within reach, the exact test
-    on the voxels of its bounding sphere (plus :data:`MARGIN`) only, row by row."""
-    n = off.shape[0]
-    half = 0.5 * (n - 1)
-    centre = (x0, y0, z0)
-    lo = np.empty(3, np.int64)
-    hi = np.empty(3, np.int64)
-    for d in range(3):
-        lo[d] = max(0, int(math.floor((centre[d] - reach - low[d]) / RBC_BUCKET)))
-        hi[d] = min(dims[d] - 1, int(math.floor((centre[d] + reach - low[d]) / RBC_BUCKET)))
-    for bx in range(lo[0], hi[0] + 1):
-        for by in range(lo[1], hi[1] + 1):
-            for bz in range(lo[2], hi[2] + 1):
+@njit(cache=True, _nrt=False)
+def _rbcs_into(rbcs, low, dims, start, items, x0, y0, z0, p, q1, q2, off, width, cube, reach, flat):
+    """Or into ``flat`` every voxel inside a padded RBC: each RBC whose bounding sphere (plus
+    :data:`MARGIN`) comes within ``cube`` of the robot goes through :func:`_rbc_into`; only
+    the buckets within ``reach`` are looked at."""
+    bx0, bx1 = _bucket_span(x0, reach, low[0], dims[0])
+    by0, by1 = _bucket_span(y0, reach, low[1], dims[1])
+    bz0, bz1 = _bucket_span(z0, reach, low[2], dims[2])
+    for bx in range(bx0, bx1 + 1):
+        for by in range(by0, by1 + 1):
+            for bz in range(bz0, bz1 + 1):
                 c = (bx * dims[1] + by) * dims[2] + bz
                 for m in range(start[c], start[c + 1]):
-                    _rbc_into(rbcs, items[m], x0, y0, z0, p, q1, q2, off, width, half, flat)
+                    jr = items[m]
+                    dx, dy, dz = rbcs[jr, 0] - x0, rbcs[jr, 1] - y0, rbcs[jr, 2] - z0
+                    rho, h = padded_extent(rbcs[jr, 6], ROBOT_RADIUS)
+                    bound = cube + math.sqrt(rho * rho + h * h) + MARGIN
+                    if dx * dx + dy * dy + dz * dz < bound * bound:
+                        _rbc_into(rbcs, jr, dx, dy, dz, x0, y0, z0, p, q1, q2, off, width, flat)
 
 
-@njit(cache=True)
-def _rbc_into(rbcs, jr, x0, y0, z0, p, q1, q2, off, width, half, flat):
-    """Or RBC ``jr`` into ``flat``: exact tests on the voxels of its padded bounding sphere."""
+@njit(cache=True, _nrt=False)
+def _bucket_span(x, reach, low, dim):
+    """The buckets (first, last) along one axis whose centres may lie within ``reach`` of ``x``."""
+    return (
+        max(0, int(math.floor((x - reach - low) / RBC_BUCKET))),
+        min(dim - 1, int(math.floor((x + reach - low) / RBC_BUCKET))),
+    )
+
+
+@njit(cache=True, _nrt=False)
+def _row_span(hu, c, a_t, inv_at, perp, inv_perp, radius2, half_height):
+    """Where a lattice row meets the cylinder ``rho^2 < radius2``, ``|h| < half_height`` about an
+    RBC's axis (voxel units): the interval ``(lo, hi)`` of ``t`` (empty: ``hi = -inf``), the
+    RBC's centre at ``t = 0``, with ``h = hu + a_t t`` and ``rho^2 = perp t^2 - 2 a_t hu t + c``.
+    A zero ``inv_at`` (``inv_perp``) means ``|a_t|`` (``perp``) is below :data:`_FLAT`: the row
+    runs across the axis (along it), and ``h`` (``rho``) is taken constant along it (it varies by
+    far less than :data:`MARGIN` over the cube)."""
+    lo, hi = -math.inf, math.inf
+    if inv_perp != 0.0:
+        b = a_t * hu
+        disc = b * b - perp * (c - radius2)
+        w = math.sqrt(max(disc, 0.0))
+        lo = (b - w) * inv_perp
+        hi = (b + w) * inv_perp if disc >= 0.0 else -math.inf
+    elif c >= radius2:
+        hi = -math.inf
+    if inv_at != 0.0:
+        t1, t2 = (-half_height - hu) * inv_at, (half_height - hu) * inv_at
+        lo, hi = max(lo, min(t1, t2)), min(hi, max(t1, t2))
+    elif abs(hu) >= half_height:
+        hi = -math.inf
+    return lo, hi
+
+
+@njit(cache=True, _nrt=False)
+def _rbc_into(rbcs, jr, dx, dy, dz, x0, y0, z0, p, q1, q2, off, width, flat):
+    """Or RBC ``jr`` (centre at ``(dx, dy, dz)`` from the robot) into ``flat``: the exact test on
+    the voxels in the padded RBC's bounding cylinder (:func:`~microbot_rl.world.rbc.padded_extent`,
+    grown by :data:`MARGIN`), row by row along the lattice axis that leaves the fewest rows of
+    its box of voxels (:func:`_rbc_rows`)."""
     n = off.shape[0]
-    dx, dy, dz = rbcs[jr, 0] - x0, rbcs[jr, 1] - y0, rbcs[jr, 2] - z0
+    half = 0.5 * (n - 1)
+    inv_width = 1.0 / width
     rho, h = padded_extent(rbcs[jr, 6], ROBOT_RADIUS)
-    ext = (math.sqrt(rho * rho + h * h) + MARGIN) / width
-    li = (dx * p[0] + dy * p[1] + dz * p[2]) / width + half
-    lj = (dx * q1[0] + dy * q1[1] + dz * q1[2]) / width + half
-    lk = (dx * q2[0] + dy * q2[1] + dz * q2[2]) / width + half
-    i0, i1 = max(0, int(math.ceil(li - ext))), min(n - 1, int(math.floor(li + ext)))
-    j0, j1 = max(0, int(math.ceil(lj - ext))), min(n - 1, int(math.floor(lj + ext)))
-    k0, k1 = max(0, int(math.ceil(lk - ext))), min(n - 1, int(math.floor(lk + ext)))
+    radius, half_height = (rho + MARGIN) * inv_width, (h + MARGIN) * inv_width
+    # the RBC's centre and axis in lattice coordinates (voxels)
+    li = (dx * p[0] + dy * p[1] + dz * p[2]) * inv_width + half
+    lj = (dx * q1[0] + dy * q1[1] + dz * q1[2]) * inv_width + half
+    lk = (dx * q2[0] + dy * q2[1] + dz * q2[2]) * inv_width + half
+    a0 = rbcs[jr, 3] * p[0] + rbcs[jr, 4] * p[1] + rbcs[jr, 5] * p[2]
+    a1 = rbcs[jr, 3] * q1[0] + rbcs[jr, 4] * q1[1] + rbcs[jr, 5] * q1[2]
+    a2 = rbcs[jr, 3] * q2[0] + rbcs[jr, 4] * q2[1] + rbcs[jr, 5] * q2[2]
+    # the cylinder's half-widths along the lattice axes bound its voxels
+    e0 = radius * math.sqrt(a1 * a1 + a2 * a2) + half_height * abs(a0) + _SLACK
+    e1 = radius * math.sqrt(a0 * a0 + a2 * a2) + half_height * abs(a1) + _SLACK
+    e2 = radius * math.sqrt(a0 * a0 + a1 * a1) + half_height * abs(a2) + _SLACK
+    i0, i1 = max(0, int(math.ceil(li - e0))), min(n - 1, int(math.floor(li + e0)))
+    j0, j1 = max(0, int(math.ceil(lj - e1))), min(n - 1, int(math.floor(lj + e1)))
+    k0, k1 = max(0, int(math.ceil(lk - e2))), min(n - 1, int(math.floor(lk + e2)))
     if i0 > i1 or j0 > j1 or k0 > k1:
         return
-    for i in range(i0, i1 + 1):
-        ax = x0 + off[i] * p[0]
-        ay = y0 + off[i] * p[1]
-        az = z0 + off[i] * p[2]
-        for j in range(j0, j1 + 1):
-            rest = ext * ext - (i - li) ** 2 - (j - lj) ** 2
-            if rest < 0.0:
-                continue
-            w = math.sqrt(rest)
-            bx = ax + off[j] * q1[0]
-            by = ay + off[j] * q1[1]
-            bz = az + off[j] * q1[2]
-            v = (i * n + j) * n
-            for k in range(max(k0, int(math.ceil(lk - w))), min(k1, int(math.floor(lk + w))) + 1):
-                x, y, z = bx + off[k] * q2[0], by + off[k] * q2[1], bz + off[k] * q2[2]
-                if not flat[v + k] and rbc_contains(rbcs, jr, x, y, z, ROBOT_RADIUS, ROBOT_RADIUS):
-                    flat[v + k] = True
+    ni, nj, nk = i1 - i0 + 1, j1 - j0 + 1, k1 - k0 + 1
+    if ni * nj <= ni * nk and ni * nj <= nj * nk:
+        _rbc_rows(
+            rbcs, jr, x0, y0, z0, p, q1, q2, off, flat, 2, i0, i1, j0, j1, k0, k1, li, lj, lk, a0, a1, a2, radius, half_height
+        )
+    elif ni * nk <= nj * nk:
+        _rbc_rows(
+            rbcs, jr, x0, y0, z0, p, q1, q2, off, flat, 1, i0, i1, k0, k1, j0, j1, li, lk, lj, a0, a2, a1, radius, half_height
+        )
+    else:
+        _rbc_rows(
+            rbcs, jr, x0, y0, z0, p, q1, q2, off, flat, 0, j0, j1, k0, k1, i0, i1, lj, lk, li, a1, a2, a0, radius, half_height
+        )
+
+
+@njit(cache=True, _nrt=False)
+def _rbc_rows(
+    rbcs, jr, x0, y0, z0, p, q1, q2, off, flat, axis, s0, s1, o0, o1, t0, t1, ls, lo, lt, a_s, a_o, a_t, radius, half_height
+):
+    """The exact test of RBC ``jr`` on the voxels of its bounding cylinder (``radius``,
+    ``half_height`` in voxels), or-ed into ``flat``, for rows along lattice ``axis`` (``t``)
+    over the box ``[s0, s1] x [o0, o1] x [t0, t1]`` of the other two axes (``s``, ``o``) and
+    ``t``; ``(ls, lo, lt)`` and ``(a_s, a_o, a_t)``: the RBC's centre and axis in those
+    coordinates. Each row's interval is solved by :func:`_row_span`; voxel centres are computed
+    in :meth:`VoxelSensor.voxel_centres`'s order whatever the axis."""
+    n = off.shape[0]
+    perp = a_s * a_s + a_o * a_o  # 1 - a_t^2, the t^2 coefficient of rho^2 along a row
+    inv_at = 1.0 / a_t if abs(a_t) > _FLAT else 0.0
+    inv_perp = 1.0 / perp if perp > _FLAT else 0.0
+    radius2 = radius * radius
+    for s in range(s0, s1 + 1):
+        u = s - ls
+        for o in range(o0, o1 + 1):
+            v = o - lo
+            hu = u * a_s + v * a_o
+            t_lo, t_hi = _row_span(hu, u * u + v * v - hu * hu, a_t, inv_at, perp, inv_perp, radius2, half_height)
+            first = int(math.ceil(min(max(lt + t_lo - _SLACK, t0), t1 + 1.0)))
+            last = int(math.floor(max(min(lt + t_hi + _SLACK, t1), t0 - 1.0)))
+            for t in range(first, last + 1):
+                i, j, k = _lattice_index(axis, s, o, t)
+                x = x0 + off[i] * p[0] + off[j] * q1[0] + off[k] * q2[0]
+                y = y0 + off[i] * p[1] + off[j] * q1[1] + off[k] * q2[1]
+                z = z0 + off[i] * p[2] + off[j] * q1[2] + off[k] * q2[2]
+                flat[(i * n + j) * n + k] |= rbc_contains(rbcs, jr, x, y, z, ROBOT_RADIUS, ROBOT_RADIUS)
+
+
+@njit(cache=True, _nrt=False)
+def _lattice_index(axis, s, o, t):
+    """Voxel ``(i, j, k)`` at ``t`` on the row ``(s, o)`` of the rows along lattice ``axis``."""
+    if axis == 0:
+        return t, s, o
+    if axis == 1:
+        return s, t, o
+    return s, o, t
 
 
 @njit(cache=True, parallel=True)
@@ -301,6 +415,9 @@ def _sense(sa: SceneArrays, pos, ori, n, width, out):
     off = np.empty(n)
     for i in range(n):
         off[i] = (i - half) * width
+    plane_j, plane_k = np.empty(n * n), np.empty(n * n)
+    for v in range(n * n):
+        plane_j[v], plane_k[v] = off[v // n], off[v % n]
     cube = half * width * math.sqrt(3.0)  # farthest voxel centre from the robot
     biggest = 0.0
     for j in range(rbcs.shape[0]):
@@ -316,13 +433,13 @@ def _sense(sa: SceneArrays, pos, ori, n, width, out):
         if kind == FREE:
             flat[b, :] = False
         elif kind == STRAIGHT:
-            _wall_straight(vp, x0, y0, z0, p, q1, q2, off, cube, flat[b])
+            _wall_straight(vp, x0, y0, z0, p, q1, q2, off, plane_j, plane_k, cube, flat[b])
         elif kind == NETWORK:
             _wall_network(vp, x0, y0, z0, p, q1, q2, off, cube, flat[b])
         else:
             _wall_points(sa, x0, y0, z0, p, q1, q2, off, flat[b])
             continue
-        _rbcs_into(rbcs, low, dims, start, items, x0, y0, z0, p, q1, q2, off, width, reach, flat[b])
+        _rbcs_into(rbcs, low, dims, start, items, x0, y0, z0, p, q1, q2, off, width, cube, reach, flat[b])
 
 
 class VoxelSensor:
