@@ -4,9 +4,12 @@ import numpy as np
 import pytest
 
 from microbot_rl import ConfigError, FreeSpace, Scene, StraightVessel, VoxelSensor, place_rbcs
+from microbot_rl.world.flow import PoiseuilleTube
 from microbot_rl.world.network import VesselNetwork, bifurcating_tree
 from microbot_rl.world.rbc import rbcs_contain
+from microbot_rl.world.rbc_motion import RBCMotionParams
 from microbot_rl.world.rbc_packing import place_rbcs_packed
+from microbot_rl.world.robot import RobotParams
 
 
 def reference(sensor: VoxelSensor, scene: Scene, pos, ori) -> np.ndarray:
@@ -142,6 +145,33 @@ def test_object_by_object_cube_after_rbcs_moved(rng):
     ori = rng.normal(size=(len(pos), 3))
     sensor = VoxelSensor(11, 2.5)
     np.testing.assert_array_equal(sensor.sense(scene.arrays, pos, ori), reference(sensor, scene, pos, ori))
+
+
+@pytest.mark.parametrize("mode", ["brownian", "flow"])
+def test_the_same_sensor_sees_moving_rbcs_where_they_are_now(mode, rng):
+    """Monte Carlo moves (which write the moved RBCs' rows in place) and RBCs carried by the flow
+    (fresh arrays each sweep): after every sweep the cube of one sensor, kept across the sweeps,
+    equals the per-point path and brute force, and the RBCs it sees have moved."""
+    placed = place_rbcs(StraightVessel(15.0, 60.0), 0.1, seed=int(rng.integers(1000)))
+    t_c = RobotParams().t_c
+    if mode == "brownian":
+        params = RBCMotionParams(enabled=True, diffusion=2.0, rotational_diffusion=0.05, step=0.4, active_radius=1e6)
+        scene, motion = params.start(placed, t_c)
+    else:
+        scene, motion = RBCMotionParams(enabled=True, mode="flow").start(placed, t_c, PoiseuilleTube(3.0, 15.0))
+    sensor = VoxelSensor(11, 2.5)
+    far = np.array([[0.0, 0.0, -1000.0]])  # a robot that blocks no move
+    pos = near_surfaces(scene, rng, 16)
+    ori = rng.normal(size=(len(pos), 3))
+    first = sensor.sense(scene.arrays, pos, ori)
+    for _ in range(4):
+        for _ in range(3):
+            motion.sweep(rng, far)
+        got = sensor.sense(scene.arrays, pos, ori)
+        np.testing.assert_array_equal(got, sensor.sense_points(scene.arrays, pos, ori))
+        np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
+    assert np.linalg.norm(scene.centres - placed.centres, axis=1).max() > 0.5
+    assert not np.array_equal(got, first)
 
 
 def test_object_by_object_cube_at_network_junctions_and_tapers(rng):
