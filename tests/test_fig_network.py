@@ -250,3 +250,25 @@ def test_a_cached_reference_is_recomputed_for_other_rbcs_on_the_same_spec(tmp_pa
 
     assert ask(here) == ask(here) == 2.0 and len(calls) == 1  # the second read is the cache's
     assert ask(moved) == 3.0 and len(calls) == 2
+
+
+def test_an_arrival_where_the_reference_found_no_way_has_no_time_ratio():
+    """A Brownian robot may pass where the noise-free reference finds no way (infinite): its time
+    over the reference is missing, not 0, and the network's mean is over referenced arrivals."""
+    robots = pd.DataFrame(
+        {
+            "case": "learned_h10",
+            "map_seed": [3000, 3000, 3001, 3001],
+            "mean_flow": 1.0,
+            "direction": "downstream",
+            "robot": [0, 1, 0, 1],
+            "arrived": [True, False, True, True],
+            "time": [2.0, 8.0, 3.0, 4.0],
+            "travelled": 100.0,
+            "route_length": 90.0,
+            "optimum_time": [np.inf, np.inf, 1.0, 1.0],
+        }
+    )
+    nets = fig_network.per_network(robots).set_index("map_seed")
+    assert np.isnan(nets.loc[3000, "time_over_optimum"]) and nets.loc[3000, "success_fraction"] == 0.5
+    assert nets.loc[3001, "time_over_optimum"] == 3.5

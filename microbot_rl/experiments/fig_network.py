@@ -32,7 +32,7 @@ and delivery under ``params.reference_dir``.
 Metrics, a row per case, flow and direction, each the mean over networks with its 95 % interval
 (:func:`~microbot_rl.evaluation.stats.summarise_over_maps`): ``success_fraction`` (passing
 within ``params.end_tolerance`` of the goal in ``params.max_steps`` control steps), ``time_over_optimum``
-(arrival time over the reference, arrived robots) and ``path_efficiency`` (route length over the
+(arrival time over the reference, arrived robots on networks where the reference is finite) and ``path_efficiency`` (route length over the
 distance the robot travelled to arrival, arrived robots).
 """
 
@@ -421,10 +421,13 @@ def saved_trajectories(traj: np.ndarray, t_c: float, ident: Mapping[str, Any]) -
 
 def per_network(robots: pd.DataFrame) -> pd.DataFrame:
     """A row per case, network, flow and direction: robots, success fraction, time over the
-    reference and path efficiency of the arrived robots (NaN where none arrived)."""
+    reference and path efficiency of the arrived robots (NaN where none arrived; time over the
+    reference also NaN where the noise-free reference found no way, which a Brownian robot may
+    still find: an arrival over an infinite reference is no ratio of 0)."""
     arrived = robots.arrived.astype(bool)
+    referenced = arrived & np.isfinite(robots.optimum_time)
     robots = robots.assign(
-        time_over_optimum=np.where(arrived, robots.time / robots.optimum_time, np.nan),
+        time_over_optimum=np.where(referenced, robots.time / robots.optimum_time, np.nan),
         path_efficiency=np.where(arrived, robots.route_length / robots.travelled, np.nan),
     )
     key = ["case", "map_seed", "mean_flow", "direction"]
