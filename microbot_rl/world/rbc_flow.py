@@ -26,21 +26,31 @@ scaled towards the axis just into it (bisection: that distance is convex in the 
 room, an RBC carried along a piece of constant radius never meets the wall.
 
 **Junctions** (the flux-weighted rule of discrete RBC network models: each daughter receives the
-parent's discharge hematocrit, no phase separation). When an RBC's centre passes its edge's end
-node it continues into one of the edges that carry flow away from the node, chosen with
-probability proportional to their flows among those whose tube holds the RBC on its axis (none:
-it waits). The choice is drawn once and kept until the RBC has crossed, so a branch that is
-momentarily full does not lose its share. The centre goes on without a jump: from where it meets
-the parent's end plane, by the rest of its move along the daughter's flow, in the daughter's
-coordinates (its axial coordinate may start a little behind the node), brought into the
-daughter's room; if that place is taken, up to ``tries`` random places of that cross-section
-(drawn as at an inlet, brought into the room) are tried. Near a junction (its centre within its
-bounding radius plus the piece's radius of a node where edges meet), an RBC whose moves all fail
-tries up to ``tries`` *relief moves*: the move's length in a random direction, the first half
-within ``SLIP_ANGLE`` of the streamline, the rest in any direction (one back upstream stays on
-its edge), each brought into the room and with the RBC's axis turned by up to ``TILT``: rigid
-discs interlock where three vessels meet, and deformable RBCs squeeze past each other there.
-Without these, RBCs crossing into one daughter and the other block each other's way for good.
+parent's discharge hematocrit, no phase separation). An RBC on the last piece before a junction
+has a daughter drawn among the edges that carry flow away from the node, with probability
+proportional to their flows among those whose tube holds the RBC on its axis (none: it waits at
+the node); the draw is kept until the RBC has crossed, so a branch that is momentarily full does
+not lose its share. *Lanes:* in a real bifurcation the RBCs that enter a daughter are those on
+the streamlines that end in it, on its side of the flow divider; rigid RBCs that cross into the
+daughter on the far side must pass through those going the other way, and lock there for good.
+So each step an RBC first tries its move steered towards its daughter's side (the direction
+across the parent in which the flow turns into it), at most ``STEER`` off its streamline, until
+its bounding cylinder lies wholly on that side of the parent's axis; and an RBC that reaches the
+node on the far side of the axis from its daughter takes instead the daughter that turns most
+towards it (among those it fits), which keeps the lanes apart where steering was blocked. When
+its centre passes its edge's end node it continues into the daughter without a jump: from where
+it meets the parent's end plane, by the rest of its move along the daughter's flow, in the
+daughter's coordinates (its axial coordinate may start a little behind the node); there it
+*converges* into the daughter's room, moved towards the axis by at most ``STEER`` off its path
+per move (the crossing, and the first try of each move near the junction), as streamlines
+converge into a narrower tube, rather than jumping into it; if that place is taken, up to
+``tries`` random places of that cross-section (drawn as at an inlet, brought into the room) are
+tried. Near a junction (its centre within its bounding radius plus the piece's radius of a node
+where edges meet), an RBC whose moves all fail, also as a train (below), tries up to ``tries``
+*relief moves*: the move's length in a random direction, the first half within ``SLIP_ANGLE`` of
+the streamline, the rest in any direction (one back upstream stays on its edge), each brought
+into the room and with the RBC's axis turned by up to ``TILT``: rigid discs interlock where three
+vessels meet, and deformable RBCs squeeze past each other there.
 
 **Outlets and inlets.** An RBC that would pass ``L - e`` on an outlet piece (``e``: how far its
 conservative raster reaches along the axis, plus the wall padding and a voxel, so it never pokes
@@ -60,8 +70,16 @@ vessel: its bounding cylinder; in a network: its bounding box inside one convex 
 raster in the lumen. Only the rest is rasterised, in the overlap of the two boxes. A move that
 fails is shortened to a half, then a quarter; one whose full move met the wall is then tried
 again lifted ``0.5 a`` towards the axis (the three moves, then the lift alone: the wall lift
-that keeps a cell-free layer in real vessels); near a junction the relief moves follow; else the
-RBC waits this step (a jammed RBC waits).
+that keeps a cell-free layer in real vessels). An RBC whose full move an RBC that has not moved
+this step stops (its *leader*) then moves as a *train* with it: its moves are tried with the
+leader left out, and if one fits, the leader's moves with the RBC at its new place; a leader
+stopped in turn by another that has not moved brings that one in, up to ``TRAIN`` RBCs; if the
+RBC at the front of the train finds a move every RBC keeps its move, else every RBC goes back
+(each new place passes the exact test against the others' places at that moment). Physically
+all RBCs move at once: a sequential sweep alone would leave two RBCs that each stand in the
+other's way (typically one just past a node, the other still in the parent but ahead of it along
+the daughter) waiting for good, though their new places are apart. Near a junction the relief
+moves follow; else the RBC waits this step (a jammed RBC waits).
 RBCs move one at a time, downstream first (by their distance along the flow from an inlet), so an
 RBC moves into the room its leader has just left. Neighbours come from a hash of the centres
 (cells of twice the largest bounding radius), kept up to date move by move.
@@ -359,6 +377,20 @@ def _into_room(pt, p, s, ox, oy, oz, rho, half, n, pad):
 
 
 @njit(cache=True)
+def _towards_room(pt, p, s, ox, oy, oz, rho, half, n, pad, most):
+    """The offset ``o`` moved towards the axis of piece ``p`` as :func:`_into_room` brings it into
+    the room, but by at most ``most`` (a): ``(ox, oy, oz)`` (unchanged where the RBC does not fit on
+    the axis either)."""
+    fits, rx, ry, rz = _into_room(pt, p, s, ox, oy, oz, rho, half, n, pad)
+    dx, dy, dz = rx - ox, ry - oy, rz - oz
+    gap = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if not fits or gap <= most:
+        return rx, ry, rz
+    f = most / gap
+    return ox + f * dx, oy + f * dy, oz + f * dz
+
+
+@njit(cache=True)
 def _walk(pt, outlet, p, s, ox, oy, oz, ds, rho, half, axis, end_pad, room_pad):
     """Move ``ds`` (a, signed along the piece's axis) from ``(p, s, o)`` along the pieces of one
     edge: ``(outcome, p, s, ox, oy, oz, node, rest)``. The walk stops at a node (a junction or
@@ -650,10 +682,10 @@ def _unlink(head, nxt, prv, cell_of, j):
 
 
 @njit(cache=True)
-def _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
+def _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, absent, buf, hit):
     """Whether RBC ``j`` may take the pose ``cand`` (module doc: no robot centre in its padded
-    shape, its raster in the lumen and apart from every other RBC's): ``_FITS``, or what stops
-    it, ``_ROBOT``, ``_WALL`` or ``_RBC``."""
+    shape, its raster in the lumen and apart from every other RBC's, those ``absent`` left out):
+    ``_FITS``, or what stops it, ``_ROBOT``, ``_WALL`` or ``_RBC`` (that RBC in ``hit[0]``)."""
     rho, half, bound, robot_bound = cyl
     kind, vp, slope, wall_pad = geometry
     origin, vox, shape, delta = grid
@@ -678,13 +710,14 @@ def _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf):
             for az in range(max(0, iz - 1), min(hdims[2], iz + 2)):
                 k = head[(ax * hdims[1] + ay) * hdims[2] + az]
                 while k >= 0:
-                    if k != j:
+                    if k != j and not absent[k]:
                         dx, dy, dz = rows[k, 0] - cx, rows[k, 1] - cy, rows[k, 2] - cz
                         reach = bound[j] + bound[k]
                         if dx * dx + dy * dy + dz * dz < reach * reach and not _cylinders_apart(
                             cand[0, :3], cand[0, 3:6], rho[j], half[j], rows[k, :3], rows[k, 3:6], rho[k], half[k]
                         ):
                             if _rasters_overlap(cand, rows, k, origin, vox, shape, delta, buf[0], buf[1], buf[2], buf[3]):
+                                hit[0] = k
                                 return _RBC
                     k = nxt[k]
     return _FITS
@@ -702,6 +735,207 @@ def _across(pt, p, q, into, ox, oy, oz, rest):
     z = pt[p, _A + 2] + end * pt[p, _E + 2] + oz + rest * into * pt[q, _E + 2] - pt[q, _A + 2]
     s = x * pt[q, _E] + y * pt[q, _E + 1] + z * pt[q, _E + 2]
     return s, x - s * pt[q, _E], y - s * pt[q, _E + 1], z - s * pt[q, _E + 2]
+
+
+@njit(cache=True)
+def _attempt(
+    j,
+    relief,
+    rows,
+    anchors,
+    piece,
+    s,
+    off,
+    chosen,
+    cyl,
+    segments,
+    robots,
+    geometry,
+    grid,
+    hashing,
+    steps,
+    lift,
+    slip,
+    tilt,
+    tries,
+    steer,
+    absent,
+    cand,
+    axis,
+    buf,
+    hit,
+):
+    """RBC ``j``'s moves tried in turn (module doc): the plain ones (the move, shortened, lifted) or,
+    with ``relief``, the relief moves near a junction. Returns ``(fitted, outcome, p, s, ox, oy, oz,
+    blocker)``: the first pose that fits, its centre and axis in ``cand``; ``blocker``: the RBC that
+    stopped the full move (or its first place past a node), -1 if none did."""
+    pt, out_start, out_piece, out_dir, out_weight, outlet, in_piece, in_dir, in_weight = segments[:9]
+    rho, half = cyl[0], cyl[1]
+    wall_pad = geometry[3]
+    vox = grid[1]
+    room_pad = wall_pad + grid[3]  # the lattice moves a centre by up to delta
+    w = _speed(pt, piece[j], s[j], off[j, 0], off[j, 1], off[j, 2])
+    cand[0, 3:] = rows[j, 3:]
+    dx, dy, dz, target = _lane(j, rows, piece, s, chosen, cyl, segments, room_pad)
+    near = _near_junction(pt, segments[9], piece[j], s[j], cyl[2][j])
+    ns = steps.shape[0]
+    walled = False
+    blocker = -1
+    first, last = (2 * ns + 1, 2 * ns + 1 + tries) if relief else (0, 2 * ns + 1)
+    steered = (target > 0.0 or near) and not relief  # the full move steered first, then the moves as they are
+    for g in range(first - steered, last):
+        f = max(g, first)
+        ox, oy, oz = off[j, 0], off[j, 1], off[j, 2]
+        axis[:] = rows[j, 3:6]
+        move = w * steps[f % ns] if f < 2 * ns else w * steps[0]
+        if ns <= f <= 2 * ns:
+            if not walled:
+                continue
+            r = math.sqrt(ox * ox + oy * oy + oz * oz)
+            lifted = max(0.0, r - lift) / r if r > 0.0 else 0.0
+            ox, oy, oz = ox * lifted, oy * lifted, oz * lifted
+        if g < first and near:  # converging into the room after a junction, off the streamline by up to steer
+            ox, oy, oz = _towards_room(pt, piece[j], s[j], ox, oy, oz, rho[j], half[j], axis, room_pad, abs(move) * steer)
+        if g < first and target > 0.0:  # towards the side of the daughter drawn, off the streamline by up to steer
+            across = ox * dx + oy * dy + oz * dz
+            if across < target:
+                lateral = min(target - across, abs(move) * steer)
+                ox, oy, oz = ox + lateral * dx, oy + lateral * dy, oz + lateral * dz
+                fits, ox, oy, oz = _into_room(pt, piece[j], s[j], ox, oy, oz, rho[j], half[j], axis, room_pad)
+        if f > 2 * ns:  # the relief: the move turned off the streamline, later ones anywhere; a tilt
+            cone = slip if f - 2 * ns <= (tries + 1) // 2 else math.pi
+            ox, oy, oz, move = _slip(pt, piece[j], ox, oy, oz, move, cone)
+            _tilt(rows[j, 3:6], tilt, axis)
+            fits, ox, oy, oz = _into_room(pt, piece[j], s[j], ox, oy, oz, rho[j], half[j], axis, room_pad)
+        if f == 2 * ns:  # the lift alone
+            outcome, p, sp, node, rest = _INSIDE, piece[j], s[j], -1, 0.0
+        else:
+            outcome, p, sp, ox, oy, oz, node, rest = _walk(
+                pt, outlet, piece[j], s[j], ox, oy, oz, move, rho[j], half[j], axis, wall_pad + vox, room_pad
+            )
+            if outcome != _INSIDE and move * w < 0.0:
+                continue  # a relief move back upstream stays on its edge
+        fresh = 0  # the first place tried that is drawn at random
+        places = 1
+        if outcome == _JUNCTION:
+            lo, hi = out_start[node], out_start[node + 1]
+            if chosen[j] < lo or chosen[j] >= hi:
+                chosen[j] = _pick_entry(pt, out_piece, out_dir, out_weight, lo, hi, rho[j], half[j], axis, room_pad)
+            if chosen[j] < 0:
+                break  # a dead end, or no way out that the RBC fits: wait
+            k = _its_side(pt, out_piece, out_dir, lo, hi, chosen[j], p, ox, oy, oz, rho[j], half[j], axis, room_pad)
+            q = out_piece[k]
+            sp, ox, oy, oz = _across(pt, p, q, out_dir[k], ox, oy, oz, min(rest, 0.5 * pt[q, _LEN]))
+            ox, oy, oz = _towards_room(pt, q, sp, ox, oy, oz, rho[j], half[j], axis, room_pad, abs(move) * steer)
+            p = q
+            fresh, places = 1, 1 + tries
+        elif outcome == _EXIT:
+            if in_piece.shape[0] == 0:
+                break
+            k = _pick(in_weight, 0, in_piece.shape[0])
+            q = in_piece[k]
+            entry = min(_axial_reach(rho[j], half[j], axis, pt, q, wall_pad + vox) + rest, 0.5 * pt[q, _LEN])
+            p, sp = q, (entry if in_dir[k] > 0 else pt[q, _LEN] - entry)
+            places = tries
+        for t in range(places):
+            if t >= fresh and outcome != _INSIDE:
+                ox, oy, oz = _random_offset(pt, p, sp, wall_pad + half[j])
+            if outcome != _INSIDE and t >= fresh:
+                fits, ox, oy, oz = _into_room(pt, p, sp, ox, oy, oz, rho[j], half[j], axis, room_pad)
+                if not fits:
+                    continue
+            cand[0, 3:6] = axis
+            cand[0, 0] = pt[p, _A] + sp * pt[p, _E] + ox
+            cand[0, 1] = pt[p, _A + 1] + sp * pt[p, _E + 1] + oy
+            cand[0, 2] = pt[p, _A + 2] + sp * pt[p, _E + 2] + oz
+            for d in range(3):  # onto the RBC's lattice: its raster is its placed one shifted
+                cand[0, d] = anchors[j, d] + vox * round((cand[0, d] - anchors[j, d]) / vox)
+            met = _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, absent, buf, hit)
+            if met == _FITS:
+                return True, outcome, p, sp, ox, oy, oz, blocker
+            if g == 0 and t == 0:
+                walled = met == _WALL
+                if met == _RBC:
+                    blocker = hit[0]
+    return False, _INSIDE, piece[j], s[j], off[j, 0], off[j, 1], off[j, 2], blocker
+
+
+@njit(cache=True)
+def _across_towards(pt, p, q, into):
+    """The unit direction across piece ``p`` (perpendicular to its axis) in which the flow turns
+    into piece ``q`` (entered along ``into``) at the node where ``p``'s flow ends: ``(dx, dy, dz)``,
+    zero where ``q`` goes straight on."""
+    sign = 1.0 if pt[p, _Q] >= 0.0 else -1.0
+    ex, ey, ez = sign * pt[p, _E], sign * pt[p, _E + 1], sign * pt[p, _E + 2]
+    ux, uy, uz = into * pt[q, _E], into * pt[q, _E + 1], into * pt[q, _E + 2]
+    c = ux * ex + uy * ey + uz * ez
+    dx, dy, dz = ux - c * ex, uy - c * ey, uz - c * ez
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if norm < 1e-6:
+        return 0.0, 0.0, 0.0
+    return dx / norm, dy / norm, dz / norm
+
+
+@njit(cache=True)
+def _lane(j, rows, piece, s, chosen, cyl, segments, room_pad):
+    """Where RBC ``j`` steers on the last piece before a junction (module doc): the unit direction
+    across its piece towards the daughter drawn for it (drawn here if not yet, as at the node) and
+    how far off the axis its centre aims that way, its bounding cylinder's half-width along it:
+    ``(dx, dy, dz, target)``, ``target`` 0 where it does not steer."""
+    pt, out_start, out_piece, out_dir, out_weight, junction = (
+        segments[0],
+        segments[1],
+        segments[2],
+        segments[3],
+        segments[4],
+        segments[9],
+    )
+    p = piece[j]
+    node = int(pt[p, _NODE_B] if pt[p, _Q] >= 0.0 else pt[p, _NODE_A])
+    if node < 0 or not junction[node] or out_start[node + 1] == out_start[node]:
+        return 0.0, 0.0, 0.0, 0.0
+    lo, hi = out_start[node], out_start[node + 1]
+    if chosen[j] < lo or chosen[j] >= hi:
+        chosen[j] = _pick_entry(pt, out_piece, out_dir, out_weight, lo, hi, cyl[0][j], cyl[1][j], rows[j, 3:6], room_pad)
+    if chosen[j] < 0:
+        return 0.0, 0.0, 0.0, 0.0
+    dx, dy, dz = _across_towards(pt, p, out_piece[chosen[j]], out_dir[chosen[j]])
+    n = rows[j, 3:6]
+    return dx, dy, dz, _support(cyl[0][j], cyl[1][j], n[0] * dx + n[1] * dy + n[2] * dz)
+
+
+@njit(cache=True)
+def _its_side(pt, out_piece, out_dir, lo, hi, k, p, ox, oy, oz, rho, half, axis, pad):
+    """The daughter an RBC at offset ``o`` in the end plane of piece ``p`` crosses into, ``k``
+    drawn for it: ``k`` unless the RBC is on the far side of the parent's axis from it (``o``
+    against the direction the flow turns into it), then the daughter that turns most towards
+    ``o`` among those whose tube holds the RBC on its axis."""
+    dx, dy, dz = _across_towards(pt, p, out_piece[k], out_dir[k])
+    if ox * dx + oy * dy + oz * dz >= 0.0:
+        return k
+    best, side = k, 0.0
+    for i in range(lo, hi):
+        q = out_piece[i]
+        dx, dy, dz = _across_towards(pt, p, q, out_dir[i])
+        toward = ox * dx + oy * dy + oz * dz
+        if toward > side and _into_room(pt, q, 0.0 if out_dir[i] > 0 else pt[q, _LEN], 0.0, 0.0, 0.0, rho, half, axis, pad)[0]:
+            best, side = i, toward
+    return best
+
+
+@njit(cache=True)
+def _place(j, pose, p, sp, ox, oy, oz, rows, piece, s, off, hashing, links):
+    """Put RBC ``j`` at ``pose`` (its centre and axis) on piece ``p`` at ``(sp, o)``, the hash of
+    centres kept up to date."""
+    horigin, hcell, hdims, head, nxt = hashing
+    prv, cell_of = links
+    rows[j, :6] = pose[:6]
+    piece[j], s[j] = p, sp
+    off[j, 0], off[j, 1], off[j, 2] = ox, oy, oz
+    c = _hash_cell(horigin, hcell, hdims, pose[0], pose[1], pose[2])
+    if c != cell_of[j]:
+        _unlink(head, nxt, prv, cell_of, j)
+        _link(head, nxt, prv, cell_of, j, c)
 
 
 @njit(cache=True)
@@ -724,137 +958,127 @@ def _sweep(
     slip,
     tilt,
     tries,
+    steer,
+    train,
     seed,
     tally,
 ):
     """One control step of advection for every RBC (module doc); returns how many moved.
 
     ``steps``: the moves tried in turn as fractions of the flow's, times ``t_c`` (tau), then again
-    lifted by ``lift`` (a) towards the axis if the full move met the wall; ``tries``:
-    random places tried at an inlet or a full junction, and relief moves near a junction; ``slip``:
-    the relief cone's half-angle (radians); ``tally``: ``[re-entries, waits, entries into each
-    edge at its upstream node ...]``."""
+    lifted by ``lift`` (a) towards the axis if the full move met the wall; ``tries``: random
+    places tried at an inlet or a full junction, and relief moves near a junction; ``slip``: the
+    relief cone's half-angle (radians); ``train``: the most RBCs that move together as a train;
+    ``tally``: ``[re-entries, waits, entries into each edge at its upstream node ...]``."""
     np.random.seed(seed)  # noqa: NPY002  (numba's generator, see _uniform)
-    pt, out_start, out_piece, out_dir, out_weight, outlet, in_piece, in_dir, in_weight, junction = segments
-    rho, half = cyl[0], cyl[1]
-    wall_pad = geometry[3]
-    vox = grid[1]
-    room_pad = wall_pad + grid[3]  # the lattice moves a centre by up to delta
-    horigin, hcell, hdims, head, nxt = hashing
-    prv, cell_of = links
+    pt, junction = segments[0], segments[9]
     m = rows.shape[0]
     key = np.empty(m)
     for j in range(m):
         key[j] = pt[piece[j], _BASE] + (s[j] if pt[piece[j], _Q] >= 0.0 else -s[j])
     order = np.argsort(-key)
     cand = np.empty((1, 7))
+    axis = np.empty(3)
     buf = np.empty((4, 3), np.int64)
+    hit = np.empty(1, np.int64)
+    absent = np.zeros(m, np.bool_)
+    done = np.zeros(m, np.bool_)  # moved this step
+    cars = np.empty(train, np.int64)  # a train's RBCs, in the order they moved
+    how = np.empty(train, np.int64)  # and how each moved (_INSIDE, _JUNCTION, _EXIT)
+    was = np.empty((train, 11))  # and where each was: pose, piece, s, offset
     moved = 0
     for n in range(m):
         j = order[n]
-        w = _speed(pt, piece[j], s[j], off[j, 0], off[j, 1], off[j, 2])
-        if w == 0.0:
+        if done[j] or _speed(pt, piece[j], s[j], off[j, 0], off[j, 1], off[j, 2]) == 0.0:
             continue
-        cand[0, 3:] = rows[j, 3:]
-        axis = np.empty(3)
-        done = False
-        walled = False
-        ns = steps.shape[0]
-        near = _near_junction(pt, junction, piece[j], s[j], cyl[2][j])
-        for f in range(2 * ns + 1 + (tries if near else 0)):
-            ox, oy, oz = off[j, 0], off[j, 1], off[j, 2]
-            axis[:] = rows[j, 3:6]
-            move = w * steps[f % ns] if f < 2 * ns else w * steps[0]
-            if ns <= f <= 2 * ns:
-                if not walled:
-                    continue
-                r = math.sqrt(ox * ox + oy * oy + oz * oz)
-                lifted = max(0.0, r - lift) / r if r > 0.0 else 0.0
-                ox, oy, oz = ox * lifted, oy * lifted, oz * lifted
-            elif f > 2 * ns:  # the relief: the move turned off the streamline, later ones anywhere; a tilt
-                cone = slip if f - 2 * ns <= (tries + 1) // 2 else math.pi
-                ox, oy, oz, move = _slip(pt, piece[j], ox, oy, oz, move, cone)
-                _tilt(rows[j, 3:6], tilt, axis)
-                fits, ox, oy, oz = _into_room(pt, piece[j], s[j], ox, oy, oz, rho[j], half[j], axis, room_pad)
-            if f == 2 * ns:  # the lift alone
-                outcome, p, sp, node, rest = _INSIDE, piece[j], s[j], -1, 0.0
-            else:
-                outcome, p, sp, ox, oy, oz, node, rest = _walk(
-                    pt,
-                    outlet,
-                    piece[j],
-                    s[j],
-                    ox,
-                    oy,
-                    oz,
-                    move,
-                    rho[j],
-                    half[j],
-                    axis,
-                    wall_pad + vox,
-                    room_pad,
-                )
-                if outcome != _INSIDE and move * w < 0.0:
-                    continue  # a relief move back upstream stays on its edge
-            fresh = 0  # the first place tried that is drawn at random
-            places = 1
-            if outcome == _JUNCTION:
-                lo, hi = out_start[node], out_start[node + 1]
-                if chosen[j] < lo or chosen[j] >= hi:
-                    chosen[j] = _pick_entry(pt, out_piece, out_dir, out_weight, lo, hi, rho[j], half[j], axis, room_pad)
-                if chosen[j] < 0:
-                    break  # a dead end, or no way out that the RBC fits: wait
-                k = chosen[j]
-                q = out_piece[k]
-                sp, ox, oy, oz = _across(pt, p, q, out_dir[k], ox, oy, oz, min(rest, 0.5 * pt[q, _LEN]))
-                p = q
-                fresh, places = 1, 1 + tries
-            elif outcome == _EXIT:
-                if in_piece.shape[0] == 0:
-                    break
-                k = _pick(in_weight, 0, in_piece.shape[0])
-                q = in_piece[k]
-                entry = min(_axial_reach(rho[j], half[j], axis, pt, q, wall_pad + vox) + rest, 0.5 * pt[q, _LEN])
-                p, sp = q, (entry if in_dir[k] > 0 else pt[q, _LEN] - entry)
-                places = tries
-            for t in range(places):
-                if t >= fresh and outcome != _INSIDE:
-                    ox, oy, oz = _random_offset(pt, p, sp, wall_pad + half[j])
-                if outcome != _INSIDE:
-                    fits, ox, oy, oz = _into_room(pt, p, sp, ox, oy, oz, rho[j], half[j], axis, room_pad)
-                    if not fits:
-                        continue
-                cand[0, 3:6] = axis
-                cand[0, 0] = pt[p, _A] + sp * pt[p, _E] + ox
-                cand[0, 1] = pt[p, _A + 1] + sp * pt[p, _E + 1] + oy
-                cand[0, 2] = pt[p, _A + 2] + sp * pt[p, _E + 2] + oz
-                for d in range(3):  # onto the RBC's lattice: its raster is its placed one shifted
-                    cand[0, d] = anchors[j, d] + vox * round((cand[0, d] - anchors[j, d]) / vox)
-                met = _fits(j, cand, rows, cyl, robots, geometry, grid, hashing, buf)
-                if met == _FITS:
-                    done = True
-                    break
-                walled |= f == 0 and t == 0 and met == _WALL
-            if done:
-                break
-        if not done:
+        args = (
+            rows,
+            anchors,
+            piece,
+            s,
+            off,
+            chosen,
+            cyl,
+            segments,
+            robots,
+            geometry,
+            grid,
+            hashing,
+            steps,
+            lift,
+            slip,
+            tilt,
+            tries,
+            steer,
+        )
+        fitted, outcome, p, sp, ox, oy, oz, lead = _attempt(j, False, *args, absent, cand, axis, buf, hit)
+        if fitted:
+            _place(j, cand[0], p, sp, ox, oy, oz, rows, piece, s, off, hashing, links)
+            cars[0], how[0] = j, outcome
+            size = 1
+        else:
+            size = _train(j, lead, args, absent, done, cand, axis, buf, hit, cars, how, was, links)
+        if size == 0 and _near_junction(pt, junction, piece[j], s[j], cyl[2][j]):
+            fitted, outcome, p, sp, ox, oy, oz, lead = _attempt(j, True, *args, absent, cand, axis, buf, hit)
+            if fitted:
+                _place(j, cand[0], p, sp, ox, oy, oz, rows, piece, s, off, hashing, links)
+                cars[0], how[0] = j, outcome
+                size = 1
+        for c in range(size):
+            k = cars[c]
+            done[k] = True
+            if how[c] == _JUNCTION:
+                chosen[k] = -1
+            elif how[c] == _EXIT:
+                tally[0] += 1
+            if how[c] != _INSIDE:
+                tally[2 + int(pt[piece[k], _EDGE])] += 1
+        moved += size
+    for j in range(m):
+        if not done[j] and _speed(pt, piece[j], s[j], off[j, 0], off[j, 1], off[j, 2]) != 0.0:
             tally[1] += 1
-            continue
-        rows[j, :6] = cand[0, :6]
-        piece[j], s[j] = p, sp
-        off[j, 0], off[j, 1], off[j, 2] = ox, oy, oz
-        c = _hash_cell(horigin, hcell, hdims, cand[0, 0], cand[0, 1], cand[0, 2])
-        if c != cell_of[j]:
-            _unlink(head, nxt, prv, cell_of, j)
-            _link(head, nxt, prv, cell_of, j, c)
-        if outcome == _JUNCTION:
-            chosen[j] = -1
-        elif outcome == _EXIT:
-            tally[0] += 1
-        if outcome != _INSIDE:
-            tally[2 + int(pt[p, _EDGE])] += 1
-        moved += 1
     return moved
+
+
+@njit(cache=True)
+def _train(j, lead, args, absent, done, cand, axis, buf, hit, cars, how, was, links):
+    """RBC ``j``, whose moves all failed with ``lead`` in the way of its full move, moves as a train
+    with ``lead`` (module doc): each car's move is tried with the car ahead of it absent, then
+    that car's own move with the cars behind it at their new places, until the lead's move fits
+    (every car then keeps its move: the number of cars), or a car finds no move, the lead is
+    blocked by an RBC that has moved this step or a car, or the train is ``len(cars)`` long
+    (every car goes back: 0)."""
+    rows, piece, s, off, pt, hashing = args[0], args[2], args[3], args[4], args[7][0], args[11]
+    size = 0
+    car = j
+    while lead >= 0 and not done[lead] and size + 1 < cars.shape[0]:
+        if _speed(pt, piece[lead], s[lead], off[lead, 0], off[lead, 1], off[lead, 2]) == 0.0:
+            break
+        absent[lead] = True
+        fitted, outcome, p, sp, ox, oy, oz, _ = _attempt(car, False, *args, absent, cand, axis, buf, hit)
+        absent[lead] = False
+        if not fitted:
+            break
+        was[size, :6] = rows[car, :6]
+        was[size, 6], was[size, 7] = piece[car], s[car]
+        was[size, 8:] = off[car]
+        cars[size], how[size] = car, outcome
+        done[car] = True  # a car: not a lead again
+        _place(car, cand[0], p, sp, ox, oy, oz, rows, piece, s, off, hashing, links)
+        size += 1
+        fitted, outcome, p, sp, ox, oy, oz, ahead = _attempt(lead, False, *args, absent, cand, axis, buf, hit)
+        if fitted:
+            _place(lead, cand[0], p, sp, ox, oy, oz, rows, piece, s, off, hashing, links)
+            cars[size], how[size] = lead, outcome
+            for c in range(size):
+                done[cars[c]] = False  # the caller marks every car
+            return size + 1
+        car, lead = lead, ahead
+    for c in range(size - 1, -1, -1):  # the train does not move: every car back where it was
+        k = cars[c]
+        done[k] = False
+        _place(k, was[c], int(was[c, 6]), was[c, 7], was[c, 8], was[c, 9], was[c, 10], rows, piece, s, off, hashing, links)
+    return 0
 
 
 # --- the motion ---------------------------------------------------------------------------------
@@ -888,6 +1112,10 @@ class RBCFlowMotion:
     SLIP_ANGLE = 60.0
     #: Largest turn (degrees) of an RBC's axis in a relief move.
     TILT = 20.0
+    #: The most RBCs that move together as a train.
+    TRAIN = 4
+    #: Largest angle (degrees) off its streamline at which an RBC steers towards its daughter's side.
+    STEER = 30.0
 
     def __init__(self, scene: Scene, flow: VelocityField | None, t_c: float, voxel: float = 0.4, tries: int = 8) -> None:
         self.segments = flow_segments(scene.vessel, flow)
@@ -983,6 +1211,8 @@ class RBCFlowMotion:
             math.radians(self.SLIP_ANGLE),
             math.radians(self.TILT),
             self.tries,
+            math.tan(math.radians(self.STEER)),
+            self.TRAIN,
             int(rng.integers(0, 2**31 - 1)),
             self.tally,
         )
