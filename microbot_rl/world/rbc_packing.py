@@ -95,6 +95,8 @@ WALL = 65535
 Z_RUN = 64
 #: Edge (voxels) of the blocks :func:`wall_labels` decides at once where the wall is far.
 WALL_BLOCK = 8
+#: Voxels of a run the shape test takes at once, in a fixed-length loop the compiler vectorises.
+CHUNK = 16
 #: RBC volume fraction at which the reduced RBCs are inserted (random sequential addition of
 #: full-size RBCs reaches 9 % in R12, so reduced ones at this fraction never jam).
 START_FRACTION = 0.05
@@ -160,6 +162,45 @@ def _in_shape(dz, a, e, nz, rho_max2, h_0, slope2):
     return (rho2 < rho_max2) & ((excess <= 0.0) | (excess * excess < slope2 * rho2))
 
 
+@njit(cache=True, inline="always")
+def _raster(rbc, origin, vox, delta):
+    """The constants of one RBC's raster scan (one packed row): centre, axis, the cylinder
+    ``r_lim, h_lim`` that bounds the columns, the shape test's ``rho_max^2, h_0``, the z offset
+    ``z_0`` of voxel 0 from the centre, ``1 / n_z``, ``1 / (1 - n_z^2)`` (0 where they vanish)
+    and the centre's z in voxels, ``k_shift``."""
+    s = rbc[0, 6]
+    nz = rbc[0, 5]
+    r_lim = RIM_RADIUS * s + delta + _COLUMN_MARGIN
+    h_lim = HALF_HEIGHT * s + 1.25 * delta + _COLUMN_MARGIN  # the test reaches |h| < 1.3 s + 1.22 delta
+    # rbc_contains(rho < 4 s + delta, |h| - 0.5 s - 0.2 rho < H_PAD_FACTOR delta) without the
+    # square root: rho^2 < rho_max^2 and (|h| - h_0 <= 0 or (|h| - h_0)^2 < 0.04 rho^2)
+    rho_max2 = (RIM_RADIUS * s + delta + _SHAPE_MARGIN) ** 2
+    h_0 = CENTRE_HALF * s + H_PAD_FACTOR * delta + _SHAPE_MARGIN
+    z_0 = origin[2] + 0.5 * vox - rbc[0, 2]
+    inv_nz = 1.0 / nz if abs(nz) > 1e-9 else 0.0
+    inv_quad = 1.0 / (1.0 - nz * nz) if 1.0 - nz * nz > 1e-9 else 0.0
+    k_shift = (rbc[0, 2] - origin[2]) * (1.0 / vox) - 0.5
+    return rbc[0, 0], rbc[0, 1], rbc[0, 3], rbc[0, 4], nz, r_lim, h_lim, rho_max2, h_0, z_0, inv_nz, inv_quad, k_shift
+
+
+@njit(cache=True, inline="always")
+def _column(p, origin, vox, ix, iy, k_lo, k_hi):
+    """Voxel column ``(ix, iy)`` of the raster ``p`` (:func:`_raster`): the z-index span
+    ``[k0, k1]`` (clipped to ``[k_lo, k_hi]``; empty: ``k1 < k0``) holding every voxel of the
+    shape in the column, and the column's terms ``a = d . n`` and ``e = |d|^2`` (``d`` its
+    offset in x, y from the centre)."""
+    cx, cy, nx, ny, nz, r_lim, h_lim, _, _, _, inv_nz, inv_quad, k_shift = p
+    dx = origin[0] + (ix + 0.5) * vox - cx
+    dy = origin[1] + (iy + 0.5) * vox - cy
+    t_lo, t_hi = _column_range(dx, dy, nx, ny, nz, inv_nz, inv_quad, r_lim, h_lim)
+    if t_hi < t_lo:
+        return 1, 0, 0.0, 0.0
+    inv_vox = 1.0 / vox
+    k0 = max(k_lo, int(math.floor(k_shift + t_lo * inv_vox)) - 1)
+    k1 = min(k_hi, int(math.ceil(k_shift + t_hi * inv_vox)) + 1)
+    return k0, k1, dx * nx + dy * ny, dx * dx + dy * dy
+
+
 @njit(cache=True)
 def _visit(labels, shape, origin, vox, delta, rbc, me, mode):
     """The raster of RBC ``rbc`` (one packed row) on the label grid (:func:`blocked_labels`'s
@@ -169,73 +210,166 @@ def _visit(labels, shape, origin, vox, delta, rbc, me, mode):
 
     mode 0: True if the raster lies in the grid and meets no label but 0 and ``me``;
     1: write ``me`` on the raster (voxels already ``me`` are kept: a grown RBC's raster holds
-    its old one); 2: clear ``me`` from the voxels it may hold.
+    its old one); 2: clear ``me`` from the voxels it may hold; 3: modes 0 and 1 in one pass,
+    for a raster that holds ``me``'s current one (a growth): True and ``me`` written if mode 0
+    would be True, else False with ``me`` written on part of the raster (:func:`_retrace` from
+    it restores the old raster).
 
-    A column's voxels are visited run by run (:data:`Z_RUN`), each by a branch-free loop over
-    unsigned indices (no wraparound test) that the compiler vectorises.
+    A column's voxels are visited run by run (:data:`Z_RUN`); the label scans (modes 0 and 2)
+    take a whole run in a fixed-length, branch-free loop masked to the column's span, the
+    shape test (modes 1, 3 and the columns where mode 0 meets another label) chunks of
+    :data:`CHUNK` voxels: fixed trip counts that the compiler vectorises.
     """
     lo = np.empty(3, np.int64)
     hi = np.empty(3, np.int64)
     inside = footprint_box(rbc, origin, vox, shape, delta, lo, hi)
-    if mode == 0 and not inside:
+    if (mode == 0 or mode == 3) and not inside:
         return False
-    s = rbc[0, 6]
-    cx, cy, cz = rbc[0, 0], rbc[0, 1], rbc[0, 2]
-    nx, ny, nz = rbc[0, 3], rbc[0, 4], rbc[0, 5]
-    r_lim = RIM_RADIUS * s + delta + _COLUMN_MARGIN
-    h_lim = HALF_HEIGHT * s + 1.25 * delta + _COLUMN_MARGIN  # the test reaches |h| < 1.3 s + 1.22 delta
-    # rbc_contains(rho < 4 s + delta, |h| - 0.5 s - 0.2 rho < H_PAD_FACTOR delta) without the
-    # square root: rho^2 < rho_max^2 and (|h| - h_0 <= 0 or (|h| - h_0)^2 < 0.04 rho^2)
-    rho_max2 = (RIM_RADIUS * s + delta + _SHAPE_MARGIN) ** 2
-    h_0 = CENTRE_HALF * s + H_PAD_FACTOR * delta + _SHAPE_MARGIN
+    p = _raster(rbc, origin, vox, delta)
+    nz, rho_max2, h_0, z_0 = p[4], p[7], p[8], p[9]
     slope2 = RIM_SLOPE * RIM_SLOPE
-    z_0 = origin[2] + 0.5 * vox - cz
-    inv_nz = 1.0 / nz if abs(nz) > 1e-9 else 0.0
-    inv_quad = 1.0 / (1.0 - nz * nz) if 1.0 - nz * nz > 1e-9 else 0.0
-    inv_vox = 1.0 / vox
-    k_shift = (cz - origin[2]) * inv_vox - 0.5
     label = np.uint16(me)
     free = np.uint16(0)
     for ix in range(lo[0], hi[0] + 1):
-        dx = origin[0] + (ix + 0.5) * vox - cx
         for iy in range(lo[1], hi[1] + 1):
-            dy = origin[1] + (iy + 0.5) * vox - cy
-            t_lo, t_hi = _column_range(dx, dy, nx, ny, nz, inv_nz, inv_quad, r_lim, h_lim)
-            if t_hi < t_lo:
-                continue
-            k0 = max(lo[2], int(math.floor(k_shift + t_lo * inv_vox)) - 1)
-            k1 = min(hi[2], int(math.ceil(k_shift + t_hi * inv_vox)) + 1)
+            k0, k1, a, e = _column(p, origin, vox, ix, iy, lo[2], hi[2])
             if k1 < k0:
                 continue
-            a = dx * nx + dy * ny
-            e = dx * dx + dy * dy
-            foreign = mode != 0  # mode 0: most columns meet no other label, one cheap scan decides
+            foreign = mode == 1 or mode == 3  # mode 0: most columns meet no other label, one cheap scan decides
             for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
                 voxels = labels[run, ix, iy]
-                base = np.uint64(run * Z_RUN)
-                first, stop = np.uint64(max(k0 - run * Z_RUN, 0)), np.uint64(min(k1 - run * Z_RUN, Z_RUN - 1) + 1)
+                first, stop = max(k0 - run * Z_RUN, 0), min(k1 - run * Z_RUN, Z_RUN - 1) + 1
                 if mode == 2:
-                    for iz in range(first, stop):
-                        voxels[iz] = free if voxels[iz] == label else voxels[iz]
-                elif mode == 1:
-                    for iz in range(first, stop):
-                        marked = _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
-                        voxels[iz] = label if marked else voxels[iz]
-                else:
-                    for iz in range(first, stop):
-                        foreign |= (voxels[iz] != free) & (voxels[iz] != label)
-            if foreign and mode == 0:
-                hit = False
-                for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
-                    voxels = labels[run, ix, iy]
-                    base = np.uint64(run * Z_RUN)
-                    first, stop = np.uint64(max(k0 - run * Z_RUN, 0)), np.uint64(min(k1 - run * Z_RUN, Z_RUN - 1) + 1)
-                    for iz in range(first, stop):
-                        other = (voxels[iz] != free) & (voxels[iz] != label)
-                        hit |= other & _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
-                if hit:
-                    return False
+                    for iz in range(Z_RUN):
+                        voxels[iz] = free if (iz >= first) & (iz < stop) & (voxels[iz] == label) else voxels[iz]
+                elif mode == 0:
+                    for iz in range(Z_RUN):
+                        foreign |= (iz >= first) & (iz < stop) & (voxels[iz] != free) & (voxels[iz] != label)
+            if not foreign:
+                continue
+            hit = False
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = run * Z_RUN
+                first, stop = max(k0 - base, 0), min(k1 - base, Z_RUN - 1) + 1
+                for chunk in range(first // CHUNK, (stop - 1) // CHUNK + 1):
+                    for lane in range(CHUNK):
+                        iz = chunk * CHUNK + lane
+                        v = voxels[iz]
+                        marked = (
+                            (iz >= first) & (iz < stop) & _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
+                        )
+                        other = (v != free) & (v != label)
+                        if mode == 1:
+                            voxels[iz] = label if marked else v
+                        else:
+                            hit |= marked & other
+                            if mode == 3:
+                                voxels[iz] = label if marked & ~other else v
+            if hit:
+                return False
     return True
+
+
+@njit(cache=True)
+def _retrace(labels, shape, origin, vox, delta, old, new, me):
+    """Move RBC ``me``'s raster from pose ``old`` to ``new`` (packed rows) in one pass: what
+    clearing it at ``old`` (:func:`_visit` mode 2) then writing it at ``new`` (mode 1) leaves,
+    voxel for voxel, visiting each column of the two boxes once."""
+    lo_a = np.empty(3, np.int64)
+    hi_a = np.empty(3, np.int64)
+    lo_b = np.empty(3, np.int64)
+    hi_b = np.empty(3, np.int64)
+    footprint_box(old, origin, vox, shape, delta, lo_a, hi_a)
+    footprint_box(new, origin, vox, shape, delta, lo_b, hi_b)
+    pa = _raster(old, origin, vox, delta)
+    pb = _raster(new, origin, vox, delta)
+    nz, rho_max2, h_0, z_0 = pb[4], pb[7], pb[8], pb[9]
+    slope2 = RIM_SLOPE * RIM_SLOPE
+    label = np.uint16(me)
+    free = np.uint16(0)
+    for ix in range(min(lo_a[0], lo_b[0]), max(hi_a[0], hi_b[0]) + 1):
+        for iy in range(min(lo_a[1], lo_b[1]), max(hi_a[1], hi_b[1]) + 1):
+            k0a, k1a, k0b, k1b, a, e = 1, 0, 1, 0, 0.0, 0.0
+            if lo_a[0] <= ix <= hi_a[0] and lo_a[1] <= iy <= hi_a[1]:
+                k0a, k1a, _, _ = _column(pa, origin, vox, ix, iy, lo_a[2], hi_a[2])
+            if lo_b[0] <= ix <= hi_b[0] and lo_b[1] <= iy <= hi_b[1]:
+                k0b, k1b, a, e = _column(pb, origin, vox, ix, iy, lo_b[2], hi_b[2])
+            if k1a < k0a and k1b < k0b:
+                continue
+            k0 = k0b if k1a < k0a else (k0a if k1b < k0b else min(k0a, k0b))
+            k1 = k1b if k1a < k0a else (k1a if k1b < k0b else max(k1a, k1b))
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = run * Z_RUN
+                first, stop = max(k0 - base, 0), min(k1 - base, Z_RUN - 1) + 1
+                for chunk in range(first // CHUNK, (stop - 1) // CHUNK + 1):
+                    for lane in range(CHUNK):
+                        iz = chunk * CHUNK + lane
+                        k = base + iz
+                        v = voxels[iz]
+                        marked = (k >= k0b) & (k <= k1b) & _in_shape(z_0 + k * vox, a, e, nz, rho_max2, h_0, slope2)
+                        cleared = (k >= k0a) & (k <= k1a) & (v == label)
+                        voxels[iz] = label if marked else (free if cleared else v)
+
+
+@njit(cache=True)
+def _fits_grown(labels, shape, origin, vox, delta, trial, grown, me):
+    """:func:`_visit` mode 0 of the pose ``trial`` at its scale and of the same pose at the
+    larger scale of ``grown`` (packed rows), in one pass: 0 if ``trial`` does not fit, 1 if it
+    fits at its scale only, 2 if at both. Stops at the first column where ``trial`` meets
+    another label, as mode 0 does."""
+    lo_s = np.empty(3, np.int64)
+    hi_s = np.empty(3, np.int64)
+    lo_g = np.empty(3, np.int64)
+    hi_g = np.empty(3, np.int64)
+    if not footprint_box(trial, origin, vox, shape, delta, lo_s, hi_s):
+        return 0
+    grown_fits = footprint_box(grown, origin, vox, shape, delta, lo_g, hi_g)
+    ps = _raster(trial, origin, vox, delta)
+    pg = _raster(grown, origin, vox, delta)
+    nz, rho_s2, h_s, rho_g2, h_g, z_0 = ps[4], ps[7], ps[8], pg[7], pg[8], ps[9]
+    slope2 = RIM_SLOPE * RIM_SLOPE
+    label = np.uint16(me)
+    free = np.uint16(0)
+    for ix in range(min(lo_s[0], lo_g[0]), max(hi_s[0], hi_g[0]) + 1):
+        for iy in range(min(lo_s[1], lo_g[1]), max(hi_s[1], hi_g[1]) + 1):
+            k0s, k1s, k0g, k1g, a, e = 1, 0, 1, 0, 0.0, 0.0
+            if lo_s[0] <= ix <= hi_s[0] and lo_s[1] <= iy <= hi_s[1]:
+                k0s, k1s, a, e = _column(ps, origin, vox, ix, iy, lo_s[2], hi_s[2])
+            if grown_fits and lo_g[0] <= ix <= hi_g[0] and lo_g[1] <= iy <= hi_g[1]:
+                k0g, k1g, a, e = _column(pg, origin, vox, ix, iy, lo_g[2], hi_g[2])
+            if k1s < k0s and k1g < k0g:
+                continue
+            k0 = k0g if k1s < k0s else (k0s if k1g < k0g else min(k0s, k0g))
+            k1 = k1g if k1s < k0s else (k1s if k1g < k0g else max(k1s, k1g))
+            foreign = False
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                first, stop = max(k0 - run * Z_RUN, 0), min(k1 - run * Z_RUN, Z_RUN - 1) + 1
+                for iz in range(Z_RUN):
+                    foreign |= (iz >= first) & (iz < stop) & (voxels[iz] != free) & (voxels[iz] != label)
+            if not foreign:
+                continue
+            hit_s = False
+            hit_g = False
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = run * Z_RUN
+                first, stop = max(k0 - base, 0), min(k1 - base, Z_RUN - 1) + 1
+                for chunk in range(first // CHUNK, (stop - 1) // CHUNK + 1):
+                    for lane in range(CHUNK):
+                        iz = chunk * CHUNK + lane
+                        k = base + iz
+                        v = voxels[iz]
+                        other = (v != free) & (v != label)
+                        dz = z_0 + k * vox
+                        hit_s |= other & (k >= k0s) & (k <= k1s) & _in_shape(dz, a, e, nz, rho_s2, h_s, slope2)
+                        hit_g |= other & (k >= k0g) & (k <= k1g) & _in_shape(dz, a, e, nz, rho_g2, h_g, slope2)
+            if hit_s:
+                return 0
+            grown_fits &= not hit_g
+    return 2 if grown_fits else 1
 
 
 @njit(cache=True)
@@ -258,9 +392,13 @@ def _insert(labels, shape, origin, vox, delta, rbcs, j, candidates):
 @njit(cache=True)
 def _sweep(labels, shape, origin, vox, delta, rbcs, full, growth, order, noise, step, tilt, cap, active):
     """One trial move and one trial growth per ``active`` RBC in ``order``; ``rbcs`` and
-    ``growth`` are updated in place. Returns the accepted moves."""
+    ``growth`` are updated in place. Returns the accepted moves.
+
+    An accepted move rewrites the raster in one pass (:func:`_retrace`); a growth is tested
+    and written in one pass (:func:`_visit` mode 3) and, if it fails, retraced back."""
     trial = np.empty((1, 7))
     old = np.empty((1, 7))
+    bigger = np.empty((1, 7))
     accepted = 0
     for k in range(order.shape[0]):
         j = order[k]
@@ -279,23 +417,33 @@ def _sweep(labels, shape, origin, vox, delta, rbcs, full, growth, order, noise, 
             trial[0, 3 + d] /= norm
         old[0, 6] = rbcs[j, 6]
         trial[0, 6] = rbcs[j, 6]
-        if _visit(labels, shape, origin, vox, delta, trial, me, 0):
+        # the growth is tried at the pose the move leaves, and a move does not change the scale
+        grown = min(full[j], rbcs[j, 6] * (1.0 + growth[j]), cap * full[j])
+        grows = grown > rbcs[j, 6]
+        if grows:
+            for d in range(6):
+                bigger[0, d] = trial[0, d]
+            bigger[0, 6] = grown
+            fit = _fits_grown(labels, shape, origin, vox, delta, trial, bigger, me)
+        else:
+            fit = 1 if _visit(labels, shape, origin, vox, delta, trial, me, 0) else 0
+        if fit:
             accepted += 1
-            _visit(labels, shape, origin, vox, delta, old, me, 2)
-            _visit(labels, shape, origin, vox, delta, trial, me, 1)
+            _retrace(labels, shape, origin, vox, delta, old, bigger if fit == 2 else trial, me)
             for d in range(6):
                 rbcs[j, d] = trial[0, d]
-        grown = min(full[j], rbcs[j, 6] * (1.0 + growth[j]), cap * full[j])
-        if grown > rbcs[j, 6]:
+        elif grows:
             for d in range(6):
-                trial[0, d] = rbcs[j, d]
-            trial[0, 6] = grown
-            if _visit(labels, shape, origin, vox, delta, trial, me, 0):
-                _visit(labels, shape, origin, vox, delta, trial, me, 1)  # the grown raster holds the old one
-                rbcs[j, 6] = grown
-                growth[j] = min(MAX_GROWTH, 1.5 * growth[j])
+                bigger[0, d] = old[0, d]
+            if _visit(labels, shape, origin, vox, delta, bigger, me, 3):  # the grown raster holds the old one
+                fit = 2
             else:
-                growth[j] = max(1e-3, 0.5 * growth[j])
+                _retrace(labels, shape, origin, vox, delta, bigger, old, me)
+        if grows and fit == 2:
+            rbcs[j, 6] = grown
+            growth[j] = min(MAX_GROWTH, 1.5 * growth[j])
+        elif grows:
+            growth[j] = max(1e-3, 0.5 * growth[j])
     return accepted
 
 
