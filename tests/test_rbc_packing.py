@@ -14,6 +14,7 @@ from microbot_rl.world.rbc_packing import (
     Z_RUN,
     _visit,
     blocked_labels,
+    blocked_wall_labels,
     overlapping_pairs,
     pack_rbc_arrays,
     place_rbcs_packed,
@@ -284,13 +285,15 @@ SMALL_TREE = {"generations": 2, "root_radius": 12.0, "min_radius": 8.0, "root_le
 )
 def test_wall_labels_are_the_voxel_by_voxel_wall_test(make):
     """Blocks settled by their centre (the slope bound) give exactly the labels of testing every
-    voxel centre against the padded lumen."""
+    voxel centre against the padded lumen, in both layouts."""
     vessel = make()
     grid = OccupancyGrid(vessel, 0.4)
     labels = wall_labels(vessel, grid)
     outside = vessel.outside(voxel_centres(grid), grid.wall_pad, grid.wall_pad)
     np.testing.assert_array_equal(labels, np.where(outside, WALL, 0).astype(np.uint16))
     assert 0.05 < outside.mean() < 0.95
+    # the packing's grid, written straight into the blocked layout, holds the same labels
+    np.testing.assert_array_equal(blocked_wall_labels(vessel, grid), blocked_labels(labels))
 
 
 def test_the_packing_raster_is_the_occupancy_grids(rng):

@@ -63,6 +63,7 @@ and the compiled sweep is sequential.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -467,9 +468,10 @@ def _near(centres, lagging, radius, active):
                 break
 
 
-def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
-    """The label grid of an empty vessel: :data:`WALL` at every voxel whose centre is outside
-    the lumen padded as :class:`OccupancyGrid` pads it (``vessel.outside``), else 0.
+def _wall_slices(vessel: Vessel, grid: OccupancyGrid) -> Iterator[tuple[int, np.ndarray]]:
+    """``(ix, wall)`` for each x slice of ``grid``: ``wall`` ``(ny, nz)`` True at the voxels
+    whose centre is outside the lumen padded as :class:`OccupancyGrid` pads it
+    (``vessel.outside``).
 
     Cubes of :data:`WALL_BLOCK` voxels a side are decided by their centre where
     :meth:`Vessel.slope`'s bound settles them (the centre inside with the pad raised by the block's half-diagonal
@@ -477,7 +479,6 @@ def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
     outside); only the voxels of the other blocks, near the wall, are tested one by one. The
     labels are those of the voxel-by-voxel test, exactly (``tests/test_rbc_packing.py``)."""
     shape = np.array(grid.occ.shape)
-    labels = np.zeros(tuple(shape), dtype=np.uint16)
     b = WALL_BLOCK
     blocks = -(-shape // b)
     centres = [grid.origin[d] + (np.arange(blocks[d]) * b + 0.5 * b) * grid.voxel for d in range(3)]
@@ -494,8 +495,30 @@ def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
         iy, iz = np.nonzero(near)
         points = np.column_stack([np.full(len(iy), grid.origin[0] + (ix + 0.5) * grid.voxel), ys[iy], zs[iz]])
         wall[iy, iz] = vessel.outside(points, grid.wall_pad, grid.wall_pad)
+        yield ix, wall
+
+
+def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
+    """The label grid ``(nx, ny, nz)`` of an empty vessel: :data:`WALL` at every voxel whose
+    centre is outside the padded lumen (:func:`_wall_slices`), else 0."""
+    labels = np.zeros(grid.occ.shape, dtype=np.uint16)
+    for ix, wall in _wall_slices(vessel, grid):
         labels[ix][wall] = WALL
     return labels
+
+
+def blocked_wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
+    """``blocked_labels(wall_labels(vessel, grid))``, written slice by slice into the blocked
+    layout: the packing's label grid without the ``(nx, ny, nz)`` one (a fresh grid of R50
+    H500's size costs more in page faults than in its wall tests)."""
+    nx, ny, nz = grid.occ.shape
+    runs = -(-nz // Z_RUN)
+    blocked = np.empty((runs, nx, ny, Z_RUN), dtype=np.uint16)
+    padded = np.ones((ny, runs * Z_RUN), dtype=np.bool_)  # the last run's padding is WALL
+    for ix, wall in _wall_slices(vessel, grid):
+        padded[:, :nz] = wall
+        blocked[:, ix] = np.where(padded, np.uint16(WALL), np.uint16(0)).reshape(ny, runs, Z_RUN).transpose(1, 0, 2)
+    return blocked
 
 
 def blocked_labels(labels: np.ndarray) -> np.ndarray:
@@ -570,7 +593,7 @@ def pack_rbc_arrays(
         raise PlacementError(f"world.rbc_fraction = {fraction} asks for {n} RBCs; the packed placement holds {WALL - 1}")
     grid = OccupancyGrid(vessel, voxel)
     shape = np.array(grid.occ.shape, dtype=np.int64)
-    labels = blocked_labels(wall_labels(vessel, grid))
+    labels = blocked_wall_labels(vessel, grid)
     del grid.occ  # the labels replace it
     args = (labels, shape, grid.origin, grid.voxel, grid.delta)
     start = min(1.0, (START_FRACTION / fraction) ** (1 / 3)) if n else 1.0
