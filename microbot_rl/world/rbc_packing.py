@@ -315,26 +315,33 @@ def _retrace(labels, shape, origin, vox, delta, old, new, me):
 
 
 @njit(cache=True)
-def _fits_grown(labels, shape, origin, vox, delta, trial, grown, me):
-    """:func:`_visit` mode 0 of the pose ``trial`` at its scale and of the same pose at the
-    larger scale of ``grown`` (packed rows), in one pass: 0 if ``trial`` does not fit, 1 if it
-    fits at its scale only, 2 if at both. Stops at the first column where ``trial`` meets
-    another label, as mode 0 does."""
+def _fits_grown(labels, shape, origin, vox, delta, trial, grown, me, toward_x, toward_y):
+    """:func:`_visit` mode 0 of the pose ``trial`` at its scale and, if ``grown`` (packed rows)
+    has a larger scale, of the same pose at that scale, in one pass: 0 if ``trial`` does not
+    fit, 1 if it fits at its scale only (or ``grown`` is no larger), 2 if at both. Stops at the
+    first column where ``trial`` meets another label, as mode 0 does; the columns are visited
+    from the side ``trial`` moved to (``toward_x``: from high x; ``toward_y``: high y), where a
+    move that fails most often meets its neighbour, so that it stops sooner (the answer does
+    not depend on the order)."""
     lo_s = np.empty(3, np.int64)
     hi_s = np.empty(3, np.int64)
     lo_g = np.empty(3, np.int64)
     hi_g = np.empty(3, np.int64)
     if not footprint_box(trial, origin, vox, shape, delta, lo_s, hi_s):
         return 0
-    grown_fits = footprint_box(grown, origin, vox, shape, delta, lo_g, hi_g)
+    grown_fits = footprint_box(grown, origin, vox, shape, delta, lo_g, hi_g) and grown[0, 6] > trial[0, 6]
     ps = _raster(trial, origin, vox, delta)
     pg = _raster(grown, origin, vox, delta)
     nz, rho_s2, h_s, rho_g2, h_g, z_0 = ps[4], ps[7], ps[8], pg[7], pg[8], ps[9]
     slope2 = RIM_SLOPE * RIM_SLOPE
     label = np.uint16(me)
     free = np.uint16(0)
-    for ix in range(min(lo_s[0], lo_g[0]), max(hi_s[0], hi_g[0]) + 1):
-        for iy in range(min(lo_s[1], lo_g[1]), max(hi_s[1], hi_g[1]) + 1):
+    x_lo, x_hi = min(lo_s[0], lo_g[0]), max(hi_s[0], hi_g[0])
+    y_lo, y_hi = min(lo_s[1], lo_g[1]), max(hi_s[1], hi_g[1])
+    for n_x in range(x_hi - x_lo + 1):
+        ix = x_hi - n_x if toward_x else x_lo + n_x
+        for n_y in range(y_hi - y_lo + 1):
+            iy = y_hi - n_y if toward_y else y_lo + n_y
             k0s, k1s, k0g, k1g, a, e = 1, 0, 1, 0, 0.0, 0.0
             if lo_s[0] <= ix <= hi_s[0] and lo_s[1] <= iy <= hi_s[1]:
                 k0s, k1s, a, e = _column(ps, origin, vox, ix, iy, lo_s[2], hi_s[2])
@@ -421,13 +428,10 @@ def _sweep(labels, shape, origin, vox, delta, rbcs, full, growth, order, noise, 
         # the growth is tried at the pose the move leaves, and a move does not change the scale
         grown = min(full[j], rbcs[j, 6] * (1.0 + growth[j]), cap * full[j])
         grows = grown > rbcs[j, 6]
-        if grows:
-            for d in range(6):
-                bigger[0, d] = trial[0, d]
-            bigger[0, 6] = grown
-            fit = _fits_grown(labels, shape, origin, vox, delta, trial, bigger, me)
-        else:
-            fit = 1 if _visit(labels, shape, origin, vox, delta, trial, me, 0) else 0
+        for d in range(6):
+            bigger[0, d] = trial[0, d]
+        bigger[0, 6] = grown if grows else trial[0, 6]
+        fit = _fits_grown(labels, shape, origin, vox, delta, trial, bigger, me, noise[k, 0] >= 0.0, noise[k, 1] >= 0.0)
         if fit:
             accepted += 1
             _retrace(labels, shape, origin, vox, delta, old, bigger if fit == 2 else trial, me)
