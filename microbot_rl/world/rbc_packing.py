@@ -40,17 +40,27 @@ conservative raster and wall rule): each RBC marks every voxel whose centre lies
 voxel diagonal of it, and a pose is accepted only if its voxels are free and inside the padded
 lumen, so two RBCs with disjoint voxels cannot overlap, exactly. Here the grid holds each voxel's
 owner (``uint16``: 0 free, ``j + 1`` RBC ``j``, :data:`WALL` outside the lumen), so a trial needs
-no clearing; a trial reads each voxel column once, branch-free, and runs the shape test only in
-columns that meet another owner; the shape test is ``rbc_contains``'s without its square root,
-widened by ``_SHAPE_MARGIN`` (1e-9 a) so that rounding can only add voxels. The sweeps' time is
-almost all in these column scans, and most of it was waiting for memory: a trial touches about
-a thousand short columns of a grid far larger than the cache. So the grid is stored in runs of
-:data:`Z_RUN` voxels along z, the runs at one height side by side in ``(x, y)``
-(:func:`blocked_labels`): the columns an RBC covers then lie in a few contiguous stretches the
-cache's prefetcher streams in, and each run is scanned by a branch-free loop on unsigned indices
-that the compiler vectorises. Neither changes a decision: the voxels visited and the tests made
-are the same, so a seed gives the same RBCs to the bit as the column-by-column scan did. The wall is
-read once through :meth:`Vessel.outside` (:func:`wall_labels`: voxel by voxel only near the
+no clearing; a test reads each voxel column's labels once, branch-free, and runs the shape test
+only in columns that meet another owner; the shape test is ``rbc_contains``'s without its square
+root, widened by ``_SHAPE_MARGIN`` (1e-9 a) so that rounding can only add voxels.
+
+The sweeps' time is almost all in passes over RBC rasters, each about a thousand short voxel
+columns of a grid far larger than the cache, and a column's fixed cost (its span, the runs it
+lies in, fetching them) outweighs the few dozen voxels in it: the time follows the number of
+passes. So a trial makes as few as it can. A move and the growth at the pose it reaches are
+tested in one pass (``_fits_grown``: the grown RBC at a pose holds the smaller one, and one
+label scan serves both); an accepted move clears the old raster and writes the new one in one
+pass (``_retrace``); a growth in place tests and writes in one pass and, at the first column
+that meets another owner, retraces the columns it wrote back (``_grow``). A move's test
+visits the columns from the side it moved to, where a failing move most often meets its
+neighbour, so it stops sooner. The grid is stored in runs of :data:`Z_RUN` voxels along z, the
+runs at one height side by side in ``(x, y)`` (:func:`blocked_labels`, written so directly by
+:func:`blocked_wall_labels`): the columns an RBC covers then lie in a few contiguous stretches
+the cache's prefetcher streams in; a label scan takes a whole run in a fixed-length masked loop,
+the shape test fixed chunks of :data:`CHUNK` voxels, which the compiler vectorises. None of this
+changes a decision: each test answers what the separate passes answered and leaves the same
+labels, so a seed gives the same RBCs to the bit as the one-pass-per-test code did. The wall is
+read once through :meth:`Vessel.outside` (``_wall_slices``: voxel by voxel only near the
 wall), so any :class:`Vessel` (a network included) works through its generic API (``outside``,
 ``sample_inside``, ``volume``, ``bounds``, ``slope``). The final RBCs are disjoint on a fresh
 :class:`OccupancyGrid`, so :class:`~microbot_rl.world.rbc_motion.RBCMotion` moves them with its
@@ -98,6 +108,8 @@ Z_RUN = 64
 WALL_BLOCK = 8
 #: Voxels of a run the shape test takes at once, in a fixed-length loop the compiler vectorises.
 CHUNK = 16
+#: A column count above any box's (:func:`_retrace` of every column).
+ALL_COLUMNS = 1 << 62
 #: RBC volume fraction at which the reduced RBCs are inserted (random sequential addition of
 #: full-size RBCs reaches 9 % in R12, so reduced ones at this fraction never jam).
 START_FRACTION = 0.05
@@ -211,20 +223,17 @@ def _visit(labels, shape, origin, vox, delta, rbc, me, mode):
 
     mode 0: True if the raster lies in the grid and meets no label but 0 and ``me``;
     1: write ``me`` on the raster (voxels already ``me`` are kept: a grown RBC's raster holds
-    its old one); 2: clear ``me`` from the voxels it may hold; 3: modes 0 and 1 in one pass,
-    for a raster that holds ``me``'s current one (a growth): True and ``me`` written if mode 0
-    would be True, else False with ``me`` written on part of the raster (:func:`_retrace` from
-    it restores the old raster).
+    its old one); 2: clear ``me`` from the voxels it may hold.
 
     A column's voxels are visited run by run (:data:`Z_RUN`); the label scans (modes 0 and 2)
     take a whole run in a fixed-length, branch-free loop masked to the column's span, the
-    shape test (modes 1, 3 and the columns where mode 0 meets another label) chunks of
+    shape test (mode 1 and the columns where mode 0 meets another label) chunks of
     :data:`CHUNK` voxels: fixed trip counts that the compiler vectorises.
     """
     lo = np.empty(3, np.int64)
     hi = np.empty(3, np.int64)
     inside = footprint_box(rbc, origin, vox, shape, delta, lo, hi)
-    if (mode == 0 or mode == 3) and not inside:
+    if mode == 0 and not inside:
         return False
     p = _raster(rbc, origin, vox, delta)
     nz, rho_max2, h_0, z_0 = p[4], p[7], p[8], p[9]
@@ -236,7 +245,7 @@ def _visit(labels, shape, origin, vox, delta, rbc, me, mode):
             k0, k1, a, e = _column(p, origin, vox, ix, iy, lo[2], hi[2])
             if k1 < k0:
                 continue
-            foreign = mode == 1 or mode == 3  # mode 0: most columns meet no other label, one cheap scan decides
+            foreign = mode == 1  # mode 0: most columns meet no other label, one cheap scan decides
             for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
                 voxels = labels[run, ix, iy]
                 first, stop = max(k0 - run * Z_RUN, 0), min(k1 - run * Z_RUN, Z_RUN - 1) + 1
@@ -265,18 +274,17 @@ def _visit(labels, shape, origin, vox, delta, rbc, me, mode):
                             voxels[iz] = label if marked else v
                         else:
                             hit |= marked & other
-                            if mode == 3:
-                                voxels[iz] = label if marked & ~other else v
             if hit:
                 return False
     return True
 
 
 @njit(cache=True)
-def _retrace(labels, shape, origin, vox, delta, old, new, me):
+def _retrace(labels, shape, origin, vox, delta, old, new, me, columns):
     """Move RBC ``me``'s raster from pose ``old`` to ``new`` (packed rows) in one pass: what
     clearing it at ``old`` (:func:`_visit` mode 2) then writing it at ``new`` (mode 1) leaves,
-    voxel for voxel, visiting each column of the two boxes once."""
+    voxel for voxel, visiting each column of the two boxes once; only the first ``columns``
+    columns of the box that holds both (x-major order), the others left as they are."""
     lo_a = np.empty(3, np.int64)
     hi_a = np.empty(3, np.int64)
     lo_b = np.empty(3, np.int64)
@@ -289,8 +297,11 @@ def _retrace(labels, shape, origin, vox, delta, old, new, me):
     slope2 = RIM_SLOPE * RIM_SLOPE
     label = np.uint16(me)
     free = np.uint16(0)
-    for ix in range(min(lo_a[0], lo_b[0]), max(hi_a[0], hi_b[0]) + 1):
-        for iy in range(min(lo_a[1], lo_b[1]), max(hi_a[1], hi_b[1]) + 1):
+    x_lo, y_lo, y_hi = min(lo_a[0], lo_b[0]), min(lo_a[1], lo_b[1]), max(hi_a[1], hi_b[1])
+    for ix in range(x_lo, max(hi_a[0], hi_b[0]) + 1):
+        for iy in range(y_lo, y_hi + 1):
+            if (ix - x_lo) * (y_hi - y_lo + 1) + iy - y_lo >= columns:
+                return
             k0a, k1a, k0b, k1b, a, e = 1, 0, 1, 0, 0.0, 0.0
             if lo_a[0] <= ix <= hi_a[0] and lo_a[1] <= iy <= hi_a[1]:
                 k0a, k1a, _, _ = _column(pa, origin, vox, ix, iy, lo_a[2], hi_a[2])
@@ -381,6 +392,54 @@ def _fits_grown(labels, shape, origin, vox, delta, trial, grown, me, toward_x, t
 
 
 @njit(cache=True)
+def _grow(labels, shape, origin, vox, delta, old, grown, me):
+    """Grow RBC ``me`` from ``old`` to ``grown`` (packed rows: the same pose, a larger scale)
+    if it fits: :func:`_visit` modes 0 and 1 of ``grown`` in one pass, writing ``me`` column by
+    column; a column that meets another label stops it, and the columns written so far are
+    retraced back to ``old`` (:func:`_retrace`). Returns whether it grew; the labels are then
+    those of mode 1 of ``grown``, else unchanged."""
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
+    if not footprint_box(grown, origin, vox, shape, delta, lo, hi):
+        return False
+    lo_old = np.empty(3, np.int64)
+    hi_old = np.empty(3, np.int64)
+    footprint_box(old, origin, vox, shape, delta, lo_old, hi_old)
+    nested = lo[0] <= lo_old[0] and lo[1] <= lo_old[1] and hi_old[0] <= hi[0] and hi_old[1] <= hi[1]
+    p = _raster(grown, origin, vox, delta)
+    nz, rho_max2, h_0, z_0 = p[4], p[7], p[8], p[9]
+    slope2 = RIM_SLOPE * RIM_SLOPE
+    label = np.uint16(me)
+    free = np.uint16(0)
+    for ix in range(lo[0], hi[0] + 1):
+        for iy in range(lo[1], hi[1] + 1):
+            k0, k1, a, e = _column(p, origin, vox, ix, iy, lo[2], hi[2])
+            if k1 < k0:
+                continue
+            hit = False
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = run * Z_RUN
+                first, stop = max(k0 - base, 0), min(k1 - base, Z_RUN - 1) + 1
+                for chunk in range(first // CHUNK, (stop - 1) // CHUNK + 1):
+                    for lane in range(CHUNK):
+                        iz = chunk * CHUNK + lane
+                        v = voxels[iz]
+                        marked = (
+                            (iz >= first) & (iz < stop) & _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
+                        )
+                        other = (v != free) & (v != label)
+                        hit |= marked & other
+                        voxels[iz] = label if marked & ~other else v
+            if hit:
+                # the grown box holds the old one: retracing its columns up to this one restores the old raster
+                written = (ix - lo[0]) * (hi[1] - lo[1] + 1) + iy - lo[1] + 1 if nested else ALL_COLUMNS
+                _retrace(labels, shape, origin, vox, delta, grown, old, me, written)
+                return False
+    return True
+
+
+@njit(cache=True)
 def _insert(labels, shape, origin, vox, delta, rbcs, j, candidates):
     """Place RBC ``j`` (its row holds its scale) at the first candidate pose (rows centre,
     axis) where it fits; returns the number of candidates used, or -1 if none fitted."""
@@ -402,8 +461,9 @@ def _sweep(labels, shape, origin, vox, delta, rbcs, full, growth, order, noise, 
     """One trial move and one trial growth per ``active`` RBC in ``order``; ``rbcs`` and
     ``growth`` are updated in place. Returns the accepted moves.
 
-    An accepted move rewrites the raster in one pass (:func:`_retrace`); a growth is tested
-    and written in one pass (:func:`_visit` mode 3) and, if it fails, retraced back."""
+    A move and the growth at its pose are tested in one pass (:func:`_fits_grown`), an
+    accepted move rewrites the raster in one pass (:func:`_retrace`), a growth in place is
+    tested and written in one pass (:func:`_grow`)."""
     trial = np.empty((1, 7))
     old = np.empty((1, 7))
     bigger = np.empty((1, 7))
@@ -434,16 +494,14 @@ def _sweep(labels, shape, origin, vox, delta, rbcs, full, growth, order, noise, 
         fit = _fits_grown(labels, shape, origin, vox, delta, trial, bigger, me, noise[k, 0] >= 0.0, noise[k, 1] >= 0.0)
         if fit:
             accepted += 1
-            _retrace(labels, shape, origin, vox, delta, old, bigger if fit == 2 else trial, me)
+            _retrace(labels, shape, origin, vox, delta, old, bigger if fit == 2 else trial, me, ALL_COLUMNS)
             for d in range(6):
                 rbcs[j, d] = trial[0, d]
         elif grows:
             for d in range(6):
                 bigger[0, d] = old[0, d]
-            if _visit(labels, shape, origin, vox, delta, bigger, me, 3):  # the grown raster holds the old one
+            if _grow(labels, shape, origin, vox, delta, old, bigger, me):
                 fit = 2
-            else:
-                _retrace(labels, shape, origin, vox, delta, bigger, old, me)
         if grows and fit == 2:
             rbcs[j, 6] = grown
             growth[j] = min(MAX_GROWTH, 1.5 * growth[j])
