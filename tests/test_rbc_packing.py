@@ -10,8 +10,12 @@ from microbot_rl.world.network import bifurcating_tree, network_world
 from microbot_rl.world.rbc import SCALE_MIN, random_axes, rbc_volume
 from microbot_rl.world.rbc_motion import RBCMotion
 from microbot_rl.world.rbc_packing import (
+    ALL_COLUMNS,
     WALL,
     Z_RUN,
+    _fits_grown,
+    _grow,
+    _retrace,
     _visit,
     blocked_labels,
     blocked_wall_labels,
@@ -319,6 +323,53 @@ def test_the_packing_raster_is_the_occupancy_grids(rng):
         assert not _visit(labels, shape, grid.origin, grid.voxel, grid.delta, row, 8, 0)  # and taken for another
         _visit(labels, shape, grid.origin, grid.voxel, grid.delta, row, 7, 2)
         np.testing.assert_array_equal(labels, empty)  # clearing it leaves the empty grid
+
+
+def test_the_fused_passes_leave_what_the_separate_ones_leave(rng):
+    """On a crowded tube, where many trials fail: one pass testing a move and its growth
+    answers what two tests answer, a retrace leaves the labels that clearing then writing
+    leaves, and a growth in place those of a test then a write (or none changed), voxel for
+    voxel, whatever the order the columns are visited in."""
+    vessel = StraightVessel(12.0, 30.0)
+    packed = pack_rbc_arrays(vessel, 0.15, seed=1)
+    grid = OccupancyGrid(vessel, 0.4)
+    labels = blocked_wall_labels(vessel, grid)
+    args = (labels, np.array(grid.occ.shape), grid.origin, grid.voxel, grid.delta)
+    rows = np.column_stack([packed.centres, packed.axes, packed.scales])
+    for j in range(len(rows)):
+        _visit(*args, rows[j : j + 1], j + 1, 1)
+    fits, grew = [], []
+    for _ in range(150):
+        j = int(rng.integers(len(rows)))
+        me, old = j + 1, rows[j : j + 1].copy()
+        trial = old.copy()
+        trial[0, :3] += rng.normal(0.0, 0.5, 3)
+        trial[0, 3:6] = random_axes(rng, 1)[0] if rng.random() < 0.1 else old[0, 3:6] + rng.normal(0.0, 0.05, 3)
+        trial[0, 3:6] /= np.linalg.norm(trial[0, 3:6])
+        grown = trial.copy()
+        grown[0, 6] *= 1.0 + rng.uniform(0.0, 0.1)
+        fit = _fits_grown(*args, trial, grown, me, bool(rng.integers(2)), bool(rng.integers(2)))
+        assert fit == (0 if not _visit(*args, trial, me, 0) else 2 if _visit(*args, grown, me, 0) else 1)
+        fits.append(fit)
+        if fit:
+            target = grown if fit == 2 else trial
+            expected = labels.copy()
+            _visit(expected, *args[1:], old, me, 2)
+            _visit(expected, *args[1:], target, me, 1)
+            _retrace(*args, old, target, me, ALL_COLUMNS)
+            np.testing.assert_array_equal(labels, expected)
+            rows[j] = target[0]
+        now = rows[j : j + 1].copy()
+        bigger = now.copy()
+        bigger[0, 6] *= 1.0 + rng.uniform(0.0, 0.1)
+        expected = labels.copy()
+        if _visit(expected, *args[1:], bigger, me, 0):
+            _visit(expected, *args[1:], bigger, me, 1)
+            rows[j] = bigger[0]
+        grew.append(_grow(*args, now, bigger, me))
+        np.testing.assert_array_equal(labels, expected)
+        assert grew[-1] == (rows[j, 6] == bigger[0, 6])
+    assert set(fits) == {0, 1, 2} and set(grew) == {False, True}
 
 
 def built_world(tmp_path, overrides: list[str]) -> WorldSpec:
