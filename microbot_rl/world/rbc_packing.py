@@ -108,7 +108,7 @@ Z_RUN = 64
 WALL_BLOCK = 8
 #: Voxels of a run the shape test takes at once, in a fixed-length loop the compiler vectorises.
 CHUNK = 16
-#: A column count above any box's (:func:`_retrace` of every column).
+#: A column count above any box's (``_retrace`` of every column).
 ALL_COLUMNS = 1 << 62
 #: RBC volume fraction at which the reduced RBCs are inserted (random sequential addition of
 #: full-size RBCs reaches 9 % in R12, so reduced ones at this fraction never jam).
@@ -562,7 +562,7 @@ def _wall_slices(vessel: Vessel, grid: OccupancyGrid) -> Iterator[tuple[int, np.
 
 def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
     """The label grid ``(nx, ny, nz)`` of an empty vessel: :data:`WALL` at every voxel whose
-    centre is outside the padded lumen (:func:`_wall_slices`), else 0."""
+    centre is outside the padded lumen (``_wall_slices``), else 0."""
     labels = np.zeros(grid.occ.shape, dtype=np.uint16)
     for ix, wall in _wall_slices(vessel, grid):
         labels[ix][wall] = WALL
