@@ -40,17 +40,27 @@ conservative raster and wall rule): each RBC marks every voxel whose centre lies
 voxel diagonal of it, and a pose is accepted only if its voxels are free and inside the padded
 lumen, so two RBCs with disjoint voxels cannot overlap, exactly. Here the grid holds each voxel's
 owner (``uint16``: 0 free, ``j + 1`` RBC ``j``, :data:`WALL` outside the lumen), so a trial needs
-no clearing; a trial reads each voxel column once, branch-free, and runs the shape test only in
-columns that meet another owner; the shape test is ``rbc_contains``'s without its square root,
-widened by ``_SHAPE_MARGIN`` (1e-9 a) so that rounding can only add voxels. The sweeps' time is
-almost all in these column scans, and most of it was waiting for memory: a trial touches about
-a thousand short columns of a grid far larger than the cache. So the grid is stored in runs of
-:data:`Z_RUN` voxels along z, the runs at one height side by side in ``(x, y)``
-(:func:`blocked_labels`): the columns an RBC covers then lie in a few contiguous stretches the
-cache's prefetcher streams in, and each run is scanned by a branch-free loop on unsigned indices
-that the compiler vectorises. Neither changes a decision: the voxels visited and the tests made
-are the same, so a seed gives the same RBCs to the bit as the column-by-column scan did. The wall is
-read once through :meth:`Vessel.outside` (:func:`wall_labels`: voxel by voxel only near the
+no clearing; a test reads each voxel column's labels once, branch-free, and runs the shape test
+only in columns that meet another owner; the shape test is ``rbc_contains``'s without its square
+root, widened by ``_SHAPE_MARGIN`` (1e-9 a) so that rounding can only add voxels.
+
+The sweeps' time is almost all in passes over RBC rasters, each about a thousand short voxel
+columns of a grid far larger than the cache, and a column's fixed cost (its span, the runs it
+lies in, fetching them) outweighs the few dozen voxels in it: the time follows the number of
+passes. So a trial makes as few as it can. A move and the growth at the pose it reaches are
+tested in one pass (``_fits_grown``: the grown RBC at a pose holds the smaller one, and one
+label scan serves both); an accepted move clears the old raster and writes the new one in one
+pass (``_retrace``); a growth in place tests and writes in one pass and, at the first column
+that meets another owner, retraces the columns it wrote back (``_grow``). A move's test
+visits the columns from the side it moved to, where a failing move most often meets its
+neighbour, so it stops sooner. The grid is stored in runs of :data:`Z_RUN` voxels along z, the
+runs at one height side by side in ``(x, y)`` (:func:`blocked_labels`, written so directly by
+:func:`blocked_wall_labels`): the columns an RBC covers then lie in a few contiguous stretches
+the cache's prefetcher streams in; a label scan takes a whole run in a fixed-length masked loop,
+the shape test fixed chunks of :data:`CHUNK` voxels, which the compiler vectorises. None of this
+changes a decision: each test answers what the separate passes answered and leaves the same
+labels, so a seed gives the same RBCs to the bit as the one-pass-per-test code did. The wall is
+read once through :meth:`Vessel.outside` (``_wall_slices``: voxel by voxel only near the
 wall), so any :class:`Vessel` (a network included) works through its generic API (``outside``,
 ``sample_inside``, ``volume``, ``bounds``, ``slope``). The final RBCs are disjoint on a fresh
 :class:`OccupancyGrid`, so :class:`~microbot_rl.world.rbc_motion.RBCMotion` moves them with its
@@ -63,6 +73,7 @@ and the compiled sweep is sequential.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -95,6 +106,10 @@ WALL = 65535
 Z_RUN = 64
 #: Edge (voxels) of the blocks :func:`wall_labels` decides at once where the wall is far.
 WALL_BLOCK = 8
+#: Voxels of a run the shape test takes at once, in a fixed-length loop the compiler vectorises.
+CHUNK = 16
+#: A column count above any box's (``_retrace`` of every column).
+ALL_COLUMNS = 1 << 62
 #: RBC volume fraction at which the reduced RBCs are inserted (random sequential addition of
 #: full-size RBCs reaches 9 % in R12, so reduced ones at this fraction never jam).
 START_FRACTION = 0.05
@@ -160,6 +175,45 @@ def _in_shape(dz, a, e, nz, rho_max2, h_0, slope2):
     return (rho2 < rho_max2) & ((excess <= 0.0) | (excess * excess < slope2 * rho2))
 
 
+@njit(cache=True, inline="always")
+def _raster(rbc, origin, vox, delta):
+    """The constants of one RBC's raster scan (one packed row): centre, axis, the cylinder
+    ``r_lim, h_lim`` that bounds the columns, the shape test's ``rho_max^2, h_0``, the z offset
+    ``z_0`` of voxel 0 from the centre, ``1 / n_z``, ``1 / (1 - n_z^2)`` (0 where they vanish)
+    and the centre's z in voxels, ``k_shift``."""
+    s = rbc[0, 6]
+    nz = rbc[0, 5]
+    r_lim = RIM_RADIUS * s + delta + _COLUMN_MARGIN
+    h_lim = HALF_HEIGHT * s + 1.25 * delta + _COLUMN_MARGIN  # the test reaches |h| < 1.3 s + 1.22 delta
+    # rbc_contains(rho < 4 s + delta, |h| - 0.5 s - 0.2 rho < H_PAD_FACTOR delta) without the
+    # square root: rho^2 < rho_max^2 and (|h| - h_0 <= 0 or (|h| - h_0)^2 < 0.04 rho^2)
+    rho_max2 = (RIM_RADIUS * s + delta + _SHAPE_MARGIN) ** 2
+    h_0 = CENTRE_HALF * s + H_PAD_FACTOR * delta + _SHAPE_MARGIN
+    z_0 = origin[2] + 0.5 * vox - rbc[0, 2]
+    inv_nz = 1.0 / nz if abs(nz) > 1e-9 else 0.0
+    inv_quad = 1.0 / (1.0 - nz * nz) if 1.0 - nz * nz > 1e-9 else 0.0
+    k_shift = (rbc[0, 2] - origin[2]) * (1.0 / vox) - 0.5
+    return rbc[0, 0], rbc[0, 1], rbc[0, 3], rbc[0, 4], nz, r_lim, h_lim, rho_max2, h_0, z_0, inv_nz, inv_quad, k_shift
+
+
+@njit(cache=True, inline="always")
+def _column(p, origin, vox, ix, iy, k_lo, k_hi):
+    """Voxel column ``(ix, iy)`` of the raster ``p`` (:func:`_raster`): the z-index span
+    ``[k0, k1]`` (clipped to ``[k_lo, k_hi]``; empty: ``k1 < k0``) holding every voxel of the
+    shape in the column, and the column's terms ``a = d . n`` and ``e = |d|^2`` (``d`` its
+    offset in x, y from the centre)."""
+    cx, cy, nx, ny, nz, r_lim, h_lim, _, _, _, inv_nz, inv_quad, k_shift = p
+    dx = origin[0] + (ix + 0.5) * vox - cx
+    dy = origin[1] + (iy + 0.5) * vox - cy
+    t_lo, t_hi = _column_range(dx, dy, nx, ny, nz, inv_nz, inv_quad, r_lim, h_lim)
+    if t_hi < t_lo:
+        return 1, 0, 0.0, 0.0
+    inv_vox = 1.0 / vox
+    k0 = max(k_lo, int(math.floor(k_shift + t_lo * inv_vox)) - 1)
+    k1 = min(k_hi, int(math.ceil(k_shift + t_hi * inv_vox)) + 1)
+    return k0, k1, dx * nx + dy * ny, dx * dx + dy * dy
+
+
 @njit(cache=True)
 def _visit(labels, shape, origin, vox, delta, rbc, me, mode):
     """The raster of RBC ``rbc`` (one packed row) on the label grid (:func:`blocked_labels`'s
@@ -171,70 +225,217 @@ def _visit(labels, shape, origin, vox, delta, rbc, me, mode):
     1: write ``me`` on the raster (voxels already ``me`` are kept: a grown RBC's raster holds
     its old one); 2: clear ``me`` from the voxels it may hold.
 
-    A column's voxels are visited run by run (:data:`Z_RUN`), each by a branch-free loop over
-    unsigned indices (no wraparound test) that the compiler vectorises.
+    A column's voxels are visited run by run (:data:`Z_RUN`); the label scans (modes 0 and 2)
+    take a whole run in a fixed-length, branch-free loop masked to the column's span, the
+    shape test (mode 1 and the columns where mode 0 meets another label) chunks of
+    :data:`CHUNK` voxels: fixed trip counts that the compiler vectorises.
     """
     lo = np.empty(3, np.int64)
     hi = np.empty(3, np.int64)
     inside = footprint_box(rbc, origin, vox, shape, delta, lo, hi)
     if mode == 0 and not inside:
         return False
-    s = rbc[0, 6]
-    cx, cy, cz = rbc[0, 0], rbc[0, 1], rbc[0, 2]
-    nx, ny, nz = rbc[0, 3], rbc[0, 4], rbc[0, 5]
-    r_lim = RIM_RADIUS * s + delta + _COLUMN_MARGIN
-    h_lim = HALF_HEIGHT * s + 1.25 * delta + _COLUMN_MARGIN  # the test reaches |h| < 1.3 s + 1.22 delta
-    # rbc_contains(rho < 4 s + delta, |h| - 0.5 s - 0.2 rho < H_PAD_FACTOR delta) without the
-    # square root: rho^2 < rho_max^2 and (|h| - h_0 <= 0 or (|h| - h_0)^2 < 0.04 rho^2)
-    rho_max2 = (RIM_RADIUS * s + delta + _SHAPE_MARGIN) ** 2
-    h_0 = CENTRE_HALF * s + H_PAD_FACTOR * delta + _SHAPE_MARGIN
+    p = _raster(rbc, origin, vox, delta)
+    nz, rho_max2, h_0, z_0 = p[4], p[7], p[8], p[9]
     slope2 = RIM_SLOPE * RIM_SLOPE
-    z_0 = origin[2] + 0.5 * vox - cz
-    inv_nz = 1.0 / nz if abs(nz) > 1e-9 else 0.0
-    inv_quad = 1.0 / (1.0 - nz * nz) if 1.0 - nz * nz > 1e-9 else 0.0
-    inv_vox = 1.0 / vox
-    k_shift = (cz - origin[2]) * inv_vox - 0.5
     label = np.uint16(me)
     free = np.uint16(0)
     for ix in range(lo[0], hi[0] + 1):
-        dx = origin[0] + (ix + 0.5) * vox - cx
         for iy in range(lo[1], hi[1] + 1):
-            dy = origin[1] + (iy + 0.5) * vox - cy
-            t_lo, t_hi = _column_range(dx, dy, nx, ny, nz, inv_nz, inv_quad, r_lim, h_lim)
-            if t_hi < t_lo:
-                continue
-            k0 = max(lo[2], int(math.floor(k_shift + t_lo * inv_vox)) - 1)
-            k1 = min(hi[2], int(math.ceil(k_shift + t_hi * inv_vox)) + 1)
+            k0, k1, a, e = _column(p, origin, vox, ix, iy, lo[2], hi[2])
             if k1 < k0:
                 continue
-            a = dx * nx + dy * ny
-            e = dx * dx + dy * dy
-            foreign = mode != 0  # mode 0: most columns meet no other label, one cheap scan decides
+            foreign = mode == 1  # mode 0: most columns meet no other label, one cheap scan decides
             for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
                 voxels = labels[run, ix, iy]
-                base = np.uint64(run * Z_RUN)
-                first, stop = np.uint64(max(k0 - run * Z_RUN, 0)), np.uint64(min(k1 - run * Z_RUN, Z_RUN - 1) + 1)
+                first, stop = max(k0 - run * Z_RUN, 0), min(k1 - run * Z_RUN, Z_RUN - 1) + 1
                 if mode == 2:
-                    for iz in range(first, stop):
-                        voxels[iz] = free if voxels[iz] == label else voxels[iz]
-                elif mode == 1:
-                    for iz in range(first, stop):
-                        marked = _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
-                        voxels[iz] = label if marked else voxels[iz]
-                else:
-                    for iz in range(first, stop):
-                        foreign |= (voxels[iz] != free) & (voxels[iz] != label)
-            if foreign and mode == 0:
-                hit = False
-                for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
-                    voxels = labels[run, ix, iy]
-                    base = np.uint64(run * Z_RUN)
-                    first, stop = np.uint64(max(k0 - run * Z_RUN, 0)), np.uint64(min(k1 - run * Z_RUN, Z_RUN - 1) + 1)
-                    for iz in range(first, stop):
-                        other = (voxels[iz] != free) & (voxels[iz] != label)
-                        hit |= other & _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
-                if hit:
-                    return False
+                    for iz in range(Z_RUN):
+                        voxels[iz] = free if (iz >= first) & (iz < stop) & (voxels[iz] == label) else voxels[iz]
+                elif mode == 0:
+                    for iz in range(Z_RUN):
+                        foreign |= (iz >= first) & (iz < stop) & (voxels[iz] != free) & (voxels[iz] != label)
+            if not foreign:
+                continue
+            hit = False
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = run * Z_RUN
+                first, stop = max(k0 - base, 0), min(k1 - base, Z_RUN - 1) + 1
+                for chunk in range(first // CHUNK, (stop - 1) // CHUNK + 1):
+                    for lane in range(CHUNK):
+                        iz = chunk * CHUNK + lane
+                        v = voxels[iz]
+                        marked = (
+                            (iz >= first) & (iz < stop) & _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
+                        )
+                        other = (v != free) & (v != label)
+                        if mode == 1:
+                            voxels[iz] = label if marked else v
+                        else:
+                            hit |= marked & other
+            if hit:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _retrace(labels, shape, origin, vox, delta, old, new, me, columns):
+    """Move RBC ``me``'s raster from pose ``old`` to ``new`` (packed rows) in one pass: what
+    clearing it at ``old`` (:func:`_visit` mode 2) then writing it at ``new`` (mode 1) leaves,
+    voxel for voxel, visiting each column of the two boxes once; only the first ``columns``
+    columns of the box that holds both (x-major order), the others left as they are."""
+    lo_a = np.empty(3, np.int64)
+    hi_a = np.empty(3, np.int64)
+    lo_b = np.empty(3, np.int64)
+    hi_b = np.empty(3, np.int64)
+    footprint_box(old, origin, vox, shape, delta, lo_a, hi_a)
+    footprint_box(new, origin, vox, shape, delta, lo_b, hi_b)
+    pa = _raster(old, origin, vox, delta)
+    pb = _raster(new, origin, vox, delta)
+    nz, rho_max2, h_0, z_0 = pb[4], pb[7], pb[8], pb[9]
+    slope2 = RIM_SLOPE * RIM_SLOPE
+    label = np.uint16(me)
+    free = np.uint16(0)
+    x_lo, y_lo, y_hi = min(lo_a[0], lo_b[0]), min(lo_a[1], lo_b[1]), max(hi_a[1], hi_b[1])
+    for ix in range(x_lo, max(hi_a[0], hi_b[0]) + 1):
+        for iy in range(y_lo, y_hi + 1):
+            if (ix - x_lo) * (y_hi - y_lo + 1) + iy - y_lo >= columns:
+                return
+            k0a, k1a, k0b, k1b, a, e = 1, 0, 1, 0, 0.0, 0.0
+            if lo_a[0] <= ix <= hi_a[0] and lo_a[1] <= iy <= hi_a[1]:
+                k0a, k1a, _, _ = _column(pa, origin, vox, ix, iy, lo_a[2], hi_a[2])
+            if lo_b[0] <= ix <= hi_b[0] and lo_b[1] <= iy <= hi_b[1]:
+                k0b, k1b, a, e = _column(pb, origin, vox, ix, iy, lo_b[2], hi_b[2])
+            if k1a < k0a and k1b < k0b:
+                continue
+            k0 = k0b if k1a < k0a else (k0a if k1b < k0b else min(k0a, k0b))
+            k1 = k1b if k1a < k0a else (k1a if k1b < k0b else max(k1a, k1b))
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = run * Z_RUN
+                first, stop = max(k0 - base, 0), min(k1 - base, Z_RUN - 1) + 1
+                for chunk in range(first // CHUNK, (stop - 1) // CHUNK + 1):
+                    for lane in range(CHUNK):
+                        iz = chunk * CHUNK + lane
+                        k = base + iz
+                        v = voxels[iz]
+                        marked = (k >= k0b) & (k <= k1b) & _in_shape(z_0 + k * vox, a, e, nz, rho_max2, h_0, slope2)
+                        cleared = (k >= k0a) & (k <= k1a) & (v == label)
+                        voxels[iz] = label if marked else (free if cleared else v)
+
+
+@njit(cache=True)
+def _fits_grown(labels, shape, origin, vox, delta, trial, grown, me, toward_x, toward_y):
+    """:func:`_visit` mode 0 of the pose ``trial`` at its scale and, if ``grown`` (packed rows)
+    has a larger scale, of the same pose at that scale, in one pass: 0 if ``trial`` does not
+    fit, 1 if it fits at its scale only (or ``grown`` is no larger), 2 if at both. Stops at the
+    first column where ``trial`` meets another label, as mode 0 does; the columns are visited
+    from the side ``trial`` moved to (``toward_x``: from high x; ``toward_y``: high y), where a
+    move that fails most often meets its neighbour, so that it stops sooner (the answer does
+    not depend on the order)."""
+    lo_s = np.empty(3, np.int64)
+    hi_s = np.empty(3, np.int64)
+    lo_g = np.empty(3, np.int64)
+    hi_g = np.empty(3, np.int64)
+    if not footprint_box(trial, origin, vox, shape, delta, lo_s, hi_s):
+        return 0
+    grown_fits = footprint_box(grown, origin, vox, shape, delta, lo_g, hi_g) and grown[0, 6] > trial[0, 6]
+    ps = _raster(trial, origin, vox, delta)
+    pg = _raster(grown, origin, vox, delta)
+    nz, rho_s2, h_s, rho_g2, h_g, z_0 = ps[4], ps[7], ps[8], pg[7], pg[8], ps[9]
+    slope2 = RIM_SLOPE * RIM_SLOPE
+    label = np.uint16(me)
+    free = np.uint16(0)
+    x_lo, x_hi = min(lo_s[0], lo_g[0]), max(hi_s[0], hi_g[0])
+    y_lo, y_hi = min(lo_s[1], lo_g[1]), max(hi_s[1], hi_g[1])
+    for n_x in range(x_hi - x_lo + 1):
+        ix = x_hi - n_x if toward_x else x_lo + n_x
+        for n_y in range(y_hi - y_lo + 1):
+            iy = y_hi - n_y if toward_y else y_lo + n_y
+            k0s, k1s, k0g, k1g, a, e = 1, 0, 1, 0, 0.0, 0.0
+            if lo_s[0] <= ix <= hi_s[0] and lo_s[1] <= iy <= hi_s[1]:
+                k0s, k1s, a, e = _column(ps, origin, vox, ix, iy, lo_s[2], hi_s[2])
+            if grown_fits and lo_g[0] <= ix <= hi_g[0] and lo_g[1] <= iy <= hi_g[1]:
+                k0g, k1g, a, e = _column(pg, origin, vox, ix, iy, lo_g[2], hi_g[2])
+            if k1s < k0s and k1g < k0g:
+                continue
+            k0 = k0g if k1s < k0s else (k0s if k1g < k0g else min(k0s, k0g))
+            k1 = k1g if k1s < k0s else (k1s if k1g < k0g else max(k1s, k1g))
+            foreign = False
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                first, stop = max(k0 - run * Z_RUN, 0), min(k1 - run * Z_RUN, Z_RUN - 1) + 1
+                for iz in range(Z_RUN):
+                    foreign |= (iz >= first) & (iz < stop) & (voxels[iz] != free) & (voxels[iz] != label)
+            if not foreign:
+                continue
+            hit_s = False
+            hit_g = False
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = run * Z_RUN
+                first, stop = max(k0 - base, 0), min(k1 - base, Z_RUN - 1) + 1
+                for chunk in range(first // CHUNK, (stop - 1) // CHUNK + 1):
+                    for lane in range(CHUNK):
+                        iz = chunk * CHUNK + lane
+                        k = base + iz
+                        v = voxels[iz]
+                        other = (v != free) & (v != label)
+                        dz = z_0 + k * vox
+                        hit_s |= other & (k >= k0s) & (k <= k1s) & _in_shape(dz, a, e, nz, rho_s2, h_s, slope2)
+                        hit_g |= other & (k >= k0g) & (k <= k1g) & _in_shape(dz, a, e, nz, rho_g2, h_g, slope2)
+            if hit_s:
+                return 0
+            grown_fits &= not hit_g
+    return 2 if grown_fits else 1
+
+
+@njit(cache=True)
+def _grow(labels, shape, origin, vox, delta, old, grown, me):
+    """Grow RBC ``me`` from ``old`` to ``grown`` (packed rows: the same pose, a larger scale)
+    if it fits: :func:`_visit` modes 0 and 1 of ``grown`` in one pass, writing ``me`` column by
+    column; a column that meets another label stops it, and the columns written so far are
+    retraced back to ``old`` (:func:`_retrace`). Returns whether it grew; the labels are then
+    those of mode 1 of ``grown``, else unchanged."""
+    lo = np.empty(3, np.int64)
+    hi = np.empty(3, np.int64)
+    if not footprint_box(grown, origin, vox, shape, delta, lo, hi):
+        return False
+    lo_old = np.empty(3, np.int64)
+    hi_old = np.empty(3, np.int64)
+    footprint_box(old, origin, vox, shape, delta, lo_old, hi_old)
+    nested = lo[0] <= lo_old[0] and lo[1] <= lo_old[1] and hi_old[0] <= hi[0] and hi_old[1] <= hi[1]
+    p = _raster(grown, origin, vox, delta)
+    nz, rho_max2, h_0, z_0 = p[4], p[7], p[8], p[9]
+    slope2 = RIM_SLOPE * RIM_SLOPE
+    label = np.uint16(me)
+    free = np.uint16(0)
+    for ix in range(lo[0], hi[0] + 1):
+        for iy in range(lo[1], hi[1] + 1):
+            k0, k1, a, e = _column(p, origin, vox, ix, iy, lo[2], hi[2])
+            if k1 < k0:
+                continue
+            hit = False
+            for run in range(k0 // Z_RUN, k1 // Z_RUN + 1):
+                voxels = labels[run, ix, iy]
+                base = run * Z_RUN
+                first, stop = max(k0 - base, 0), min(k1 - base, Z_RUN - 1) + 1
+                for chunk in range(first // CHUNK, (stop - 1) // CHUNK + 1):
+                    for lane in range(CHUNK):
+                        iz = chunk * CHUNK + lane
+                        v = voxels[iz]
+                        marked = (
+                            (iz >= first) & (iz < stop) & _in_shape(z_0 + (base + iz) * vox, a, e, nz, rho_max2, h_0, slope2)
+                        )
+                        other = (v != free) & (v != label)
+                        hit |= marked & other
+                        voxels[iz] = label if marked & ~other else v
+            if hit:
+                # the grown box holds the old one: retracing its columns up to this one restores the old raster
+                written = (ix - lo[0]) * (hi[1] - lo[1] + 1) + iy - lo[1] + 1 if nested else ALL_COLUMNS
+                _retrace(labels, shape, origin, vox, delta, grown, old, me, written)
+                return False
     return True
 
 
@@ -258,9 +459,14 @@ def _insert(labels, shape, origin, vox, delta, rbcs, j, candidates):
 @njit(cache=True)
 def _sweep(labels, shape, origin, vox, delta, rbcs, full, growth, order, noise, step, tilt, cap, active):
     """One trial move and one trial growth per ``active`` RBC in ``order``; ``rbcs`` and
-    ``growth`` are updated in place. Returns the accepted moves."""
+    ``growth`` are updated in place. Returns the accepted moves.
+
+    A move and the growth at its pose are tested in one pass (:func:`_fits_grown`), an
+    accepted move rewrites the raster in one pass (:func:`_retrace`), a growth in place is
+    tested and written in one pass (:func:`_grow`)."""
     trial = np.empty((1, 7))
     old = np.empty((1, 7))
+    bigger = np.empty((1, 7))
     accepted = 0
     for k in range(order.shape[0]):
         j = order[k]
@@ -279,23 +485,28 @@ def _sweep(labels, shape, origin, vox, delta, rbcs, full, growth, order, noise, 
             trial[0, 3 + d] /= norm
         old[0, 6] = rbcs[j, 6]
         trial[0, 6] = rbcs[j, 6]
-        if _visit(labels, shape, origin, vox, delta, trial, me, 0):
+        # the growth is tried at the pose the move leaves, and a move does not change the scale
+        grown = min(full[j], rbcs[j, 6] * (1.0 + growth[j]), cap * full[j])
+        grows = grown > rbcs[j, 6]
+        for d in range(6):
+            bigger[0, d] = trial[0, d]
+        bigger[0, 6] = grown if grows else trial[0, 6]
+        fit = _fits_grown(labels, shape, origin, vox, delta, trial, bigger, me, noise[k, 0] >= 0.0, noise[k, 1] >= 0.0)
+        if fit:
             accepted += 1
-            _visit(labels, shape, origin, vox, delta, old, me, 2)
-            _visit(labels, shape, origin, vox, delta, trial, me, 1)
+            _retrace(labels, shape, origin, vox, delta, old, bigger if fit == 2 else trial, me, ALL_COLUMNS)
             for d in range(6):
                 rbcs[j, d] = trial[0, d]
-        grown = min(full[j], rbcs[j, 6] * (1.0 + growth[j]), cap * full[j])
-        if grown > rbcs[j, 6]:
+        elif grows:
             for d in range(6):
-                trial[0, d] = rbcs[j, d]
-            trial[0, 6] = grown
-            if _visit(labels, shape, origin, vox, delta, trial, me, 0):
-                _visit(labels, shape, origin, vox, delta, trial, me, 1)  # the grown raster holds the old one
-                rbcs[j, 6] = grown
-                growth[j] = min(MAX_GROWTH, 1.5 * growth[j])
-            else:
-                growth[j] = max(1e-3, 0.5 * growth[j])
+                bigger[0, d] = old[0, d]
+            if _grow(labels, shape, origin, vox, delta, old, bigger, me):
+                fit = 2
+        if grows and fit == 2:
+            rbcs[j, 6] = grown
+            growth[j] = min(MAX_GROWTH, 1.5 * growth[j])
+        elif grows:
+            growth[j] = max(1e-3, 0.5 * growth[j])
     return accepted
 
 
@@ -319,9 +530,10 @@ def _near(centres, lagging, radius, active):
                 break
 
 
-def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
-    """The label grid of an empty vessel: :data:`WALL` at every voxel whose centre is outside
-    the lumen padded as :class:`OccupancyGrid` pads it (``vessel.outside``), else 0.
+def _wall_slices(vessel: Vessel, grid: OccupancyGrid) -> Iterator[tuple[int, np.ndarray]]:
+    """``(ix, wall)`` for each x slice of ``grid``: ``wall`` ``(ny, nz)`` True at the voxels
+    whose centre is outside the lumen padded as :class:`OccupancyGrid` pads it
+    (``vessel.outside``).
 
     Cubes of :data:`WALL_BLOCK` voxels a side are decided by their centre where
     :meth:`Vessel.slope`'s bound settles them (the centre inside with the pad raised by the block's half-diagonal
@@ -329,7 +541,6 @@ def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
     outside); only the voxels of the other blocks, near the wall, are tested one by one. The
     labels are those of the voxel-by-voxel test, exactly (``tests/test_rbc_packing.py``)."""
     shape = np.array(grid.occ.shape)
-    labels = np.zeros(tuple(shape), dtype=np.uint16)
     b = WALL_BLOCK
     blocks = -(-shape // b)
     centres = [grid.origin[d] + (np.arange(blocks[d]) * b + 0.5 * b) * grid.voxel for d in range(3)]
@@ -346,8 +557,30 @@ def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
         iy, iz = np.nonzero(near)
         points = np.column_stack([np.full(len(iy), grid.origin[0] + (ix + 0.5) * grid.voxel), ys[iy], zs[iz]])
         wall[iy, iz] = vessel.outside(points, grid.wall_pad, grid.wall_pad)
+        yield ix, wall
+
+
+def wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
+    """The label grid ``(nx, ny, nz)`` of an empty vessel: :data:`WALL` at every voxel whose
+    centre is outside the padded lumen (``_wall_slices``), else 0."""
+    labels = np.zeros(grid.occ.shape, dtype=np.uint16)
+    for ix, wall in _wall_slices(vessel, grid):
         labels[ix][wall] = WALL
     return labels
+
+
+def blocked_wall_labels(vessel: Vessel, grid: OccupancyGrid) -> np.ndarray:
+    """``blocked_labels(wall_labels(vessel, grid))``, written slice by slice into the blocked
+    layout: the packing's label grid without the ``(nx, ny, nz)`` one (a fresh grid of R50
+    H500's size costs more in page faults than in its wall tests)."""
+    nx, ny, nz = grid.occ.shape
+    runs = -(-nz // Z_RUN)
+    blocked = np.empty((runs, nx, ny, Z_RUN), dtype=np.uint16)
+    padded = np.ones((ny, runs * Z_RUN), dtype=np.bool_)  # the last run's padding is WALL
+    for ix, wall in _wall_slices(vessel, grid):
+        padded[:, :nz] = wall
+        blocked[:, ix] = np.where(padded, np.uint16(WALL), np.uint16(0)).reshape(ny, runs, Z_RUN).transpose(1, 0, 2)
+    return blocked
 
 
 def blocked_labels(labels: np.ndarray) -> np.ndarray:
@@ -422,7 +655,7 @@ def pack_rbc_arrays(
         raise PlacementError(f"world.rbc_fraction = {fraction} asks for {n} RBCs; the packed placement holds {WALL - 1}")
     grid = OccupancyGrid(vessel, voxel)
     shape = np.array(grid.occ.shape, dtype=np.int64)
-    labels = blocked_labels(wall_labels(vessel, grid))
+    labels = blocked_wall_labels(vessel, grid)
     del grid.occ  # the labels replace it
     args = (labels, shape, grid.origin, grid.voxel, grid.delta)
     start = min(1.0, (START_FRACTION / fraction) ** (1 / 3)) if n else 1.0
