@@ -18,6 +18,7 @@ policies:              # the memory runs of issue 20 (ablation runs: their weigh
   vessels_robust_memory_still_more: ${paths.root}/results/ablation/vessels_robust_memory_still_more
   vessels_robust_memory_still_critic_coarse: ${paths.root}/results/ablation/vessels_robust_memory_still_critic_coarse
   vessels_robust_memory_still_guided: ${paths.root}/results/ablation/vessels_robust_memory_still_guided
+  vessels_robust_memory_still_guided_hard: ${paths.root}/results/ablation/vessels_robust_memory_still_guided_hard
   vessels_sensor_authors: ${paths.root}/results/ablation/vessels_sensor_authors
   vessels_sensor_mid: ${paths.root}/results/ablation/vessels_sensor_mid
   vessels_sensor_paper: ${paths.root}/results/ablation/vessels_sensor_paper
@@ -91,18 +92,23 @@ cases:
   - {policy: vessels_robust_memory_still_critic, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_memory_still_more, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_memory_still_guided, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
+  - {policy: vessels_robust_memory_still_guided_hard, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_memory_still_critic, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust_memory_still_more, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust_memory_still_guided, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
+  - {policy: vessels_robust_memory_still_guided_hard, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
   - {policy: vessels_robust_memory_still_critic, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_memory_still_more, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_memory_still_guided, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
+  - {policy: vessels_robust_memory_still_guided_hard, world_name: R12_f10, distance: [10, 25], world: "${_r12}"}
   - {policy: vessels_robust_memory_still_critic, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_memory_still_more, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_memory_still_guided, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
+  - {policy: vessels_robust_memory_still_guided_hard, world_name: curved15_f10, distance: [10, 25], world: "${_c15}"}
   - {policy: vessels_robust_memory_still_critic, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
   - {policy: vessels_robust_memory_still_more, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
   - {policy: vessels_robust_memory_still_guided, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
+  - {policy: vessels_robust_memory_still_guided_hard, world_name: R50_f10_noiseless, distance: [10, 25], world: "${_r50}", noise: false}
 # issue 20: the asymmetric critic with a coarse cube (the actor's voxel count)
   - {policy: vessels_robust_memory_still_critic_coarse, world_name: R50_f10, distance: [10, 25], world: "${_r50}"}
   - {policy: vessels_robust_memory_still_critic_coarse, world_name: R25_f10, distance: [10, 25], world: "${_r25}"}
