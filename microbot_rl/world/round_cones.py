@@ -29,6 +29,10 @@ from numba import njit
 
 #: Floats in the header and per piece.
 HEADER, PIECE = 12, 20
+#: Margin (a) by which a piece's bounding capsules must hold a point, or miss it, to decide it
+#: without the exact distance; the rounding of the distances is below 1e-10 a for coordinates
+#: up to 1e5 a.
+MARGIN = 1e-6
 _N, _ORIGIN, _INV, _DIMS, _MARGIN, _PIECES, _START, _ITEMS = 0, 1, 4, 5, 8, 9, 10, 11
 
 
@@ -54,10 +58,27 @@ def cone_distance(vp: np.ndarray, o: int, x: float, y: float, z: float) -> float
 
 
 @njit(cache=True, _nrt=False)
+def segment_distance2(vp: np.ndarray, o: int, x: float, y: float, z: float) -> float:
+    """Squared distance (a^2) from the point to the axis segment ``A``-``B`` of the piece at ``vp[o:]``."""
+    dx, dy, dz = x - vp[o], y - vp[o + 1], z - vp[o + 2]
+    t = min(max(dx * vp[o + 3] + dy * vp[o + 4] + dz * vp[o + 5], 0.0), vp[o + 6])
+    ex, ey, ez = dx - t * vp[o + 3], dy - t * vp[o + 4], dz - t * vp[o + 5]
+    return ex * ex + ey * ey + ez * ez
+
+
+@njit(cache=True, _nrt=False)
 def piece_contains(vp: np.ndarray, o: int, x: float, y: float, z: float, wall_pad: float, end_pad: float) -> bool:
     """Whether the piece at ``vp[o:]`` holds the point with ``wall_pad`` to its round cone's
-    surface and ``end_pad`` to each of its end planes."""
-    if cone_distance(vp, o, x, y, z) > -wall_pad:
+    surface and ``end_pad`` to each of its end planes. The round cone lies between the capsules
+    of its smaller and larger radius about the axis segment, so a point more than
+    :data:`MARGIN` inside the smaller (padded) capsule or outside the larger is decided by them,
+    the rest by the exact :func:`cone_distance`."""
+    d2 = segment_distance2(vp, o, x, y, z)
+    r_out = max(vp[o + 7], vp[o + 8]) - wall_pad + MARGIN
+    if r_out < 0.0 or d2 > r_out * r_out:
+        return False
+    r_in = min(vp[o + 7], vp[o + 8]) - wall_pad - MARGIN
+    if not (r_in > 0.0 and d2 < r_in * r_in) and cone_distance(vp, o, x, y, z) > -wall_pad:
         return False
     for k in range(int(vp[o + 11])):
         p = o + 12 + 4 * k
@@ -67,16 +88,31 @@ def piece_contains(vp: np.ndarray, o: int, x: float, y: float, z: float, wall_pa
 
 
 @njit(cache=True, _nrt=False)
-def _cell(vp: np.ndarray, x: float, y: float, z: float) -> int:
-    """Flat index of the grid cell holding the point, -1 outside the grid (or NaN)."""
-    inv = vp[_INV]
-    fx = (x - vp[_ORIGIN]) * inv
-    fy = (y - vp[_ORIGIN + 1]) * inv
-    fz = (z - vp[_ORIGIN + 2]) * inv
-    nx, ny, nz = vp[_DIMS], vp[_DIMS + 1], vp[_DIMS + 2]
+def grid_cell(vp: np.ndarray, g: int, x: float, y: float, z: float) -> int:
+    """Flat index of the grid cell holding the point in the vector packed at ``vp[g:]``
+    (:func:`pack`), -1 outside the grid (or NaN)."""
+    inv = vp[g + _INV]
+    fx = (x - vp[g + _ORIGIN]) * inv
+    fy = (y - vp[g + _ORIGIN + 1]) * inv
+    fz = (z - vp[g + _ORIGIN + 2]) * inv
+    nx, ny, nz = vp[g + _DIMS], vp[g + _DIMS + 1], vp[g + _DIMS + 2]
     if not (0.0 <= fx < nx and 0.0 <= fy < ny and 0.0 <= fz < nz):
         return -1
     return (int(fx) * int(ny) + int(fy)) * int(nz) + int(fz)
+
+
+@njit(cache=True, _nrt=False)
+def grid_pieces(vp: np.ndarray, g: int, c: int) -> tuple[int, int, int]:
+    """``(items, first, end)`` of cell ``c`` of the vector packed at ``vp[g:]``: the cell lists
+    the pieces ``int(vp[items + k])`` for ``k`` in ``range(first, end)``, in increasing order."""
+    start = g + int(vp[g + _START])
+    return g + int(vp[g + _ITEMS]), int(vp[start + c]), int(vp[start + c + 1])
+
+
+@njit(cache=True, _nrt=False)
+def _cell(vp: np.ndarray, x: float, y: float, z: float) -> int:
+    """Flat index of the grid cell holding the point, -1 outside the grid (or NaN)."""
+    return grid_cell(vp, 0, x, y, z)
 
 
 @njit(cache=True, _nrt=False)

@@ -8,7 +8,9 @@ wall? The answer is exact, from two aligned grids:
   *blocked* (every point is) or *mixed*, classified conservatively with Lipschitz margins;
   most queries end with one byte read, without a branch on the geometry;
 - a coarse grid (edge ``m h``) lists, per cell, the RBCs whose padded shape may reach into it;
-  a point in a mixed fine cell is tested analytically against those few RBCs and the wall.
+  a point in a mixed fine cell is tested analytically against those few RBCs and the wall (a
+  network's wall: its cell's pieces, each through its bounding capsules first,
+  :func:`~microbot_rl.world.round_cones.piece_contains`).
 """
 
 from __future__ import annotations
