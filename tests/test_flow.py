@@ -8,17 +8,23 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from numba import njit
 
 from microbot_rl import ConfigError, CurvedVessel, Scene, Simulator, StraightVessel
 from microbot_rl.world.flow import (
+    PIECE_WIDTH,
     FlowParams,
     NetworkFlow,
     PoiseuilleTube,
     UniformFlow,
     conductance,
+    locate_piece,
+    locate_piece_scan,
     solve_network,
 )
+from microbot_rl.world.network import bifurcating_tree
 from microbot_rl.world.robot import RobotParams
+from microbot_rl.world.round_cones import grid_cell, grid_pieces
 from tests.helpers import compose_cfg
 
 
@@ -283,3 +289,52 @@ def test_a_swimmer_in_a_tube_follows_zottl_starks_swinging_and_tumbling_orbits()
         else:
             assert np.all(x > 0)
             assert psi.max() - psi.min() > 4 * np.pi  # at least two full turns
+
+
+def test_the_lookup_grid_locates_every_point_as_the_full_scan():
+    """The piece lookup of a network field scores only its grid cell's pieces: on random points
+    everywhere in (and past) a tapering, curved 3-generation tree, at and around its junctions
+    and just inside and outside each tube's surface, the cell lists the piece the full scan picks
+    and the answer is the scan's bit for bit."""
+    tree = bifurcating_tree(generations=3, root_radius=20.0, min_radius=8.0, root_length=50.0, bend=0.15, bend_points=3)
+    rng = np.random.default_rng(5)
+    edge_flow = rng.uniform(-2e4, 2e4, len(tree.edges))
+    field = NetworkFlow(tree, edge_flow)
+    low, high = tree.bounds()
+    junctions = tree.nodes[tree.degree >= 2]
+    a, b = tree.pieces[:, 0], tree.pieces[:, 1]
+    k = rng.integers(len(a), size=4000)
+    axis = a[k] + rng.uniform(-0.1, 1.1, (4000, 1)) * (b[k] - a[k])
+    direction = rng.normal(size=(4000, 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    surface = axis + direction * tree.piece_radius[k].max(axis=1)[:, None] * rng.uniform(0.97, 1.03, (4000, 1))
+    pts = np.concatenate(
+        [
+            rng.uniform(low - 30.0, high + 30.0, (20_000, 3)),
+            (junctions + rng.normal(0.0, 8.0, (300, *junctions.shape))).reshape(-1, 3),
+            surface,
+        ]
+    )
+    grid, scan = np.empty((len(pts), 6)), np.empty((len(pts), 6))
+    listed = np.empty(len(pts), np.bool_)
+    _grid_against_scan(field.params, pts, grid, scan, listed)
+    np.testing.assert_array_equal(grid, scan)
+    assert listed.all()  # every winner is in its cell's list
+    inside = scan[:, 0] >= 0
+    assert 0.2 < inside.mean() < 0.9 and len(np.unique(scan[inside, 0])) == len(tree.pieces)
+    np.testing.assert_array_equal(field.locate(pts)[0], scan[:, 0].astype(np.int64))
+
+
+@njit
+def _grid_against_scan(fp, pts, grid, scan, listed):
+    g = 1 + int(fp[0]) * PIECE_WIDTH
+    for i in range(pts.shape[0]):
+        x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
+        grid[i, 0], grid[i, 1], grid[i, 2], grid[i, 3], grid[i, 4], grid[i, 5] = locate_piece(fp, x, y, z)
+        scan[i, 0], scan[i, 1], scan[i, 2], scan[i, 3], scan[i, 4], scan[i, 5] = locate_piece_scan(fp, x, y, z)
+        listed[i] = scan[i, 0] < 0
+        c = grid_cell(fp, g, x, y, z)
+        if c >= 0:
+            items, first, end = grid_pieces(fp, g, c)
+            for k in range(first, end):
+                listed[i] |= int(fp[items + k]) == scan[i, 0]

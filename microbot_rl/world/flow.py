@@ -33,6 +33,11 @@ for arrays of points, through the one compiled :func:`flow_at` the simulator's k
   (including the half-ball caps past its ends, where ``t`` is clamped and ``rho`` is the distance
   to the end point) and jumps where the winning piece changes. The taper's radial velocity and
   the axial change of ``U`` are left out of ``u`` and ``omega`` (exact for a constant radius).
+  *Lookup*: a piece scores below 1 only inside its capsule (radius ``max(R0, R1)`` about the
+  axis segment), so a uniform grid built once per field lists, per cell, the pieces whose
+  capsule comes within :data:`GRID_MARGIN` of it, and a point scores only its cell's pieces, in
+  increasing order with the same tie rule: the winner is the full scan's
+  (:func:`locate_piece_scan`), bit for bit.
 
 A sphere in the flow is advected by ``u`` and turns with half the vorticity,
 ``dp/dt = (1/2) omega x p`` (Zöttl & Stark, PRL 108, 218104, 2012); :func:`advance
@@ -54,34 +59,83 @@ from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import spsolve
 
 from microbot_rl.errors import ConfigError, check_range
+from microbot_rl.world.round_cones import PIECE, grid_cell, grid_pieces, pack
 from microbot_rl.world.vessel import StraightVessel
 
 UNIFORM, TUBE, NETWORK = 0, 1, 2
 
 #: Values per piece in a :class:`NetworkFlow` parameter vector: A (3), B - A (3),
-#: 1 / |B - A|^2, R0, R1, Q, 1 / |B - A|.
+#: 1 / |B - A|^2, R0, R1, Q, 1 / |B - A|. The pieces follow the count; the lookup grid
+#: (:func:`lookup_grid`) follows the pieces.
 PIECE_WIDTH = 11
+
+
+#: Margin (a) by which the lookup grid grows each piece's capsule: far above the rounding of a
+#: score, so a piece the grid leaves out of a cell scores at least 1 everywhere in it.
+GRID_MARGIN = 1e-3
+
+
+@njit(cache=True, _nrt=False)
+def _piece_score(fp: np.ndarray, s: int, x: float, y: float, z: float):
+    """``(|rho|^2 / R^2, t, rho_x, rho_y, rho_z, R)`` of the point for piece ``s`` (module doc)."""
+    o = 1 + s * PIECE_WIDTH
+    dx, dy, dz = x - fp[o], y - fp[o + 1], z - fp[o + 2]
+    ex, ey, ez = fp[o + 3], fp[o + 4], fp[o + 5]
+    t = min(1.0, max(0.0, (dx * ex + dy * ey + dz * ez) * fp[o + 6]))
+    rx, ry, rz = dx - t * ex, dy - t * ey, dz - t * ez
+    radius = fp[o + 7] + t * (fp[o + 8] - fp[o + 7])
+    return (rx * rx + ry * ry + rz * rz) / (radius * radius), t, rx, ry, rz, radius
 
 
 @njit(cache=True, _nrt=False)
 def locate_piece(fp: np.ndarray, x: float, y: float, z: float):
     """The piece a point belongs to in a packed network (module doc): ``(piece or -1, t, rho_x,
-    rho_y, rho_z, R)``; -1 where the point lies in no piece's tube."""
-    n = int(fp[0])
+    rho_y, rho_z, R)``; -1 where the point lies in no piece's tube. Only the pieces the lookup
+    grid lists for the point's cell are scored, in increasing order as in :func:`locate_piece_scan`,
+    so the answer is the full scan's bit for bit."""
+    g = 1 + int(fp[0]) * PIECE_WIDTH
     best, best_score = -1, 1.0
     bt, brx, bry, brz, br = 0.0, 0.0, 0.0, 0.0, 0.0
-    for s in range(n):
-        o = 1 + s * PIECE_WIDTH
-        dx, dy, dz = x - fp[o], y - fp[o + 1], z - fp[o + 2]
-        ex, ey, ez = fp[o + 3], fp[o + 4], fp[o + 5]
-        t = min(1.0, max(0.0, (dx * ex + dy * ey + dz * ez) * fp[o + 6]))
-        rx, ry, rz = dx - t * ex, dy - t * ey, dz - t * ez
-        radius = fp[o + 7] + t * (fp[o + 8] - fp[o + 7])
-        score = (rx * rx + ry * ry + rz * rz) / (radius * radius)
+    c = grid_cell(fp, g, x, y, z)
+    if c < 0:
+        return best, bt, brx, bry, brz, br
+    items, first, end = grid_pieces(fp, g, c)
+    for k in range(first, end):
+        s = int(fp[items + k])
+        score, t, rx, ry, rz, radius = _piece_score(fp, s, x, y, z)
         if score < best_score:
             best, best_score = s, score
             bt, brx, bry, brz, br = t, rx, ry, rz, radius
     return best, bt, brx, bry, brz, br
+
+
+@njit(cache=True, _nrt=False)
+def locate_piece_scan(fp: np.ndarray, x: float, y: float, z: float):
+    """:func:`locate_piece` by scoring every piece (the reference the grid is tested against)."""
+    best, best_score = -1, 1.0
+    bt, brx, bry, brz, br = 0.0, 0.0, 0.0, 0.0, 0.0
+    for s in range(int(fp[0])):
+        score, t, rx, ry, rz, radius = _piece_score(fp, s, x, y, z)
+        if score < best_score:
+            best, best_score = s, score
+            bt, brx, bry, brz, br = t, rx, ry, rz, radius
+    return best, bt, brx, bry, brz, br
+
+
+def lookup_grid(pieces: np.ndarray, piece_radius: np.ndarray) -> np.ndarray:
+    """The lookup grid of :func:`locate_piece` (packed by :func:`~microbot_rl.world.round_cones.pack`):
+    per cell, the pieces whose capsule (radius ``max(R0, R1)`` about the axis segment, holding the
+    piece's tube) comes within :data:`GRID_MARGIN` of the cell."""
+    a, b = pieces[:, 0], pieces[:, 1]
+    length = np.linalg.norm(b - a, axis=1)
+    r_max = piece_radius.max(axis=1)
+    rows = np.zeros((len(pieces), PIECE))
+    rows[:, 0:3], rows[:, 3:6], rows[:, 6] = a, (b - a) / length[:, None], length
+    rows[:, 7] = rows[:, 8] = r_max
+    rows[:, 10] = 1.0  # cos(alpha): a capsule is a round cone of equal radii
+    low = (np.minimum(a, b) - r_max[:, None]).min(axis=0)
+    high = (np.maximum(a, b) + r_max[:, None]).max(axis=0)
+    return pack(rows, low, high, margin=GRID_MARGIN)
 
 
 @njit(cache=True, _nrt=False)
@@ -220,7 +274,7 @@ class NetworkFlow(VelocityField):
         if np.any(length <= 0) or np.any(piece_radius <= 0):
             raise ValueError("NetworkFlow: every piece needs a positive length and positive radii")
         packed = np.column_stack([pieces[:, 0], d, 1.0 / length**2, piece_radius, self.edge_flow[piece_edge], 1.0 / length])
-        self.params = np.concatenate([[float(len(pieces))], packed.ravel()])
+        self.params = np.concatenate([[float(len(pieces))], packed.ravel(), lookup_grid(pieces, piece_radius)])
         self._speed_params = 1 + 9 + PIECE_WIDTH * np.arange(len(pieces))  # each piece's Q
 
     def scaled(self, factor: float) -> NetworkFlow:

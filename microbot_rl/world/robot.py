@@ -9,8 +9,10 @@ Paper Eq. 6, in units of the robot radius ``a`` and ``tau = 1 / D_r``::
 In a non-uniform flow (:mod:`microbot_rl.world.flow`) ``v_flow = u(r)`` is the local flow and
 the orientation also turns with half the local vorticity, ``dp/dt += (1/2) omega(r) x p``
 (Zöttl & Stark, PRL 108, 218104, 2012); both are read at the robot's position at the start of
-each sub-step, and the turn is applied as the exact rotation for that held ``omega``, after the
-control turn. A uniform flow has ``omega = 0`` and is integrated exactly as Eq. 6 alone.
+each sub-step (in a network through the field's piece lookup grid,
+:func:`~microbot_rl.world.flow.locate_piece`), and the turn is applied as the exact rotation for
+that held ``omega``, after the control turn. A uniform flow has ``omega = 0`` and is integrated
+exactly as Eq. 6 alone.
 
 Integration. ``q1, q2`` are computed once per control step ``t_c`` (as in the authors' code).
 The control term is then integrated as a rigid rotation of ``p`` at the angular velocity
