@@ -170,3 +170,22 @@ def test_sensor_range_and_bad_config():
         VoxelSensor(0, 2.5)
     with pytest.raises(ConfigError, match=r"sensor\.voxel_width"):
         VoxelSensor(11, -1.0)
+
+
+def test_network_rows_along_and_across_a_piece_axis(rng):
+    """Rows of voxels exactly along a piece's axis (``q2 = e_z`` for ``p = e_x``) and exactly
+    across it, in a tapering two-piece network with closed ends: the row arithmetic's parallel
+    and perpendicular cases give the per-point cube and brute force's."""
+    net = VesselNetwork([[0.0, 0.0, 0.0], [0.0, 0.0, 30.0], [0.0, 0.0, 50.0]], [(0, 1), (1, 2)], [[9.0, 6.0], 6.0])
+    scene = Scene(net)
+    z = rng.uniform(-3.0, 53.0, 24)
+    xy = rng.uniform(-7.0, 7.0, (24, 2))
+    xy[:6] = 0.0  # on the axis: the parallel rows pass exactly through it
+    pos = np.column_stack([xy, z])
+    ori = np.tile([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 0.0]], (6, 1))
+    for size, width in ((11, 2.5), (8, 1.5)):
+        sensor = VoxelSensor(size, width)
+        got = sensor.sense(scene.arrays, pos, ori)
+        np.testing.assert_array_equal(got, sensor.sense_points(scene.arrays, pos, ori))
+        np.testing.assert_array_equal(got, reference(sensor, scene, pos, ori))
+        assert 0 < got.mean() < 1

@@ -13,7 +13,9 @@ rasterised object by object instead of point by point through the scene's grids:
   half-diagonal about the robot lies inside the padded lumen with a margin of
   :data:`MARGIN`, none is, else every voxel gets the wall's exact test
   (:func:`~microbot_rl.world.vessel.lumen_outside`); in a network only the pieces that can
-  reach the cube are tested, each through its bounding capsules first (``_wall_network``);
+  reach the cube count, and each row of voxels (a line along ``q2``) is cut by their padded
+  bounding capsules and end planes by interval arithmetic on the row, the exact test kept for
+  the voxels within :data:`ROW_MARGIN` of a bound (``_wall_network``);
   curved vessels answer each voxel through :func:`~microbot_rl.world.scene.blocked_points`;
 - *RBCs*: the RBCs are bucketed by centre once per call (cubic buckets of
   :data:`RBC_BUCKET` a). For each RBC whose centre lies in a bucket within reach of the robot,
@@ -43,7 +45,7 @@ from numba import njit, prange
 from microbot_rl.errors import check_int, check_range
 from microbot_rl.world.rbc import padded_extent, rbc_contains
 from microbot_rl.world.robot import frames, steering_frame
-from microbot_rl.world.round_cones import cone_distance, piece_count, piece_offset
+from microbot_rl.world.round_cones import piece_contains, piece_count, piece_offset, segment_distance2
 from microbot_rl.world.scene import ROBOT_RADIUS, SceneArrays, blocked_points
 from microbot_rl.world.vessel import FREE, NETWORK, STRAIGHT, lumen_outside
 
@@ -139,15 +141,6 @@ def _wall_straight(vp, x0, y0, z0, p, q1, q2, off, reach, flat):
 
 
 @njit(cache=True, _nrt=False)
-def _segment_distance2(vp, o, x, y, z):
-    """Squared distance (a^2) from the point to the axis segment ``A``-``B`` of the piece at ``vp[o:]``."""
-    dx, dy, dz = x - vp[o], y - vp[o + 1], z - vp[o + 2]
-    t = min(max(dx * vp[o + 3] + dy * vp[o + 4] + dz * vp[o + 5], 0.0), vp[o + 6])
-    ex, ey, ez = dx - t * vp[o + 3], dy - t * vp[o + 4], dz - t * vp[o + 5]
-    return ex * ex + ey * ey + ez * ez
-
-
-@njit(cache=True, _nrt=False)
 def _plane_depth(vp, o, x, y, z):
     """The smallest signed distance (a) of the point past the piece's end planes (inf: none)."""
     depth = math.inf
@@ -157,64 +150,238 @@ def _plane_depth(vp, o, x, y, z):
     return depth
 
 
+#: Margin (a) by which :func:`_wall_network`'s interval arithmetic on a row must clear a
+#: capsule or an end plane to decide a voxel; far above the rounding of the roots it solves
+#: (below 1e-6 a for radii up to 1e3 a).
+ROW_MARGIN = 1e-3
+#: Squared sine between the rows and a piece's axis below which the rows count as parallel to it.
+_PARALLEL = 1e-10
+#: Values per candidate piece in :func:`_wall_network`'s table, in the robot's frame: start
+#: ``A`` (3), unit axis (3), length, padded inner and outer capsule radii (:data:`ROW_MARGIN` in
+#: and out), the axis' squared sine to the rows and its inverse, the inverse of its cosine (0:
+#: none), the number of end planes, and two planes as (normal (3), value at the robot).
+_ROW_WIDTH = 21
+
+
+@njit(cache=True, _nrt=False)
+def _frame_piece(vp, o, x0, y0, z0, p, q1, q2, table, c):
+    """Piece ``vp[o:]`` in the robot's frame ``(p, q1, q2)`` about ``(x0, y0, z0)`` into ``table[c]``."""
+    dx, dy, dz = vp[o] - x0, vp[o + 1] - y0, vp[o + 2] - z0
+    ux, uy, uz = vp[o + 3], vp[o + 4], vp[o + 5]
+    table[c, 0] = dx * p[0] + dy * p[1] + dz * p[2]
+    table[c, 1] = dx * q1[0] + dy * q1[1] + dz * q1[2]
+    table[c, 2] = dx * q2[0] + dy * q2[1] + dz * q2[2]
+    table[c, 3] = ux * p[0] + uy * p[1] + uz * p[2]
+    table[c, 4] = ux * q1[0] + uy * q1[1] + uz * q1[2]
+    table[c, 5] = ux * q2[0] + uy * q2[1] + uz * q2[2]
+    table[c, 6] = vp[o + 6]
+    table[c, 7] = min(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS - ROW_MARGIN
+    table[c, 8] = max(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS + ROW_MARGIN
+    table[c, 9] = table[c, 3] * table[c, 3] + table[c, 4] * table[c, 4]
+    table[c, 10] = 1.0 / table[c, 9] if table[c, 9] >= _PARALLEL else 0.0
+    table[c, 11] = 1.0 / table[c, 5] if abs(table[c, 5]) > 1e-200 else 0.0
+    table[c, 12] = vp[o + 11]
+    for k in range(int(vp[o + 11])):
+        q = o + 12 + 4 * k
+        r = 13 + 4 * k
+        table[c, r] = vp[q] * p[0] + vp[q + 1] * p[1] + vp[q + 2] * p[2]
+        table[c, r + 1] = vp[q] * q1[0] + vp[q + 1] * q1[1] + vp[q + 2] * q1[2]
+        table[c, r + 2] = vp[q] * q2[0] + vp[q + 1] * q2[1] + vp[q + 2] * q2[2]
+        table[c, r + 3] = vp[q] * x0 + vp[q + 1] * y0 + vp[q + 2] * z0 - vp[q + 3]
+
+
+@njit(cache=True, _nrt=False)
+def _capsule_span(table, c, radius, wa, wb, cross, h0, outer):
+    """``(lo, hi)``: the stretch of a row inside the capsule of ``radius`` about the axis segment
+    of candidate ``c`` of ``table`` (:func:`_frame_piece`), in the row's coordinate along ``q2`` from the
+    piece's start; ``lo > hi`` where the row misses it. The row passes ``(wa, wb)`` off the start
+    across the frame (along ``p``, ``q1``), ``cross`` and ``h0`` are that offset's 2-D cross and
+    dot products with the axis. A row parallel to the axis (:data:`_PARALLEL`) that comes near
+    it gets the whole line as the ``outer`` span and nothing as an inner one."""
+    ua, ub, ug, length, sin2, inv_ug = table[c, 3], table[c, 4], table[c, 5], table[c, 6], table[c, 9], table[c, 11]
+    if radius <= 0.0:
+        return 1.0, -1.0
+    if sin2 < _PARALLEL:
+        if not outer or math.sqrt(wa * wa + wb * wb) - length * math.sqrt(sin2) > radius:
+            return 1.0, -1.0
+        return -math.inf, math.inf
+    disc = sin2 * radius * radius - cross * cross  # Lagrange's identity: no cancellation
+    if disc < 0.0:
+        return 1.0, -1.0  # the row misses the infinite cylinder, so the capsule too
+    root = math.sqrt(disc)
+    lo, hi = (h0 * ug - root) * table[c, 10], (h0 * ug + root) * table[c, 10]
+    clipped = False
+    if inv_ug != 0.0:
+        t0, t1 = -h0 * inv_ug, (length - h0) * inv_ug
+        if t0 > t1:
+            t0, t1 = t1, t0
+        if t0 > lo:
+            lo, clipped = t0, True
+        if t1 < hi:
+            hi, clipped = t1, True
+    elif not 0.0 <= h0 <= length:
+        lo, hi, clipped = 1.0, -1.0, True
+    if not clipped:
+        return lo, hi  # both ends on the cylinder: the capsule's stretch
+    if lo > hi:
+        lo, hi = math.inf, -math.inf
+    for end in range(2):  # the capsule is convex: its stretch is the hull with the end balls'
+        ea, eb = wa - end * length * ua, wb - end * length * ub
+        rest = radius * radius - ea * ea - eb * eb
+        if rest > 0.0:
+            w = math.sqrt(rest)
+            centre = end * length * ug
+            lo, hi = min(lo, centre - w), max(hi, centre + w)
+    return lo, hi
+
+
+@njit(cache=True, _nrt=False)
+def _voxel_span(table, c, lo, hi, oi, oj, margin, off, inv_width):
+    """``(k0, k1)``: the voxels of the row whose coordinate ``off[k]`` (from the robot) lies in
+    ``[lo, hi]`` and at least ``margin`` on the lumen side of each of the piece's end planes
+    (``k0 > k1``: none)."""
+    for k in range(int(table[c, 12])):
+        r = 13 + 4 * k
+        slope = table[c, r + 2]
+        level = margin - table[c, r + 3] - oi * table[c, r] - oj * table[c, r + 1]  # the plane needs slope * s >= level
+        if slope > 0.0:
+            lo = max(lo, level / slope)
+        elif slope < 0.0:
+            hi = min(hi, level / slope)
+        elif level > 0.0:
+            return 1, 0
+    n = off.shape[0]
+    if not (lo <= hi and lo <= off[n - 1] and hi >= off[0]):
+        return 1, 0
+    half = 0.5 * (n - 1)
+    k0 = max(0, int(math.ceil(max(lo, 2.0 * off[0]) * inv_width + half)))
+    k1 = min(n - 1, int(math.floor(min(hi, 2.0 * off[n - 1]) * inv_width + half)))
+    return k0, k1
+
+
+@njit(cache=True, _nrt=False)
+def _inner_holds(table, c, wa, wb, s, oi, oj):
+    """Whether the point ``s`` along the row (from the robot) lies in candidate ``c``'s smaller
+    padded capsule and behind its end planes, each by :data:`ROW_MARGIN` (radius and planes of
+    ``table[c]``); ``(wa, wb)`` is the row's offset from the piece's start across the frame."""
+    g = s - table[c, 2]
+    h = wa * table[c, 3] + wb * table[c, 4] + g * table[c, 5]
+    t = min(max(h, 0.0), table[c, 6])
+    radius = table[c, 7]
+    if radius <= 0.0 or wa * wa + wb * wb + g * g + t * (t - 2.0 * h) >= radius * radius:
+        return False
+    for k in range(int(table[c, 12])):
+        r = 13 + 4 * k
+        if table[c, r + 3] + oi * table[c, r] + oj * table[c, r + 1] + s * table[c, r + 2] < ROW_MARGIN:
+            return False
+    return True
+
+
+@njit(cache=True, _nrt=False)
+def _plane_rows(table, c, oi, off, inv_width):
+    """``(j0, j1)``: the rows of the voxel plane at ``oi`` along ``p`` that candidate ``c``'s larger
+    capsule can reach: those within its radius, along ``q1``, of its axis points within its
+    radius of the plane (``j0 > j1``: none)."""
+    radius, ua, length = table[c, 8], table[c, 3], table[c, 6]
+    t0, t1 = 0.0, length
+    if ua != 0.0:
+        e0, e1 = (oi - radius - table[c, 0]) / ua, (oi + radius - table[c, 0]) / ua
+        t0, t1 = max(t0, min(e0, e1)), min(t1, max(e0, e1))
+        if t0 > t1:
+            return 1, 0
+    elif abs(oi - table[c, 0]) > radius:
+        return 1, 0
+    b0, b1 = table[c, 1] + t0 * table[c, 4], table[c, 1] + t1 * table[c, 4]
+    n = off.shape[0]
+    half = 0.5 * (n - 1)
+    lo, hi = max(min(b0, b1) - radius, 2.0 * off[0]), min(max(b0, b1) + radius, 2.0 * off[n - 1])
+    return max(0, int(math.ceil(lo * inv_width + half))), min(n - 1, int(math.floor(hi * inv_width + half)))
+
+
 @njit(cache=True)
 def _wall_network(vp, x0, y0, z0, p, q1, q2, off, reach, flat):
     """A network's wall into ``flat``. A piece's round cone lies between the capsules of its
     smaller and larger radius about its axis segment, so only pieces whose larger capsule
     (padded) comes within ``reach`` of the robot can hold a voxel; if one holds the whole ball
-    of radius ``reach`` by :data:`MARGIN`, no voxel is blocked. Else each voxel is inside iff a
-    candidate piece holds it: inside the smaller padded capsule or outside the larger by
-    :data:`MARGIN` decides the round cone, the exact :func:`cone_distance` the rest, and the end
-    planes are the exact test's own expressions."""
+    of radius ``reach`` by :data:`MARGIN`, no voxel is blocked. Else each row of voxels (along
+    ``q2``) is cut by each candidate's padded capsules and end planes, solved on the row
+    (:func:`_capsule_span`, :func:`_voxel_span`): a voxel :data:`ROW_MARGIN` inside some
+    candidate's smaller capsule and behind its planes is free, one that far outside every
+    candidate's larger capsule or past its planes is blocked, and only the few in between get
+    the exact test (:func:`~microbot_rl.world.round_cones.piece_contains` of each candidate).
+    The smaller capsule and the planes bound a convex set, so when the first and last voxels
+    of the larger capsule's stretch lie in it (:func:`_inner_holds`), all voxels between do."""
     n = off.shape[0]
+    inv_width = 1.0 / (off[1] - off[0]) if n > 1 else 1.0
     cand = np.empty(piece_count(vp), np.int64)
     m = 0
     for i in range(piece_count(vp)):
         o = piece_offset(vp, i)
         r_in = min(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS
         r_out = max(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS
-        d = math.sqrt(_segment_distance2(vp, o, x0, y0, z0))
+        d = math.sqrt(segment_distance2(vp, o, x0, y0, z0))
         if d + reach + MARGIN < r_in and _plane_depth(vp, o, x0, y0, z0) - reach - MARGIN > 0.0:
             flat[:] = False
             return
         if d < reach + r_out + MARGIN:
             cand[m] = o
             m += 1
+    table = np.empty((m, _ROW_WIDTH))
+    for c in range(m):
+        _frame_piece(vp, cand[c], x0, y0, z0, p, q1, q2, table, c)
+    maybe = np.empty((2 * m, 2), np.int64)  # voxel ranges of a row that need the exact test
+    rows = np.empty((m, 2), np.int64)
     for i in range(n):
-        ax = x0 + off[i] * p[0]
-        ay = y0 + off[i] * p[1]
-        az = z0 + off[i] * p[2]
+        oi = off[i]
+        for c in range(m):
+            rows[c, 0], rows[c, 1] = _plane_rows(table, c, oi, off, inv_width)
         for j in range(n):
-            bx = ax + off[j] * q1[0]
-            by = ay + off[j] * q1[1]
-            bz = az + off[j] * q1[2]
+            oj = off[j]
             v = (i * n + j) * n
             for k in range(n):
-                x, y, z = bx + off[k] * q2[0], by + off[k] * q2[1], bz + off[k] * q2[2]
-                blocked = True
-                for c in range(m):
-                    if _piece_holds(vp, cand[c], x, y, z):
-                        blocked = False
-                        break
-                flat[v + k] = blocked
-
-
-@njit(cache=True, _nrt=False)
-def _piece_holds(vp, o, x, y, z):
-    """:func:`~microbot_rl.world.round_cones.piece_contains` with the robot's padding (1 a on
-    the wall, 0 at the end planes), deciding the round cone by its bounding capsules first."""
-    d2 = _segment_distance2(vp, o, x, y, z)
-    r_in = min(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS - MARGIN
-    r_out = max(vp[o + 7], vp[o + 8]) - ROBOT_RADIUS + MARGIN
-    if d2 > r_out * r_out:
-        return False
-    if not (r_in > 0.0 and d2 < r_in * r_in) and cone_distance(vp, o, x, y, z) > -ROBOT_RADIUS:
-        return False
-    for k in range(int(vp[o + 11])):
-        q = o + 12 + 4 * k
-        if vp[q] * x + vp[q + 1] * y + vp[q + 2] * z - vp[q + 3] < 0.0:
-            return False
-    return True
+                flat[v + k] = True
+            n_maybe = 0
+            for c in range(m):
+                if j < rows[c, 0] or j > rows[c, 1]:
+                    continue
+                wa, wb = oi - table[c, 0], oj - table[c, 1]
+                cross = wa * table[c, 4] - wb * table[c, 3]
+                if table[c, 9] >= _PARALLEL and cross * cross > table[c, 9] * table[c, 8] * table[c, 8]:
+                    continue  # the row misses the larger capsule's infinite cylinder
+                h0 = wa * table[c, 3] + wb * table[c, 4]
+                lo, hi = _capsule_span(table, c, table[c, 8], wa, wb, cross, h0, True)
+                k0, k1 = _voxel_span(table, c, lo + table[c, 2], hi + table[c, 2], oi, oj, -ROW_MARGIN, off, inv_width)
+                if k0 > k1:
+                    continue
+                if _inner_holds(table, c, wa, wb, off[k0], oi, oj) and _inner_holds(table, c, wa, wb, off[k1], oi, oj):
+                    f0, f1 = k0, k1
+                else:
+                    lo, hi = _capsule_span(table, c, table[c, 7], wa, wb, cross, h0, False)
+                    f0, f1 = _voxel_span(table, c, lo + table[c, 2], hi + table[c, 2], oi, oj, ROW_MARGIN, off, inv_width)
+                    if f0 > f1:
+                        f0, f1 = k1 + 1, k1
+                for k in range(f0, f1 + 1):
+                    flat[v + k] = False
+                if f0 == 0 and f1 == n - 1:
+                    n_maybe = 0
+                    break
+                maybe[n_maybe, 0], maybe[n_maybe, 1] = k0, f0 - 1
+                maybe[n_maybe + 1, 0], maybe[n_maybe + 1, 1] = f1 + 1, k1
+                n_maybe += 2
+            if n_maybe == 0:
+                continue
+            bx = x0 + oi * p[0] + oj * q1[0]
+            by = y0 + oi * p[1] + oj * q1[1]
+            bz = z0 + oi * p[2] + oj * q1[2]
+            for r in range(n_maybe):
+                for k in range(maybe[r, 0], maybe[r, 1] + 1):
+                    if not flat[v + k]:
+                        continue
+                    x, y, z = bx + off[k] * q2[0], by + off[k] * q2[1], bz + off[k] * q2[2]
+                    for c in range(m):
+                        if piece_contains(vp, cand[c], x, y, z, ROBOT_RADIUS, 0.0):
+                            flat[v + k] = False
+                            break
 
 
 @njit(cache=True)
