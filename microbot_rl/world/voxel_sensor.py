@@ -150,13 +150,13 @@ def _plane_depth(vp, o, x, y, z):
     return depth
 
 
-#: Margin (a) by which :func:`_wall_network`'s interval arithmetic on a row must clear a
+#: Margin (a) by which ``_wall_network``'s interval arithmetic on a row must clear a
 #: capsule or an end plane to decide a voxel; far above the rounding of the roots it solves
 #: (below 1e-6 a for radii up to 1e3 a).
 ROW_MARGIN = 1e-3
 #: Squared sine between the rows and a piece's axis below which the rows count as parallel to it.
 _PARALLEL = 1e-10
-#: Values per candidate piece in :func:`_wall_network`'s table, in the robot's frame: start
+#: Values per candidate piece in ``_wall_network``'s table, in the robot's frame: start
 #: ``A`` (3), unit axis (3), length, padded inner and outer capsule radii (:data:`ROW_MARGIN` in
 #: and out), the axis' squared sine to the rows and its inverse, the inverse of its cosine (0:
 #: none), the number of end planes, and two planes as (normal (3), value at the robot).
