@@ -314,6 +314,7 @@ def _wall_network(vp, x0, y0, z0, p, q1, q2, off, reach, flat):
     n = off.shape[0]
     inv_width = 1.0 / (off[1] - off[0]) if n > 1 else 1.0
     cand = np.empty(piece_count(vp), np.int64)
+    depth = np.empty(piece_count(vp))
     m = 0
     for i in range(piece_count(vp)):
         o = piece_offset(vp, i)
@@ -324,7 +325,11 @@ def _wall_network(vp, x0, y0, z0, p, q1, q2, off, reach, flat):
             flat[:] = False
             return
         if d < reach + r_out + MARGIN:
-            cand[m] = o
+            c = m  # keep the candidates deepest around the robot first: their rows fill up soonest
+            while c > 0 and depth[c - 1] > d - r_in:
+                cand[c], depth[c] = cand[c - 1], depth[c - 1]
+                c -= 1
+            cand[c], depth[c] = o, d - r_in
             m += 1
     table = np.empty((m, _ROW_WIDTH))
     for c in range(m):
