@@ -32,8 +32,9 @@ and delivery under ``params.reference_dir``.
 Metrics, a row per case, flow and direction, each the mean over networks with its 95 % interval
 (:func:`~microbot_rl.evaluation.stats.summarise_over_maps`): ``success_fraction`` (passing
 within ``params.end_tolerance`` of the goal in ``params.max_steps`` control steps), ``time_over_optimum``
-(arrival time over the reference, arrived robots on networks where the reference is finite) and ``path_efficiency`` (route length over the
-distance the robot travelled to arrival, arrived robots).
+(arrival time over the reference, arrived robots on networks where the reference is finite)
+and ``path_efficiency`` (route length over the distance the robot travelled to arrival, arrived
+robots).
 """
 
 from __future__ import annotations
