@@ -1,6 +1,12 @@
 import json
+import os
 import shutil
 from pathlib import Path
+
+# numba's thread pool is sized once per process, at its first parallel kernel, and the CLI
+# modules default it to one thread; the suite fixes it before anything runs, so a bare
+# `pytest` gets the pool `make test` sets (NUMBA_NUM_THREADS=2) instead of a clash between them.
+os.environ.setdefault("NUMBA_NUM_THREADS", "2")
 
 import numpy as np
 import pytest
