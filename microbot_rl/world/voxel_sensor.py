@@ -27,8 +27,8 @@ rasterised object by object instead of point by point through the scene's grids:
   (:func:`~microbot_rl.world.rbc.padded_extent` plus :data:`MARGIN`) get the exact test
   :func:`~microbot_rl.world.rbc.rbc_contains`, or-ed into the cube. Per lattice row the
   cylinder is an interval solved in closed form (a linear slab and a quadratic in the row
-  coordinate, :func:`_row_span`); rows run along the lattice axis that leaves the fewest of
-  them (:func:`_rbc_into`).
+  coordinate, ``_row_span``); rows run along the lattice axis that leaves the fewest of
+  them (``_rbc_into``).
 
 Every voxel centre is computed with the same floating-point operations as
 :meth:`VoxelSensor.voxel_centres` and every reported 1 comes from the exact test at that centre;
@@ -60,10 +60,10 @@ from microbot_rl.world.vessel import FREE, NETWORK, STRAIGHT, lumen_outside
 MARGIN = 1e-6
 #: Edge (a) of the buckets the RBCs are sorted into by centre, once per ``_sense`` call.
 RBC_BUCKET = 16.0
-#: Slack (voxels) by which :func:`_rbc_into` widens its boxes and row intervals: above their
+#: Slack (voxels) by which ``_rbc_into`` widens its boxes and row intervals: above their
 #: rounding, as :data:`MARGIN` is above the lattice's.
 _SLACK = 1e-9
-#: Below this, a row's ``h`` or ``rho`` is taken constant along it (:func:`_row_span`).
+#: Below this, a row's ``h`` or ``rho`` is taken constant along it (``_row_span``).
 _FLAT = 1e-24
 
 
